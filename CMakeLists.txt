@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(microbed VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(MICROBED_SANITIZE "Build with ASan+UBSan" OFF)
+option(MICROBED_FUZZ "Build libFuzzer targets (clang only)" OFF)
+option(MICROBED_WITH_RENDER "Build the OSMesa renderer" ON)
+option(MICROBED_WITH_TUI "Build the ncurses dashboard" ON)
+
+if(MICROBED_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+find_package(PkgConfig REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(fmt REQUIRED)
+find_package(doctest REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
+
+# The data directory (presets, colour maps, shaders): found at run time relative to the
+# executable, falling back to the source tree.
+set(MICROBED_ASSETS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
+
+add_subdirectory(src)
+if(MICROBED_WITH_RENDER)
+  add_subdirectory(render)
+endif()
+if(MICROBED_WITH_TUI)
+  add_subdirectory(tui)
+endif()
+add_subdirectory(src/cli)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,170 @@
+#pragma once
+// The event-driven engine for a column of N hard rods on a sinusoidally vibrating plate.
+//
+// State is kept lazily: each free rod stores a reference (z, v, t) and is evaluated at any time by
+// free flight; a collision touches only the rods involved and re-predicts at most four event slots
+// (O(log N) each in the tournament-tree scheduler). Rods resting on the plate (the "resting stack",
+// rods 0..n_rest-1) ride the plate rigidly: see docs/MODEL.md and PHYSICS.md §1.
+//
+// Time is stored relative to an epoch that is a whole number of plate cycles; the epoch is moved
+// forward every kRebaseCycles cycles, so the plate phase ωt is never evaluated at a huge argument.
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "microbed/laws.hpp"
+#include "microbed/params.hpp"
+#include "microbed/scheduler.hpp"
+
+namespace microbed {
+
+enum class EventKind : std::uint8_t {
+  None,
+  Pair,       // rod-rod collision between two free rods
+  Plate,      // rod 0 hits the plate
+  Stack,      // a free rod lands on the top of the resting stack (rod-rod, the stack rides the plate)
+  Release,    // the resting stack leaves the plate (sin ωt = 1/Γ, rising)
+  Search,     // a refinement step of the plate root search (no collision)
+};
+
+// One collision as observers see it.
+struct Collision {
+  EventKind kind;     // Pair, Plate or Stack
+  int i;              // lower rod (Pair, Stack: the rod below is i-1 for Stack), rod index
+  double t_cycles;    // time in plate cycles since the start
+  double v_rel;       // |relative normal speed| at impact, m/s
+  double r;           // restitution applied (1 if TC-elastic); 0 for a landing that came to rest
+  bool tc_elastic;    // the TC guard made it elastic
+  bool rested;        // it ended in resting contact (r is then the effective 0)
+};
+
+class CollisionObserver {
+ public:
+  virtual ~CollisionObserver() = default;
+  virtual void on_collision(const Collision& c) = 0;
+};
+
+struct Counters {
+  std::uint64_t events = 0;          // every processed event, search steps included
+  std::uint64_t collisions = 0;      // pair + plate + stack
+  std::uint64_t pair = 0;            // free rod-rod
+  std::uint64_t plate = 0;           // rod-plate
+  std::uint64_t stack = 0;           // rod on the resting stack (counted as rod-rod)
+  std::uint64_t tc_elastic = 0;      // collisions the TC guard made elastic
+  std::uint64_t resting = 0;         // landings that ended in resting contact
+  std::uint64_t releases = 0;        // release events of the resting stack
+  std::uint64_t search_steps = 0;    // conservative-advancement steps of the plate search
+  double w_plate_net = 0;            // net work of the plate (incl. on resting rods), J/kg
+  double d_pair = 0;                 // dissipated in rod-rod collisions (free pairs), J/kg
+  double d_plate = 0;                // dissipated against the plate and the resting stack, J/kg
+  double rest_time_rods = 0;         // ∫ n_rest dt, rod·s (committed part)
+};
+
+class ValidationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Engine {
+ public:
+  static constexpr int kRebaseCycles = 64;
+
+  // Throws std::invalid_argument (all problems, one per line) if p is invalid.
+  explicit Engine(const Params& p);
+
+  const Params& params() const { return p_; }
+  // New parameters. The rods keep their state when N is unchanged (positions are kept, the stack is
+  // released), otherwise the column is re-initialised. Counters restart.
+  void reconfigure(const Params& p);
+  // The initial stacked column with small random velocities (PHYSICS.md §2.1), at t = 0.
+  void reset(std::uint64_t seed);
+
+  // Process the next event (collision, release or search step). Returns its kind.
+  EventKind step();
+  // Process every event up to time t (plate cycles since the start); the clock then reads t.
+  void advance_to_cycles(double t_cycles);
+  // Process events until `count` more collisions have happened.
+  void advance_collisions(std::uint64_t count);
+
+  double time_cycles() const;            // current time, plate cycles since the start
+  double time_s() const;                 // current time, s
+  std::int64_t epoch_cycles() const { return epoch_; }
+  int n() const { return p_.n; }
+  int n_resting() const { return n_rest_; }
+  // Positions (m) and velocities (m/s) of every rod at the current time.
+  void state(std::vector<double>& z, std::vector<double>& v) const;
+  double plate_z() const;                // m
+  double plate_v() const;                // m/s
+  double plate_phase() const;            // ωt mod 2π, rad
+  // Total energy per unit mass, Σ v²/2 + g z_i*, at the current time (J/kg).
+  double energy() const;
+  // Net plate work including the work done so far on the rods resting now (J/kg).
+  double plate_work_net() const;
+  // ∫ n_rest dt up to now, rod·s.
+  double rest_time_rods() const;
+  const Counters& counters() const { return c_; }
+  void reset_counters();
+
+  void set_observer(CollisionObserver* o) { obs_ = o; }
+  void set_validate(bool on) { p_.validate = on; }
+  // Run every invariant check now; throws ValidationError with a description.
+  void check_invariants() const;
+  // Largest relative energy-ledger error seen by the validating mode.
+  double worst_ledger_error() const { return worst_ledger_; }
+
+ private:
+  struct Rod {
+    double z, v, t;  // reference state: position (m), velocity (m/s) at time t (s since epoch)
+  };
+  // Slots of the scheduler: 0 = base event of the lowest free rod (plate or stack top),
+  // 1 = release of the resting stack, 2 + k = pair (k, k+1).
+  static constexpr int kBase = 0, kRelease = 1, kPair0 = 2;
+
+  double zat(int i, double t) const;
+  double vat(int i, double t) const;
+  double plate_z_at(double t) const;
+  double plate_v_at(double t) const;
+  double plate_a_at(double t) const;
+  void set_free(int i, double t, double z, double v);
+  double pair_time(int k) const;       // predicted time of pair (k, k+1), or +inf
+  void schedule_pair(int k);
+  void schedule_base_from(double t_from);  // start a base search at t_from (a time with F > 0)
+  void schedule_release();
+  double next_phase_time(double phase) const;  // first t >= now with ωt ≡ phase (mod 2π)
+  EventKind do_base(double t);
+  void do_pair(int k, double t);
+  void do_release(double t);
+  void rebase();
+  double restitution(double v_rel, double t, int a, int b, bool& tc);
+  double rod_energy(int i, double t) const;
+  void validate_after(double t) const;
+
+  Params p_;
+  double g_, a0_, omega_, period_, aw_, aw2_, m_bound_, vc_, tc_, v_rest_;
+  RestitutionLaw law_;
+  Rng rng_;
+  std::vector<Rod> rods_;
+  std::vector<double> t_last_;
+  std::vector<double> e_join_;        // energy of each resting rod when it came to rest
+  int n_rest_ = 0;
+  double rest_since_ = 0;             // when n_rest_ last changed (s since epoch)
+  Scheduler sched_;
+  std::int64_t epoch_ = 0;            // whole cycles before the time origin of the stored times
+  double now_ = 0;                    // s since epoch
+  std::uint32_t search_steps_since_hit_ = 0;
+  Counters c_;
+  double e_start_ = 0;                // energy when the counters were last reset
+  mutable double worst_ledger_ = 0;
+  mutable double last_event_t_ = 0;
+  CollisionObserver* obs_ = nullptr;
+};
+
+// Scenario builders shared by tests, benchmarks, the TUI and the renderer.
+namespace scenario {
+Params paper_default();                                  // N=10, VDRC, ε=0.92, Γ=10, 1e-4 g, A0=d
+Params single_rod(Law law, double r, double gamma, double g_scale = 1.0);
+Params hard_regime();                                    // N=50, Γ=1.5, 1e-4 g, VDRC
+}  // namespace scenario
+
+}  // namespace microbed

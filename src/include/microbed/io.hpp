@@ -1,0 +1,20 @@
+#pragma once
+// Files: every write goes to a temporary name in the same folder and is renamed into place, so a
+// reader (or a crash) never sees a half-written file.
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace microbed::io {
+
+// Write `data` atomically to `path` (temp file + fsync + rename). Throws std::runtime_error naming
+// the path on failure.
+void write_atomic(const std::filesystem::path& path, std::string_view data);
+// Create `dir` (and parents) and check it is writable; throws std::runtime_error naming it.
+void ensure_writable_dir(const std::filesystem::path& dir);
+// A 1-D little-endian float64 .npy file (NumPy format 1.0).
+std::string npy_f64(const std::vector<double>& x);
+std::string read_file(const std::filesystem::path& path);  // throws std::runtime_error
+
+}  // namespace microbed::io

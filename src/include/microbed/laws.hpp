@@ -1,0 +1,66 @@
+#pragma once
+// Restitution laws r(v), v = |relative normal speed| at impact (PHYSICS.md §1), and the
+// deterministic RNG used by the random law and the initial state.
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "microbed/params.hpp"
+
+namespace microbed {
+
+// xoshiro256** seeded by splitmix64: fast, and the same stream on every platform.
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed = 1) { reseed(seed); }
+  void reseed(std::uint64_t seed);
+  std::uint64_t next();
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0,1)
+
+ private:
+  std::uint64_t s_[4];
+};
+
+// A PDF of r given as a histogram (edges k+1, densities k); sampled by inverse CDF, exactly
+// piecewise uniform inside each bin.
+class PiecewisePdf {
+ public:
+  PiecewisePdf() = default;
+  PiecewisePdf(std::vector<double> edges, std::vector<double> density);
+  bool empty() const { return edges_.empty(); }
+  double sample(double u) const;  // u in [0,1)
+  double mean() const;
+  const std::vector<double>& edges() const { return edges_; }
+  const std::vector<double>& density() const { return density_; }
+
+ private:
+  std::vector<double> edges_, density_, cdf_;
+};
+
+class RestitutionLaw {
+ public:
+  RestitutionLaw() = default;
+  explicit RestitutionLaw(const Params& p);
+  // r for an impact at relative speed v (m/s); rng is used by the random law only.
+  double operator()(double v, Rng& rng) const {
+    switch (law_) {
+      case Law::Crc: return rc_;
+      case Law::Vdrc:
+      case Law::Bizon:
+        return v < vc_ ? 1.0 - one_m_eps_ * std::pow(v * inv_vc_, expo_) : eps_;
+      case Law::McNamaraFalcon:
+        return v < vc_ ? 1.0 - one_m_eps_ * std::pow(v * inv_vc_, 0.2) : eps_ * std::pow(v * inv_vc_, -0.25);
+      case Law::Random: return pdf_.sample(rng.uniform());
+    }
+    return rc_;
+  }
+  Law law() const { return law_; }
+  const PiecewisePdf& pdf() const { return pdf_; }
+
+ private:
+  Law law_ = Law::Crc;
+  double rc_ = 0.92, eps_ = 0.92, one_m_eps_ = 0.08, vc_ = 1, inv_vc_ = 1, expo_ = 0.2;
+  PiecewisePdf pdf_;
+};
+
+}  // namespace microbed

@@ -1,0 +1,46 @@
+#pragma once
+// The measurement protocol of PHYSICS.md §2 for one parameter point, and its result.
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "microbed/engine.hpp"
+#include "microbed/measure.hpp"
+
+namespace microbed {
+
+struct RunResult {
+  Params params;
+  double lambda = 0, lambda_err = 0, zbar = 0, zbar_err = 0, zcm_d = 0;
+  double tau_d_f = 0, tau_d_f_err = 0, mean_energy = 0, power_in = 0, power_diss = 0;
+  double mean_r = 0, mean_r_pair = 0, mean_r_plate = 0;
+  std::uint64_t collisions = 0, pair_collisions = 0, plate_collisions = 0, stack_collisions = 0;
+  std::uint64_t tc_elastic = 0, resting_events = 0, samples = 0, warmup_collisions = 0;
+  double tc_elastic_fraction = 0, contact_time_fraction = 0;
+  double sim_time_s = 0, wall_s = 0, collisions_per_s = 0;
+  double worst_ledger_error = 0;
+  std::vector<std::string> warnings;  // e.g. the guard or the contact model dominates
+  std::shared_ptr<Measurement> measurement;  // histograms, r sequence, time series
+  nlohmann::json to_json() const;      // every field of `run --json`, with `params`
+};
+
+// Progress callback: fraction done in [0,1] and a short phase label ("warmup", "measure").
+using Progress = std::function<void(double fraction, const char* phase)>;
+
+struct RunOptions {
+  bool keep_sequence = false;  // keep the r sequence (for .npy output and spectra)
+  bool keep_series = false;    // keep the sample time series
+  Progress progress;           // called now and then (may be empty)
+};
+
+// Warm-up to warmup·N collisions, align to the next whole cycle, measure for `cycles` cycles with
+// samples_per_cycle samples per cycle. Throws std::invalid_argument for invalid params and
+// ValidationError when the validating mode finds a violation.
+RunResult run_protocol(const Params& p, const RunOptions& opt = {});
+
+// JSON of every parameter actually used, derived ω, f, v_c, A0 (m), g (m/s²) included.
+nlohmann::json params_to_json(const Params& p);
+
+}  // namespace microbed

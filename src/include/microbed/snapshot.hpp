@@ -1,0 +1,31 @@
+#pragma once
+// The one immutable picture of a running column that front ends (TUI, renderer) draw from.
+// Data flows one way: core -> Snapshot -> (tui | render | files).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "microbed/measure.hpp"
+#include "microbed/params.hpp"
+
+namespace microbed {
+
+struct Snapshot {
+  Params params;
+  double t_cycles = 0;               // simulation time, plate cycles
+  double time_s = 0;                 // simulation time, s
+  double plate_z = 0, plate_v = 0;   // plate position (m) and velocity (m/s)
+  double phase = 0;                  // ωt mod 2π
+  int n_resting = 0;                 // rods riding the plate
+  std::vector<double> z, v;          // rod centres (m) and velocities (m/s), bottom to top
+  // Running observables since the last reset (NaN when there is no sample yet).
+  double lambda = 0, lambda_err = 0, zbar = 0, zbar_err = 0, tau_d_f = 0, mean_energy = 0;
+  std::uint64_t samples = 0, collisions = 0, tc_elastic = 0;
+  double collisions_per_s = 0;       // wall-clock rate, filled by whoever runs the engine
+  Histogram v_hist, r_hist;          // PDF of v and of r since the last reset
+};
+
+// Build a snapshot of the engine (and, if given, the running measurement).
+Snapshot make_snapshot(const Engine& e, const Measurement* m = nullptr);
+
+}  // namespace microbed

@@ -1,0 +1,7 @@
+#pragma once
+// Entry points of the study's commands (implemented in src/study/).
+namespace microbed::study {
+int sweep_main(int argc, char** argv);    // argv[0] is "sweep"
+int merge_main(int argc, char** argv);    // argv[0] is "merge"
+int figures_main(int argc, char** argv);  // argv[0] is "figures"
+}  // namespace microbed::study

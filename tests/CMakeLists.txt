@@ -1,0 +1,35 @@
+include(doctest)
+# One test executable per area; each globs its own files so areas never edit each other's lists.
+#   tests/core_*.cpp   -> microbed_core_tests
+#   tests/study_*.cpp  -> microbed_study_tests
+#   tests/render_*.cpp -> microbed_render_tests
+#   tests/tui_*.cpp    -> microbed_tui_tests
+# Shell-level end-to-end tests: tests/e2e/*.sh, each registered as a CTest test.
+set(MICROBED_BIN $<TARGET_FILE:microbed>)
+function(microbed_test_exe name pattern)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${pattern})
+  if(NOT srcs)
+    return()
+  endif()
+  add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp ${srcs})
+  target_link_libraries(${name} PRIVATE microbed::core doctest::doctest fmt::fmt ${ARGN})
+  target_compile_definitions(${name} PRIVATE
+    MICROBED_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}" MICROBED_EXE="$<TARGET_FILE:microbed>")
+  add_dependencies(${name} microbed)
+  doctest_discover_tests(${name} PROPERTIES TIMEOUT 900)
+endfunction()
+microbed_test_exe(microbed_core_tests "core_*.cpp")
+microbed_test_exe(microbed_study_tests "study_*.cpp")
+if(MICROBED_WITH_RENDER)
+  microbed_test_exe(microbed_render_tests "render_*.cpp" microbed::render)
+endif()
+if(MICROBED_WITH_TUI)
+  microbed_test_exe(microbed_tui_tests "tui_*.cpp" microbed::tui)
+endif()
+file(GLOB e2e CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*.sh)
+foreach(s ${e2e})
+  get_filename_component(n ${s} NAME_WE)
+  add_test(NAME e2e.${n} COMMAND bash ${s} $<TARGET_FILE:microbed> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(e2e.${n} PROPERTIES TIMEOUT 900)
+endforeach()
+add_subdirectory(bench)
