@@ -1,0 +1,214 @@
+// `microbed sweep` and `microbed merge`. See docs/STUDY.md.
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "microbed/cli.hpp"
+#include "microbed/io.hpp"
+#include "microbed/study.hpp"
+#include "microbed/sweep.hpp"
+
+namespace microbed::study {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// Run options that may be grid axes, in grid order (the last varies fastest).
+const char* kAxisOrder[] = {"law", "n", "g-scale", "r", "eps", "vc", "a0", "tc", "cycles", "warmup",
+                            "samples-per-cycle", "r-bins", "v-bins", "v-range", "gamma", "seed"};
+// Always grid axes when given (even with one value), so their column is labelled in the output.
+const std::set<std::string> kAlwaysAxis = {"gamma", "g-scale", "law", "n", "r", "seed"};
+
+const char* kSweepFooter = R"(
+Grid options: --gamma, --g-scale, --law, --n, --r, --seed take a LIST (and so does any other numeric
+run option, e.g. --tc 1e-6,1e-5,1e-4). A list is comma-separated items, each one of
+  a number                 5
+  start:stop:count         1:10:4        -> 1 4 7 10 (linear, both ends included)
+  log:start:stop:count     log:1:100:5   -> 1 3.16 10 31.6 100 (geometric)
+and --law takes law names (or "all" = crc,vdrc,bizon,mcnamara-falcon). The grid is every combination,
+ordered law, n, g-scale, r, ..., gamma, seed (seed fastest). Every other run option is fixed.
+
+Output: with --out DIR, one file per finished point in DIR/points (atomic), DIR/sweep.json and, at the
+end, DIR/results.csv and DIR/results.jsonl (one row per point, every observable of `run --json`).
+Rerunning the same command resumes: finished points are kept, unfinished ones recomputed. Without --out
+the CSV table goes to stdout. --shard K/M runs the K-th of M round-robin parts (index % M == K-1);
+`microbed merge DIR... --out FILE` joins the parts into the table of the unsharded sweep.
+Exit status: 0 all points done, 1 some point failed, 2 usage error, 130 interrupted (resumable).)";
+
+std::string join_args(int argc, char** argv) {
+  std::string s;
+  for (int i = 0; i < argc; ++i) s += (i ? " " : "") + std::string(argv[i]);
+  return s;
+}
+
+}  // namespace
+
+int sweep_main(int argc, char** argv) {
+  CLI::App app{"A grid of run points in parallel; resumable (--out DIR) and shardable (--shard K/M).",
+               "microbed sweep"};
+  cli::RunArgs args;
+  cli::add_run_options(app, args);
+  std::string out, shard_text = "1/1", csv_file, jsonl_file;
+  int jobs = 0;
+  bool point_dirs = false, quiet = false, dry_run = false, keep_going = true;
+  app.add_option("--out", out, "sweep folder: per-point files, results.csv/.jsonl; resumes when it exists")
+      ->type_name("DIR");
+  app.add_option("--jobs,-j", jobs, "points run at once (default 0 = all cores)")->type_name("INT");
+  app.add_option("--shard", shard_text, "run only the K-th of M disjoint parts of the grid (default 1/1)")
+      ->type_name("K/M");
+  app.add_flag("--point-dirs", point_dirs, "also write DIR/point-<index>/ (result.json, r_pdf.csv, v_pdf.csv)");
+  app.add_option("--csv", csv_file, "also write the table as CSV to FILE")->type_name("FILE");
+  app.add_option("--jsonl", jsonl_file, "also write the table as JSON lines to FILE")->type_name("FILE");
+  app.add_flag("--quiet,-q", quiet, "no progress on stderr");
+  app.add_flag("--dry-run", dry_run, "list the points of this shard (index, hash, label) and stop");
+  (void)keep_going;
+  app.footer(kSweepFooter);
+  if (auto rc = cli::parse(app, argc, argv, "sweep")) return *rc;
+
+  return cli::guarded_main("sweep", [&]() -> int {
+    // Grid axes out of the run options; the rest are fixed.
+    std::vector<GridAxis> axes;
+    for (const char* name : kAxisOrder) {
+      auto it = args.given.find(name);
+      if (it == args.given.end()) continue;
+      const std::string v = it->second;
+      if (kAlwaysAxis.count(name) || v.find_first_of(",:") != std::string::npos) {
+        axes.push_back(GridAxis{name, parse_axis_values(name, v)});
+        args.given.erase(it);
+      }
+    }
+    // A random-law axis needs its PDF loaded per point; the base must be valid on its own.
+    const Params base = cli::resolve(args);
+    const Shard shard = parse_shard(shard_text);
+    if (point_dirs && out.empty()) throw cli::UsageError("--point-dirs needs --out DIR");
+    if (jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0", jobs));
+    const auto all = expand_grid(base, axes);
+    std::vector<SweepPoint> mine;
+    for (const auto& p : all)
+      if (in_shard(p.index, shard)) mine.push_back(p);
+    if (dry_run) {
+      for (const auto& p : mine) std::printf("%zu %s %s\n", p.index, p.hash.c_str(), p.label().c_str());
+      return 0;
+    }
+    if (!out.empty()) {
+      io::ensure_writable_dir(out);
+      json m;
+      m["command"] = "microbed " + join_args(argc, argv);
+      m["version"] = MICROBED_VERSION;
+      m["axes"] = json::array();
+      for (const auto& a : axes) m["axes"].push_back({{"name", a.name}, {"values", a.values}});
+      m["total_points"] = all.size();
+      m["shard"] = fmt::format("{}/{}", shard.k, shard.m);
+      m["base_params"] = params_to_json(base);
+      m["base_hash"] = point_hash(base);
+      m["points"] = json::array();
+      for (const auto& p : mine) m["points"].push_back({{"index", p.index}, {"hash", p.hash}, {"label", p.label()}});
+      const fs::path mf = fs::path(out) / "sweep.json";
+      if (fs::exists(mf)) {
+        const json old = json::parse(io::read_file(mf));
+        if (old.value("base_hash", "") != m["base_hash"] || old.value("axes", json()) != m["axes"] ||
+            old.value("shard", "") != m["shard"])
+          std::fprintf(stderr,
+                       "microbed sweep: note: %s held a different sweep (grid, shard or fixed options); its finished "
+                       "points are reused only where every parameter matches\n",
+                       out.c_str());
+      }
+      io::write_atomic(mf, m.dump(2) + "\n");
+    }
+    if (!quiet)
+      std::fprintf(stderr, "sweep: %zu points in the grid, %zu in shard %d/%d, %d jobs%s\n", all.size(), mine.size(),
+                   shard.k, shard.m, jobs > 0 ? jobs : static_cast<int>(std::thread::hardware_concurrency()),
+                   out.empty() ? " (no --out: not resumable)" : "");
+    SweepOptions so;
+    so.jobs = jobs;
+    so.out = out;
+    so.point_dirs = point_dirs;
+    so.quiet = quiet;
+    const SweepOutcome res = run_sweep(mine, so);
+    std::vector<json> rows;
+    for (const auto& r : res.records) rows.push_back(flat_row(r));
+    const std::string csv = rows_to_csv(rows), jsonl = rows_to_jsonl(rows);
+    if (!out.empty()) {
+      io::write_atomic(fs::path(out) / "results.csv", csv);
+      io::write_atomic(fs::path(out) / "results.jsonl", jsonl);
+    }
+    if (!csv_file.empty()) io::write_atomic(csv_file, csv);
+    if (!jsonl_file.empty()) io::write_atomic(jsonl_file, jsonl);
+    if (out.empty() && csv_file.empty() && jsonl_file.empty()) std::fputs(csv.c_str(), stdout);
+    if (!quiet)
+      std::fprintf(stderr, "sweep: %zu computed, %zu reused, %zu failed in %.1f s%s%s\n", res.computed, res.reused,
+                   res.errors.size(), res.wall_s, out.empty() ? "" : "; table in ",
+                   out.empty() ? "" : (fs::path(out) / "results.csv").c_str());
+    if (res.interrupted) {
+      std::fprintf(stderr, "microbed sweep: interrupted; %zu of %zu points are finished%s\n", res.records.size(),
+                   mine.size(), out.empty() ? "" : "; rerun the same command to resume");
+      return 130;
+    }
+    for (const auto& e : res.errors) std::fprintf(stderr, "microbed sweep: %s\n", e.c_str());
+    return res.errors.empty() ? 0 : 1;
+  });
+}
+
+int merge_main(int argc, char** argv) {
+  CLI::App app{"Combine the folders of a sharded sweep into the table of the unsharded sweep.", "microbed merge"};
+  std::vector<std::string> dirs;
+  std::string out, format;
+  bool allow_partial = false;
+  app.add_option("dirs", dirs, "sweep folders (--out of each shard)")->required()->type_name("DIR...");
+  app.add_option("--out,-o", out, "the merged table")->required()->type_name("FILE");
+  app.add_option("--format", format, "csv or jsonl (default: from the extension of --out, else csv)")
+      ->check(CLI::IsMember({"csv", "jsonl"}));
+  app.add_flag("--allow-partial", allow_partial, "write the table even when points of the grid are missing");
+  if (auto rc = cli::parse(app, argc, argv, "merge")) return *rc;
+  return cli::guarded_main("merge", [&]() -> int {
+    if (format.empty()) format = fs::path(out).extension() == ".jsonl" ? "jsonl" : "csv";
+    json ref;
+    std::map<std::size_t, json> by_index;
+    std::set<std::string> shards;
+    for (const auto& d : dirs) {
+      const fs::path mf = fs::path(d) / "sweep.json";
+      if (!fs::is_regular_file(mf)) throw cli::UsageError(fmt::format("{}: no sweep.json (not a sweep folder)", d));
+      const json m = json::parse(io::read_file(mf));
+      if (ref.is_null()) ref = m;
+      else if (m["axes"] != ref["axes"] || m["base_hash"] != ref["base_hash"] || m["total_points"] != ref["total_points"])
+        throw cli::UsageError(fmt::format("{}: a different sweep than {} (grid or fixed options differ)", d, dirs[0]));
+      if (!shards.insert(m.value("shard", "")).second)
+        std::fprintf(stderr, "microbed merge: note: shard %s given twice\n", m.value("shard", "").c_str());
+      std::map<std::string, json> recs;
+      for (auto& r : read_point_records(d)) recs[r.value("hash", "") + "#" + std::to_string(r.value("index", 0ul))] = r;
+      for (const auto& p : m["points"]) {
+        const std::size_t idx = p["index"];
+        const std::string h = p["hash"];
+        auto it = recs.find(h + "#" + std::to_string(idx));
+        if (it == recs.end()) continue;  // not finished in that folder
+        auto [pos, fresh] = by_index.emplace(idx, it->second);
+        if (!fresh && pos->second.value("hash", "") != h)
+          throw cli::UsageError(fmt::format("point {} has different parameters in two folders", idx));
+      }
+    }
+    const std::size_t total = ref["total_points"];
+    std::vector<std::size_t> missing;
+    for (std::size_t i = 0; i < total; ++i)
+      if (!by_index.count(i)) missing.push_back(i);
+    if (!missing.empty()) {
+      std::string list;
+      for (std::size_t k = 0; k < std::min<std::size_t>(missing.size(), 20); ++k) list += " " + std::to_string(missing[k]);
+      std::fprintf(stderr, "microbed merge: %zu of %zu points missing:%s%s\n", missing.size(), total, list.c_str(),
+                   missing.size() > 20 ? " ..." : "");
+      if (!allow_partial) return 1;
+    }
+    std::vector<json> rows;
+    for (const auto& [i, r] : by_index) rows.push_back(flat_row(r));
+    io::write_atomic(out, format == "csv" ? rows_to_csv(rows) : rows_to_jsonl(rows));
+    std::fprintf(stderr, "merge: %zu points from %zu folders -> %s\n", rows.size(), dirs.size(), out.c_str());
+    return 0;
+  });
+}
+
+}  // namespace microbed::study

@@ -1,0 +1,556 @@
+// Sweeps: grid expansion, hashing, sharding, the parallel resumable runner, tables. See sweep.hpp.
+#include "microbed/sweep.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "microbed/cli.hpp"
+#include "microbed/io.hpp"
+
+namespace microbed::study {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// ---------------------------------------------------------------------------------------------
+std::string format_number(double x) {
+  for (int prec = 6; prec <= 17; ++prec) {
+    std::string s = fmt::format("{:.{}g}", x, prec);
+    if (std::strtod(s.c_str(), nullptr) == x) return s;
+  }
+  return fmt::format("{:.17g}", x);
+}
+
+namespace {
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  std::stringstream ss(s);
+  while (std::getline(ss, cur, sep)) out.push_back(cur);
+  if (!s.empty() && s.back() == sep) out.emplace_back();
+  return out;
+}
+
+double num(const std::string& item, const std::string& s) {
+  char* end = nullptr;
+  const double x = std::strtod(s.c_str(), &end);
+  if (s.empty() || end == s.c_str() || *end != '\0' || !std::isfinite(x))
+    throw cli::UsageError(fmt::format("'{}': '{}' is not a finite number", item, s));
+  return x;
+}
+
+int count_of(const std::string& item, const std::string& s) {
+  const double c = num(item, s);
+  if (c < 1 || c != std::floor(c) || c > 1e6)
+    throw cli::UsageError(fmt::format("'{}': count '{}' must be an integer in 1..1000000", item, s));
+  return static_cast<int>(c);
+}
+
+std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ULL) {
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+// Interrupt flag set by SIGINT/SIGTERM during run_sweep.
+std::atomic<bool> g_interrupt{false};
+extern "C" void on_signal(int) { g_interrupt.store(true); }
+
+struct Interrupted {};
+
+std::string fmt_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const auto t = static_cast<long long>(s + 0.5);
+  if (t >= 3600) return fmt::format("{}h{:02}m", t / 3600, (t / 60) % 60);
+  if (t >= 60) return fmt::format("{}m{:02}s", t / 60, t % 60);
+  return fmt::format("{}s", t);
+}
+
+std::string fmt_rate(double r) {
+  if (r >= 1e6) return fmt::format("{:.2f}M", r / 1e6);
+  if (r >= 1e3) return fmt::format("{:.1f}k", r / 1e3);
+  return fmt::format("{:.0f}", r);
+}
+
+json hist_json(const Histogram& h) {
+  json j;
+  j["lo"] = h.lo;
+  j["hi"] = h.hi;
+  j["total"] = h.total;
+  j["below"] = h.below;
+  j["above"] = h.above;
+  std::vector<double> d(h.counts.size());
+  for (int b = 0; b < h.bins(); ++b) d[b] = h.density(b);
+  j["density"] = d;
+  return j;
+}
+
+std::string point_file_name(const SweepPoint& pt, bool index_in_name) {
+  return index_in_name ? fmt::format("p{:06}-{}.json", pt.index, pt.hash) : pt.hash + ".json";
+}
+
+void flatten_into(const json& j, const std::string& prefix, json& out) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (it->is_object()) flatten_into(*it, key, out);
+    else if (it->is_array()) out[key] = it->dump();
+    else out[key] = *it;
+  }
+}
+
+std::string csv_cell(const json& v) {
+  if (v.is_null()) return "";
+  if (v.is_string()) {
+    const std::string s = v.get<std::string>();
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string q = "\"";
+    for (char c : s) {
+      if (c == '"') q += '"';
+      q += c;
+    }
+    return q + "\"";
+  }
+  if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+  if (v.is_number_float()) return format_number(v.get<double>());
+  return v.dump();
+}
+
+}  // namespace
+
+std::vector<double> parse_number_list(const std::string& spec) {
+  std::vector<double> out;
+  if (spec.empty()) throw cli::UsageError("empty list of values");
+  for (const std::string& item : split(spec, ',')) {
+    if (item.empty()) throw cli::UsageError(fmt::format("'{}': empty item in the list", spec));
+    auto parts = split(item, ':');
+    const bool log = parts.size() == 4 && parts[0] == "log";
+    if (log) parts.erase(parts.begin());
+    if (parts.size() == 1 && !log) {
+      out.push_back(num(item, parts[0]));
+    } else if (parts.size() == 3) {
+      const double a = num(item, parts[0]), b = num(item, parts[1]);
+      const int n = count_of(item, parts[2]);
+      if (log && !(a > 0 && b > 0))
+        throw cli::UsageError(fmt::format("'{}': a log range needs start > 0 and stop > 0", item));
+      if (n == 1 && a != b)
+        throw cli::UsageError(fmt::format("'{}': count 1 needs start = stop", item));
+      for (int i = 0; i < n; ++i) {
+        const double t = n == 1 ? 0.0 : static_cast<double>(i) / (n - 1);
+        double x = log ? std::exp(std::log(a) + t * (std::log(b) - std::log(a))) : a + t * (b - a);
+        x = std::strtod(fmt::format("{:.6g}", x).c_str(), nullptr);  // clean labels: 6 significant digits
+        if (i == 0) x = a;
+        if (i == n - 1) x = b;
+        out.push_back(x);
+      }
+    } else {
+      throw cli::UsageError(fmt::format(
+          "'{}': an item must be a number, start:stop:count or log:start:stop:count", item));
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> parse_axis_values(const std::string& name, const std::string& spec) {
+  std::vector<std::string> out;
+  if (name == "law") {
+    if (spec == "all") {
+      for (Law l : kAllLaws)
+        if (l != Law::Random) out.emplace_back(law_name(l));
+      return out;
+    }
+    for (const auto& s : split(spec, ',')) {
+      if (!parse_law(s))
+        throw cli::UsageError(fmt::format("--law '{}': allowed: crc, vdrc, bizon, mcnamara-falcon, random, all", s));
+      out.push_back(s);
+    }
+    return out;
+  }
+  if (name == "r-pdf") return split(spec, ',');
+  if (name == "seed" || name == "n" || name == "samples-per-cycle" || name == "r-bins" || name == "v-bins") {
+    for (double x : parse_number_list(spec)) {
+      if (x != std::floor(x) || x < 0 || x > 1.8e19)
+        throw cli::UsageError(fmt::format("--{} '{}': {} is not a non-negative integer", name, spec, format_number(x)));
+      out.push_back(fmt::format("{:.0f}", x));
+    }
+    return out;
+  }
+  for (double x : parse_number_list(spec)) out.push_back(format_number(x));
+  return out;
+}
+
+std::string SweepPoint::label() const {
+  std::string s;
+  for (const auto& [k, v] : coords) s += (s.empty() ? "" : " ") + k + "=" + v;
+  return s.empty() ? "(single point)" : s;
+}
+
+std::string point_hash(const Params& p, const std::string& tag) {
+  json j = params_to_json(p);
+  // params_to_json gives only the bin count of a random law's PDF: hash the PDF itself too.
+  j["r_pdf_edges"] = p.r_pdf_edges;
+  j["r_pdf_density"] = p.r_pdf_density;
+  j["max_r_sequence"] = p.max_r_sequence;
+  j["tag"] = tag;
+  return fmt::format("{:016x}", fnv1a(j.dump()));
+}
+
+std::vector<SweepPoint> expand_grid(const Params& base, const std::vector<GridAxis>& axes) {
+  std::size_t total = 1;
+  for (const auto& a : axes) {
+    if (a.values.empty()) throw cli::UsageError(fmt::format("--{}: no values", a.name));
+    total *= a.values.size();
+    if (total > 10'000'000) throw cli::UsageError("the grid has more than 10^7 points");
+  }
+  std::vector<SweepPoint> pts;
+  pts.reserve(total);
+  std::vector<std::string> problems;
+  for (std::size_t idx = 0; idx < total; ++idx) {
+    SweepPoint pt;
+    pt.index = idx;
+    pt.params = base;
+    std::size_t rem = idx;
+    std::vector<std::size_t> sel(axes.size());
+    for (std::size_t a = axes.size(); a-- > 0;) {
+      sel[a] = rem % axes[a].values.size();
+      rem /= axes[a].values.size();
+    }
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      const std::string& v = axes[a].values[sel[a]];
+      cli::apply_option(pt.params, axes[a].name, v);
+      pt.coords.emplace_back(axes[a].name, v);
+    }
+    if (pt.params.law == Law::Random && pt.params.r_pdf_density.empty() && !pt.params.r_pdf.empty())
+      cli::load_r_pdf(pt.params);
+    for (const auto& e : pt.params.validate_all())
+      if (problems.size() < 10) problems.push_back(fmt::format("point {} ({}): {}", idx, pt.label(), e));
+    pt.hash = point_hash(pt.params);
+    pts.push_back(std::move(pt));
+  }
+  if (!problems.empty()) {
+    std::string msg = "invalid grid points:";
+    for (const auto& p : problems) msg += "\n  " + p;
+    throw cli::UsageError(msg);
+  }
+  return pts;
+}
+
+Shard parse_shard(const std::string& s) {
+  const auto slash = s.find('/');
+  auto bad = [&] { return cli::UsageError(fmt::format("--shard '{}': must be K/M with integers 1 <= K <= M", s)); };
+  if (slash == std::string::npos) throw bad();
+  char* e1 = nullptr;
+  char* e2 = nullptr;
+  const std::string a = s.substr(0, slash), b = s.substr(slash + 1);
+  const long k = std::strtol(a.c_str(), &e1, 10), m = std::strtol(b.c_str(), &e2, 10);
+  if (a.empty() || b.empty() || *e1 || *e2 || m < 1 || k < 1 || k > m || m > 1'000'000) throw bad();
+  return Shard{static_cast<int>(k), static_cast<int>(m)};
+}
+
+// ---------------------------------------------------------------------------------------------
+json point_record(const SweepPoint& pt, const RunResult& r) {
+  json j;
+  j["index"] = pt.index;
+  j["hash"] = pt.hash;
+  j["label"] = pt.label();
+  json g = json::object();
+  for (const auto& [k, v] : pt.coords) g[k] = v;
+  j["grid"] = g;
+  j["result"] = r.to_json();
+  if (r.measurement) {
+    const Measurement& m = *r.measurement;
+    j["pdf"] = {{"r", hist_json(m.r_all)},
+                {"r_pair", hist_json(m.r_pair)},
+                {"r_plate", hist_json(m.r_plate)},
+                {"v", hist_json(m.v_hist)}};
+  }
+  return j;
+}
+
+json run_point(const SweepPoint& pt, const RunOptions& opt) { return point_record(pt, run_protocol(pt.params, opt)); }
+
+namespace {
+
+void write_point_dir(const fs::path& dir, const json& rec) {
+  io::ensure_writable_dir(dir);
+  io::write_atomic(dir / "result.json", rec["result"].dump(2) + "\n");
+  if (!rec.contains("pdf")) return;
+  auto hist_csv = [](const json& h, const char* var) {
+    std::string s = fmt::format("{0}_lo,{0}_hi,density\n", var);
+    const double lo = h["lo"], hi = h["hi"];
+    const auto& d = h["density"];
+    const double w = d.empty() ? 0 : (hi - lo) / d.size();
+    for (std::size_t b = 0; b < d.size(); ++b)
+      s += fmt::format("{},{},{}\n", format_number(lo + b * w), format_number(lo + (b + 1) * w),
+                       format_number(d[b].get<double>()));
+    return s;
+  };
+  io::write_atomic(dir / "r_pdf.csv", hist_csv(rec["pdf"]["r"], "r"));
+  io::write_atomic(dir / "v_pdf.csv", hist_csv(rec["pdf"]["v"], "v"));
+}
+
+}  // namespace
+
+SweepOutcome run_sweep(const std::vector<SweepPoint>& points, const SweepOptions& opt) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  SweepOutcome out;
+  const PointRunner runner = opt.runner ? opt.runner : PointRunner(run_point);
+  const bool on_disk = !opt.out.empty();
+  const fs::path pdir = opt.out / "points";
+  if (on_disk) io::ensure_writable_dir(pdir);
+
+  // 1. Finished points are reused.
+  std::vector<json> records(points.size());
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    bool have = false;
+    if (on_disk) {
+      const fs::path f = pdir / point_file_name(points[i], opt.index_in_name);
+      std::error_code ec;
+      if (fs::is_regular_file(f, ec)) {
+        try {
+          json j = json::parse(io::read_file(f));
+          if (j.value("hash", "") == points[i].hash) {
+            j["index"] = points[i].index;  // a cache hit may come from another grid
+            j["label"] = points[i].label();
+            json g = json::object();
+            for (const auto& [k, v] : points[i].coords) g[k] = v;
+            j["grid"] = g;
+            records[i] = std::move(j);
+            have = true;
+          }
+        } catch (const std::exception&) {
+          have = false;  // unreadable (cannot happen with atomic writes): recompute
+        }
+      }
+    }
+    if (have) ++out.reused;
+    else todo.push_back(i);
+  }
+
+  // 2. Workers.
+  int jobs = opt.jobs > 0 ? opt.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  jobs = std::max(1, std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, todo.size()))));
+  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> done{0};
+  std::atomic<std::uint64_t> collisions{0};
+  std::mutex mu;  // guards records, out.errors, progress output
+  std::vector<std::atomic<double>> frac(static_cast<std::size_t>(jobs));
+  for (auto& f : frac) f.store(-1.0);
+  const bool tty = !opt.quiet && ::isatty(STDERR_FILENO);
+  const std::size_t n_todo = todo.size();
+
+  g_interrupt.store(false);
+  auto old_int = std::signal(SIGINT, on_signal);
+  auto old_term = std::signal(SIGTERM, on_signal);
+
+  auto status = [&](bool final_line) {
+    const double el = std::chrono::duration<double>(clock::now() - t0).count();
+    double partial = 0;
+    for (auto& f : frac) {
+      const double v = f.load();
+      if (v > 0) partial += v;
+    }
+    const double eq = static_cast<double>(done.load()) + partial;
+    const double rate = el > 0 ? static_cast<double>(collisions.load()) / el : 0;
+    const double eta = eq > 0 ? el * (static_cast<double>(n_todo) - eq) / eq : NAN;
+    const std::size_t all_done = done.load() + out.reused;
+    if (tty) {
+      const int width = 30;
+      const double f = points.empty() ? 1.0 : (static_cast<double>(out.reused) + eq) / points.size();
+      const int fill = std::clamp(static_cast<int>(f * width + 0.5), 0, width);
+      std::fprintf(stderr, "\r%s [%s%s] %zu/%zu points  %s coll/s  %s left   ", opt.label.c_str(),
+                   std::string(fill, '#').c_str(), std::string(width - fill, '.').c_str(), all_done, points.size(),
+                   fmt_rate(rate).c_str(), final_line ? "0s" : fmt_duration(eta).c_str());
+      if (final_line) std::fputc('\n', stderr);
+      std::fflush(stderr);
+    }
+  };
+
+  if (!opt.quiet && out.reused > 0)
+    std::fprintf(stderr, "%s: %zu of %zu points already finished in %s, %zu to run\n", opt.label.c_str(), out.reused,
+                 points.size(), opt.out.c_str(), n_todo);
+
+  auto worker = [&](int w) {
+    while (!g_interrupt.load()) {
+      const std::size_t k = next.fetch_add(1);
+      if (k >= todo.size()) break;
+      const std::size_t i = todo[k];
+      const SweepPoint& pt = points[i];
+      RunOptions ro;
+      ro.progress = [&, w](double f, const char*) {
+        frac[static_cast<std::size_t>(w)].store(f);
+        if (g_interrupt.load()) throw Interrupted{};
+      };
+      frac[static_cast<std::size_t>(w)].store(0.0);
+      try {
+        json rec = runner(pt, ro);
+        const std::uint64_t c = rec["result"].value("collisions", std::uint64_t{0}) +
+                                rec["result"].value("warmup_collisions", std::uint64_t{0});
+        if (on_disk) {
+          io::write_atomic(pdir / point_file_name(pt, opt.index_in_name), rec.dump() + "\n");
+          if (opt.point_dirs) write_point_dir(opt.out / fmt::format("point-{:06}", pt.index), rec);
+        }
+        collisions.fetch_add(c);
+        frac[static_cast<std::size_t>(w)].store(-1.0);
+        const std::size_t d = done.fetch_add(1) + 1;
+        std::lock_guard<std::mutex> lock(mu);
+        if (!opt.quiet && !tty) {
+          const double el = std::chrono::duration<double>(clock::now() - t0).count();
+          const double eta = el * static_cast<double>(n_todo - d) / static_cast<double>(d);
+          std::fprintf(stderr, "%s: %zu/%zu done  point %zu (%s)  %.1f s  %s coll/s  %s left\n", opt.label.c_str(),
+                       d + out.reused, points.size(), pt.index, pt.label().c_str(),
+                       rec["result"].value("wall_s", 0.0), fmt_rate(el > 0 ? collisions.load() / el : 0).c_str(),
+                       fmt_duration(eta).c_str());
+          for (const auto& wmsg : rec["result"].value("warnings", json::array()))
+            std::fprintf(stderr, "%s:   warning at point %zu: %s\n", opt.label.c_str(), pt.index,
+                         wmsg.get<std::string>().c_str());
+        }
+        records[i] = std::move(rec);
+      } catch (const Interrupted&) {
+        frac[static_cast<std::size_t>(w)].store(-1.0);
+        break;
+      } catch (const std::exception& e) {
+        frac[static_cast<std::size_t>(w)].store(-1.0);
+        std::lock_guard<std::mutex> lock(mu);
+        out.errors.push_back(fmt::format("point {} ({}): {}", pt.index, pt.label(), e.what()));
+        if (!opt.quiet)
+          std::fprintf(stderr, "%s%s: point %zu (%s) failed: %s\n", tty ? "\n" : "", opt.label.c_str(), pt.index,
+                       pt.label().c_str(), e.what());
+      }
+    }
+  };
+
+  std::vector<std::thread> threads;
+  std::atomic<bool> finished{false};
+  std::thread monitor;
+  if (tty && n_todo > 0)
+    monitor = std::thread([&] {
+      while (!finished.load()) {
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          status(false);
+        }
+        for (int t = 0; t < 5 && !finished.load(); ++t) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    });
+  for (int w = 0; w < jobs; ++w) threads.emplace_back(worker, w);
+  for (auto& t : threads) t.join();
+  finished.store(true);
+  if (monitor.joinable()) monitor.join();
+  if (tty && n_todo > 0) status(true);
+  std::signal(SIGINT, old_int);
+  std::signal(SIGTERM, old_term);
+  out.interrupted = g_interrupt.load();
+
+  for (auto& r : records)
+    if (!r.is_null()) out.records.push_back(std::move(r));
+  std::sort(out.records.begin(), out.records.end(),
+            [](const json& a, const json& b) { return a["index"].get<std::size_t>() < b["index"].get<std::size_t>(); });
+  out.computed = done.load();
+  out.collisions = collisions.load();
+  out.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+json flat_row(const json& rec) {
+  json row = json::object();
+  if (rec.contains("result")) flatten_into(rec["result"], "", row);
+  row["index"] = rec.value("index", std::size_t{0});
+  row["hash"] = rec.value("hash", "");
+  return row;
+}
+
+std::string rows_to_csv(const std::vector<json>& rows) {
+  std::vector<std::string> cols{"index", "hash"};
+  {
+    std::vector<std::string> rest;
+    for (const auto& r : rows)
+      for (auto it = r.begin(); it != r.end(); ++it)
+        if (it.key() != "index" && it.key() != "hash") rest.push_back(it.key());
+    std::sort(rest.begin(), rest.end());
+    rest.erase(std::unique(rest.begin(), rest.end()), rest.end());
+    cols.insert(cols.end(), rest.begin(), rest.end());
+  }
+  std::string s;
+  for (std::size_t c = 0; c < cols.size(); ++c) s += (c ? "," : "") + cols[c];
+  s += "\n";
+  for (const auto& r : rows) {
+    for (std::size_t c = 0; c < cols.size(); ++c) {
+      if (c) s += ",";
+      if (r.contains(cols[c])) s += csv_cell(r[cols[c]]);
+    }
+    s += "\n";
+  }
+  return s;
+}
+
+std::string rows_to_jsonl(const std::vector<json>& rows) {
+  std::string s;
+  for (const auto& r : rows) s += r.dump() + "\n";
+  return s;
+}
+
+std::vector<json> read_point_records(const fs::path& dir) {
+  std::vector<json> out;
+  const fs::path pdir = dir / "points";
+  std::error_code ec;
+  if (!fs::is_directory(pdir, ec)) throw std::runtime_error(fmt::format("{}: no points/ folder (not a sweep folder?)", dir.string()));
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(pdir, ec))
+    if (e.path().extension() == ".json" && e.path().filename().string()[0] != '.') files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    try {
+      out.push_back(json::parse(io::read_file(f)));
+    } catch (const json::exception& e) {
+      throw std::runtime_error(fmt::format("{}: not a point record: {}", f.string(), e.what()));
+    }
+  }
+  std::sort(out.begin(), out.end(),
+            [](const json& a, const json& b) { return a.value("index", 0ul) < b.value("index", 0ul); });
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+namespace {
+PlotHook& hook_storage() {
+  static PlotHook h;
+  return h;
+}
+}  // namespace
+void set_plot_hook(PlotHook hook) { hook_storage() = std::move(hook); }
+const PlotHook& plot_hook() { return hook_storage(); }
+
+json plot_to_json(const PlotDesc& p) {
+  json j;
+  j["title"] = p.title;
+  j["xlabel"] = p.xlabel;
+  j["ylabel"] = p.ylabel;
+  j["logx"] = p.logx;
+  j["logy"] = p.logy;
+  j["text"] = p.text;
+  j["series"] = json::array();
+  for (const auto& s : p.series)
+    j["series"].push_back({{"name", s.name}, {"x", s.x}, {"y", s.y}, {"yerr", s.yerr}, {"style", s.style}});
+  return j;
+}
+
+}  // namespace microbed::study
