@@ -1,0 +1,234 @@
+// The loop that owns the terminal: ncurses setup and teardown, signal handling, input, and blitting
+// the composed screen. Everything drawn comes from compose_screen (screen.cpp), a pure function.
+#include <langinfo.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <clocale>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <future>
+#include <string>
+
+#include <curses.h>
+
+#include "microbed/tui/app.hpp"
+#include "microbed/tui/save.hpp"
+#include "microbed/tui/screen.hpp"
+#include "microbed/tui/sim.hpp"
+#ifdef MICROBED_TUI_HAVE_RENDER
+#include "microbed/render/render.hpp"
+#endif
+
+namespace microbed::tui {
+
+namespace {
+
+std::atomic<int> g_stop_signal{0};
+std::atomic<bool> g_curses_active{false};
+
+void on_stop_signal(int sig) { g_stop_signal.store(sig); }
+
+void on_crash_signal(int sig) {
+  // Restore the terminal first (endwin is not async-signal-safe, but the process is going down and
+  // a wrecked terminal is worse), then die of the same signal so the exit status tells the truth.
+  if (g_curses_active.exchange(false)) {
+    endwin();
+    const char msg[] = "microbed explore: crashed on a signal; terminal restored\n";
+    (void)!write(STDERR_FILENO, msg, sizeof msg - 1);
+  }
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+void install_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: getch() returns at once
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGHUP, &sa, nullptr);
+  struct sigaction sc {};
+  sc.sa_handler = on_crash_signal;
+  sigemptyset(&sc.sa_mask);
+  sc.sa_flags = SA_RESETHAND;
+  for (int s : {SIGSEGV, SIGABRT, SIGBUS, SIGFPE, SIGILL}) sigaction(s, &sc, nullptr);
+}
+
+// The terminal session: endwin() on every way out of the scope.
+struct Curses {
+  Curses() {
+    initscr();
+    g_curses_active = true;
+    cbreak();
+    noecho();
+    nonl();
+    keypad(stdscr, TRUE);
+    curs_set(0);
+    timeout(10);  // getch() tick: 10 ms
+  }
+  ~Curses() {
+    if (g_curses_active.exchange(false)) endwin();
+  }
+};
+
+int colour_pair(Color c) { return static_cast<int>(c); }  // pairs 1..7 = Red..White
+
+}  // namespace
+
+ColourMode detect_colour_mode(bool has_colours, int colours, const char* no_color_env, bool forced_off) {
+  if (forced_off || (no_color_env && *no_color_env) || !has_colours || colours < 8) return ColourMode::None;
+  return colours >= 256 ? ColourMode::C256 : ColourMode::C8;
+}
+
+int run_dashboard(const Params& p, const DashboardOptions& o) {
+  std::setlocale(LC_ALL, "");
+  Style st;
+  st.utf8 = !o.ascii && std::strcmp(nl_langinfo(CODESET), "UTF-8") == 0;
+
+  SimOptions so;
+  so.speed = o.speed;
+  so.paused = o.paused;
+  Simulator sim(p, so);  // throws on bad parameters, before the terminal is touched
+
+  install_signals();
+  ColourMode mode = ColourMode::None;
+  int rc = 0;
+  {
+    Curses curses;
+    const char* no_color = std::getenv("NO_COLOR");
+    if (!o.no_colour && !(no_color && *no_color) && has_colors()) {
+      start_color();
+      use_default_colors();
+      mode = detect_colour_mode(true, COLORS, no_color, o.no_colour);
+      const short cols[] = {COLOR_RED, COLOR_GREEN, COLOR_YELLOW, COLOR_BLUE, COLOR_MAGENTA, COLOR_CYAN, COLOR_WHITE};
+      if (mode != ColourMode::None)
+        for (int k = 0; k < 7; ++k) init_pair(static_cast<short>(k + 1), cols[k], -1);
+    }
+    st.colour = mode != ColourMode::None;
+
+    sim.start();
+    ScreenState ss;
+    std::uint64_t seen_msg = 0;
+    using Clock = std::chrono::steady_clock;
+    auto last_draw = Clock::now() - std::chrono::seconds(1), fps_t0 = Clock::now();
+    int fps_frames = 0, save_k = 0;
+    const auto frame_dt = std::chrono::milliseconds(33);  // ~30 fps
+#ifdef MICROBED_TUI_HAVE_RENDER
+    std::future<std::string> png_job;
+#endif
+    bool quit = false;
+    while (!quit) {
+      const int ch = getch();
+      if (const int sig = g_stop_signal.load()) {
+        rc = 128 + sig;
+        break;
+      }
+      bool force = false;
+      auto f = sim.frame();
+      if (ch != ERR) {
+        force = true;
+        if (ch == KEY_RESIZE) {
+          // ncurses has updated LINES/COLS; the next draw lays out again.
+        } else if (ss.help) {
+          ss.help = false;  // any key closes the overlay (q too, without quitting)
+          if (ch == 'q' || ch == 'Q') quit = true;
+        } else {
+          const KeyResult k = map_key(ch);
+          switch (k.action) {
+            case UiAction::Quit: quit = true; break;
+            case UiAction::Help: ss.help = true; break;
+            case UiAction::CycleScale:
+              ss.scale = ss.scale == HeightScale::Follow ? HeightScale::Fixed
+                         : ss.scale == HeightScale::Fixed ? HeightScale::Log
+                                                          : HeightScale::Follow;
+              ss.message = std::string("column height scale: ") + height_scale_name(ss.scale);
+              ss.message_is_error = false;
+              break;
+            case UiAction::SaveData:
+              try {
+                const std::string path = save_frame(*f, o.out_dir, save_stem(++save_k));
+                ss.message = "saved " + path + " (+ .csv)";
+                ss.message_is_error = false;
+              } catch (const std::exception& ex) {
+                ss.message = std::string("save failed: ") + ex.what();
+                ss.message_is_error = true;
+              }
+              break;
+            case UiAction::SavePng:
+#ifdef MICROBED_TUI_HAVE_RENDER
+              if (png_job.valid()) {
+                ss.message = "still writing the previous PNG";
+              } else {
+                const std::string path = o.out_dir + "/" + save_stem(++save_k) + ".png";
+                png_job = std::async(std::launch::async, [snap = f->snap, path] {
+                  render::write_column_png(snap, path);
+                  return path;
+                });
+                ss.message = "writing " + path + " ...";
+              }
+#else
+              ss.message = "PNG snapshots need the renderer (this build has none)";
+#endif
+              ss.message_is_error = false;
+              break;
+            case UiAction::Command: sim.post(k.cmd); break;
+            case UiAction::None: break;
+          }
+        }
+      }
+      if (quit) break;
+#ifdef MICROBED_TUI_HAVE_RENDER
+      if (png_job.valid() && png_job.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+        try {
+          ss.message = "saved " + png_job.get();
+          ss.message_is_error = false;
+        } catch (const std::exception& ex) {
+          ss.message = std::string("PNG failed: ") + ex.what();
+          ss.message_is_error = true;
+        }
+        force = true;
+      }
+#endif
+      const auto now = Clock::now();
+      if (!force && now - last_draw < frame_dt) continue;
+      f = sim.frame();
+      if (f->message_id != seen_msg) {
+        seen_msg = f->message_id;
+        ss.message = f->message;
+        ss.message_is_error = false;
+      }
+      track_heights(ss, *f);
+      int rows = 0, cols = 0;
+      getmaxyx(stdscr, rows, cols);
+      const Grid g = compose_screen(*f, rows, cols, ss, st);
+      for (int y = 0; y < g.rows(); ++y)
+        for (int x = 0; x < g.cols(); ++x) {
+          const Cell& c = g.at(y, x);
+          attr_t a = A_NORMAL;
+          if (st.colour && c.fg != Color::Default) a |= COLOR_PAIR(colour_pair(c.fg));
+          if (c.bold) a |= A_BOLD;
+          if (c.reverse) a |= A_REVERSE;
+          attrset(a);
+          mvaddstr(y, x, c.ch.c_str());
+        }
+      attrset(A_NORMAL);
+      refresh();
+      last_draw = now;
+      ++fps_frames;
+      const double el = std::chrono::duration<double>(now - fps_t0).count();
+      if (el >= 1.0) {
+        ss.fps = fps_frames / el;
+        fps_frames = 0;
+        fps_t0 = now;
+      }
+    }
+    sim.stop();
+  }  // endwin
+  return rc;
+}
+
+}  // namespace microbed::tui

@@ -1,0 +1,47 @@
+#include "microbed/tui/cli.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+#include <CLI/CLI.hpp>
+
+#include "microbed/cli.hpp"
+#include "microbed/tui/app.hpp"
+
+namespace microbed::tui {
+
+int explore_main(int argc, char** argv) {
+  return cli::guarded_main("explore", [&]() -> int {
+    CLI::App app{"microbed explore: the live dashboard beside a running column (press ? inside for keys)"};
+    app.name("microbed explore");
+    cli::RunArgs args;
+    cli::add_run_options(app, args);
+    DashboardOptions o;
+    app.add_option("--speed", o.speed, "simulated plate cycles per wall second; 0 = as fast as possible")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
+    app.add_flag("--paused", o.paused, "start paused");
+    app.add_option("--out", o.out_dir, "folder for saved snapshots (p: PNG) and data (w: JSON + CSV)")
+        ->capture_default_str();
+    app.add_flag("--ascii", o.ascii, "ASCII only (default: braille and Unicode on UTF-8 terminals)");
+    app.add_flag("--no-colour,--no-color", o.no_colour, "monochrome (also when NO_COLOR is set)");
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+      return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+      return app.exit(e);
+    }
+    const Params p = cli::resolve(args);
+    if (!isatty(STDIN_FILENO) || !isatty(STDOUT_FILENO)) {
+      std::fputs("microbed explore: needs a terminal (stdin and stdout must be a TTY); "
+                 "use 'microbed run' for a headless run\n",
+                 stderr);
+      return 2;
+    }
+    return run_dashboard(p, o);
+  });
+}
+
+}  // namespace microbed::tui

@@ -1,0 +1,44 @@
+#pragma once
+// What the simulation thread publishes to the UI, ~25 times per wall second: an immutable Snapshot
+// plus the short histories the dashboard plots (space-time trace, observables against time) and the
+// runner's state. The UI only ever reads a shared_ptr<const Frame>.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "microbed/snapshot.hpp"
+
+namespace microbed::tui {
+
+// Rod heights at one sample time (for the space-time strip).
+struct TraceSample {
+  double t_cycles = 0;
+  double plate_z = 0;            // m
+  std::vector<double> z;         // m, bottom to top
+};
+
+// Running observables at one moment (for the time series), NaN where not yet defined.
+struct SeriesPoint {
+  double t_cycles = 0;
+  double lambda = 0, lambda_err = 0, zbar = 0, zbar_err = 0, tau_d_f = 0;
+};
+
+struct Frame {
+  Snapshot snap;
+  std::vector<TraceSample> trace;      // oldest first, at sample times
+  std::vector<SeriesPoint> series;     // oldest first, decimated when long
+  double stats_since_cycles = 0;       // time of the last statistics reset
+  std::uint64_t stats_epoch = 0;       // bumps at every statistics reset
+  double p_diss = 0;                   // W/kg since the reset
+  double tc_fraction = 0;              // TC-elastic collisions / collisions since the reset
+  bool paused = false;
+  double speed = 0;                    // target cycles per wall second; <= 0: as fast as possible
+  bool lagging = false;                // the engine cannot keep up with the target speed
+  double cycles_per_s = 0;             // measured simulated cycles per wall second
+  std::string message;                 // last change / error, shown on the message line
+  std::uint64_t message_id = 0;        // bumps whenever message changes
+  std::uint64_t frame_id = 0;
+  std::string error;                   // the engine failed (ValidationError etc.); it is paused
+};
+
+}  // namespace microbed::tui

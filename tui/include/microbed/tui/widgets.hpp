@@ -1,0 +1,68 @@
+#pragma once
+// The dashboard's panels as pure functions: data in, a Grid of cells out. No terminal involved, so
+// tests can read every panel as text.
+#include <string>
+#include <vector>
+
+#include "microbed/tui/frame.hpp"
+#include "microbed/tui/grid.hpp"
+
+namespace microbed::tui {
+
+enum class HeightScale { Follow, Fixed, Log };
+const char* height_scale_name(HeightScale s);
+
+struct Style {
+  bool utf8 = true;     // braille, block elements, box drawing, Greek letters
+  bool colour = true;   // colour hints (the blitter drops them on monochrome terminals)
+};
+
+// Height mapping shared by the column and the space-time strip: z (m) -> fraction 0 (bottom) .. 1.
+struct HeightMap {
+  HeightScale scale = HeightScale::Follow;
+  double lo = 0, hi = 1;  // m (for Log: lo is the reference, hi the top)
+  double frac(double z) const;
+  double inverse(double f) const;  // fraction -> z (m)
+};
+// The range to show: from just below the plate's lowest point to above the top rod (`top_m` is the
+// UI's smoothed or running maximum, m).
+HeightMap height_map(const Params& p, HeightScale s, double top_m);
+
+// Column panel (inside size h x w, no border): height axis in units of d, the plate, the rods
+// coloured by velocity (red up, blue down); several rods in one cell show their count.
+Grid draw_column(const Snapshot& s, const HeightMap& hm, int h, int w, const Style& st);
+
+// Space-time strip: heights of every rod (and the plate) against time, newest at the right, one
+// horizontal dot per sample. Braille (2x4 dots per cell) when utf8, else one character per cell.
+Grid draw_spacetime(const std::vector<TraceSample>& trace, const HeightMap& hm, int h, int w,
+                    const Style& st);
+
+// One observable as a labelled time series: a header line "name value ± err" and a line plot below
+// it with its y-range; `which` 0 = λ, 1 = Z̄, 2 = τ_D f.
+Grid draw_series(const std::vector<SeriesPoint>& series, int which, int h, int w, const Style& st);
+// All three observables stacked (or side by side when the panel is wide and short).
+Grid draw_observables(const std::vector<SeriesPoint>& series, int h, int w, const Style& st);
+
+// A histogram as vertical bars (1/8-cell blocks when utf8, '#' otherwise), resampled to the width;
+// `mark` (if finite) is drawn as a '|' column; the bottom line labels the range.
+// x_lo/x_hi restrict the range shown (NaN = the histogram's range).
+Grid draw_histogram(const Histogram& hgm, int h, int w, const Style& st, double mark,
+                    double x_lo, double x_hi, const std::string& label);
+// The r range worth showing: from the lowest occupied bin (rounded down to 0.05) to 1.
+void r_view_range(const Histogram& hgm, double& lo, double& hi);
+
+// The status line (exactly `w` cells).
+std::string status_text(const Frame& f, bool utf8);
+// Short form of g_scale: "1", "1e-2", ...
+std::string g_label(double g_scale);
+// Keys and what they do, one per line ("key  description"); the help overlay shows them all.
+const std::vector<std::pair<std::string, std::string>>& key_help();
+Grid draw_help(int h, int w, const Style& st);
+// "terminal too small: need W×H" screen.
+Grid draw_too_small(int rows, int cols, int need_rows, int need_cols, bool utf8);
+
+// Compact number formatting (3 significant digits, k/M suffixes for counts).
+std::string fmt_count(double x);
+std::string fmt_num(double x, int sig = 3);
+
+}  // namespace microbed::tui
