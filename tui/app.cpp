@@ -116,7 +116,7 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
     using Clock = std::chrono::steady_clock;
     auto last_draw = Clock::now() - std::chrono::seconds(1), fps_t0 = Clock::now();
     int fps_frames = 0, save_k = 0;
-    const auto frame_dt = std::chrono::milliseconds(33);  // ~30 fps
+    const auto frame_dt = std::chrono::milliseconds(25);  // checked every ~10 ms tick: ~30 fps
 #ifdef MICROBED_TUI_HAVE_RENDER
     std::future<std::string> png_job;
 #endif

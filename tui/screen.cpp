@@ -75,7 +75,7 @@ Grid compose_screen(const Frame& f, int rows, int cols, const ScreenState& s, co
     const Rect& r = L.hist_v;
     draw_box(g, r.y, r.x, r.h, r.w, "PDF of v (m/s)", st.utf8);
     g.blit(r.y + 1, r.x + 1,
-           draw_histogram(f.snap.v_hist, r.h - 2, r.w - 2, st, 0.0, NAN, NAN, "v"));
+           draw_histogram(f.snap.v_hist, r.h - 2, r.w - 2, st, 0.0, NAN, NAN, ""));
   }
   {
     const Rect& r = L.hist_r;
@@ -85,7 +85,7 @@ Grid compose_screen(const Frame& f, int rows, int cols, const ScreenState& s, co
     char title[64];
     std::snprintf(title, sizeof title, "PDF of r (| CRC r_c=%.2f)", p.r_c);
     draw_box(g, r.y, r.x, r.h, r.w, title, st.utf8);
-    g.blit(r.y + 1, r.x + 1, draw_histogram(f.snap.r_hist, r.h - 2, r.w - 2, st, p.r_c, lo, hi, "r"));
+    g.blit(r.y + 1, r.x + 1, draw_histogram(f.snap.r_hist, r.h - 2, r.w - 2, st, p.r_c, lo, hi, ""));
   }
 
   // Message line.

@@ -336,11 +336,13 @@ Grid draw_histogram(const Histogram& hgm, int h, int w, const Style& st, double 
   }
   static const char* kBlocks[9] = {" ", "▁", "▂", "▃", "▄", "▅", "▆", "▇", "█"};
   const int mark_col = std::isfinite(mark) && mark >= lo && mark <= hi
-                           ? std::min(w - 1, static_cast<int>((mark - lo) / cw))
+                           ? std::min(w - 1, static_cast<int>(std::floor((mark - lo) / cw + 1e-9)))
                            : -1;
+  // Bars fill rows 1..ph-1; row 0 carries the peak density.
+  const int bar_rows = ph - 1;
   for (int k = 0; k < w; ++k) {
-    const double level = peak > 0 ? dens[static_cast<size_t>(k)] / peak * ph * 8 : 0;
-    for (int r = 0; r < ph; ++r) {
+    const double level = peak > 0 ? dens[static_cast<size_t>(k)] / peak * bar_rows * 8 : 0;
+    for (int r = 0; r < bar_rows; ++r) {
       const int row = ph - 1 - r;
       const int fill = std::clamp(static_cast<int>(std::lround(level - r * 8.0)), 0, 8);
       if (st.utf8) {
@@ -353,10 +355,16 @@ Grid draw_histogram(const Histogram& hgm, int h, int w, const Style& st, double 
   }
   g.put(0, 0, "peak " + fmt_num(peak), Color::Default);
   if (mark_col >= 0) {
-    std::string ms = fmt_num(mark);
-    int x = mark_col + 1;
-    if (x + display_width(ms) > w) x = mark_col - display_width(ms);
-    g.put(1, std::max(x, 0), ms, Color::Red, true);
+    // Bars in the marked column turn red; its value goes on the bottom line when there is room.
+    for (int r = 1; r < ph; ++r)
+      if (g.at(r, mark_col).ch != " ") g.at(r, mark_col).fg = Color::Red;
+    const std::string ms = fmt_num(mark);
+    const int mw = display_width(ms);
+    int x = std::clamp(mark_col - mw / 2, 0, w - mw);
+    bool free = true;
+    for (int k = x - 1; k <= x + mw; ++k)
+      if (k >= 0 && k < w && g.at(h - 1, k).ch != " ") free = false;
+    if (free) g.put(h - 1, x, ms, Color::Red, true);
   }
   return g;
 }

@@ -1,0 +1,225 @@
+// The dashboard's simulation runner, driven without its thread (run_for) and with it.
+#include <doctest/doctest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "microbed/engine.hpp"
+#include "microbed/io.hpp"
+#include "microbed/tui/save.hpp"
+#include "microbed/tui/sim.hpp"
+
+using namespace microbed;
+using namespace microbed::tui;
+
+namespace {
+Params quick() {
+  Params p = scenario::paper_default();  // N=10, VDRC, Γ=10, 1e-4 g
+  p.g_scale = 1.0;                          // short periods: many cycles per test second
+  return p;
+}
+}  // namespace
+
+TEST_CASE("command rules: g ladder, law cycle, speed ladder") {
+  CHECK(next_g_scale(1.0, 1) == 1e-2);
+  CHECK(next_g_scale(1e-4, 1) == 1.0);
+  CHECK(next_g_scale(1.0, -1) == 1e-4);
+  CHECK(next_g_scale(3e-3, 1) == 1e-3);  // off the ladder: to the nearest rung first
+  Law l = Law::Crc;
+  for (int k = 0; k < 5; ++k) l = next_law(l, 1);
+  CHECK(l == Law::Crc);
+  CHECK(next_law(Law::Crc, -1) == Law::Random);
+  CHECK(next_law(Law::Vdrc, 1) == Law::Bizon);
+  CHECK(next_speed(5, 1) == 10);
+  CHECK(next_speed(0.1, -1) == 0.1);
+  CHECK(next_speed(1000, 1) == 0.0);  // flat out
+  CHECK(next_speed(0.0, -1) == 1000);
+  CHECK(next_speed(0.0, 1) == 0.0);
+  Histogram h(0, 1, 4);
+  Params p;
+  CHECK_FALSE(random_pdf_from(h, p));
+  h.counts = {0, 0, 1, 3};
+  h.total = 4;
+  REQUIRE(random_pdf_from(h, p));
+  CHECK(p.r_pdf_edges.size() == 5);
+  CHECK(p.r_pdf_density[3] == doctest::Approx(3.0));  // 3/4 over a bin of 0.25
+}
+
+TEST_CASE("simulator: runs, samples at sample times, publishes observables") {
+  SimOptions o;
+  o.speed = 0;  // flat out
+  Simulator sim(quick(), o);
+  auto f0 = sim.frame();
+  REQUIRE(f0);
+  CHECK(f0->snap.t_cycles == 0);
+  sim.run_for(0.3);
+  auto f = sim.frame();
+  CHECK(f->snap.t_cycles > 5);
+  CHECK(f->snap.samples > 50);
+  CHECK(f->trace.size() > 50);
+  CHECK(f->series.size() > 10);
+  CHECK(std::isfinite(f->snap.lambda));
+  CHECK(f->snap.lambda > 0);
+  CHECK(std::isfinite(f->snap.tau_d_f));
+  CHECK(f->snap.tau_d_f > 0);
+  CHECK(f->snap.v_hist.total > 0);
+  CHECK(f->snap.r_hist.total > 0);
+  // Samples are exactly 1/10 cycle apart.
+  for (size_t k = 1; k < f->trace.size(); ++k)
+    CHECK(f->trace[k].t_cycles - f->trace[k - 1].t_cycles == doctest::Approx(0.1).epsilon(1e-9));
+  CHECK(f->frame_id > f0->frame_id);
+}
+
+TEST_CASE("simulator: a parameter change applies, keeps the rods, restarts statistics and says so") {
+  SimOptions o;
+  o.speed = 0;
+  Simulator sim(quick(), o);
+  sim.run_for(0.2);
+  const auto before = sim.frame();
+  sim.post({Cmd::Gamma, 1.0});
+  sim.run_for(0.01);
+  const auto after = sim.frame();
+  CHECK(after->snap.params.gamma == doctest::Approx(11.0));
+  CHECK(after->message.find("Gamma -> 11.00") != std::string::npos);
+  CHECK(after->message.find("statistics restarted") != std::string::npos);
+  CHECK(after->message_id > before->message_id);
+  CHECK(after->stats_epoch > before->stats_epoch);
+  CHECK(after->stats_since_cycles >= before->snap.t_cycles);
+  CHECK(after->snap.t_cycles >= before->snap.t_cycles);  // same column, time goes on
+  CHECK(after->snap.samples < before->snap.samples);
+
+  sim.post({Cmd::GScale, 1});
+  sim.post({Cmd::N, 2});
+  sim.post({Cmd::Restitution, -0.02});
+  sim.post({Cmd::Tc, 10});
+  sim.run_for(0.05);
+  const auto p = sim.frame()->snap.params;
+  CHECK(p.g_scale == 1e-2);
+  CHECK(p.n == 12);
+  CHECK(sim.frame()->snap.z.size() == 12);
+  CHECK(p.eps == doctest::Approx(0.90));
+  CHECK(p.tc == doctest::Approx(1e-4));
+}
+
+TEST_CASE("simulator: every law, random from the measured r histogram") {
+  SimOptions o;
+  o.speed = 0;
+  Simulator sim(quick(), o);
+  sim.run_for(0.2);
+  REQUIRE(sim.frame()->snap.r_hist.total > 0);
+  std::vector<Law> seen;
+  for (int k = 0; k < 5; ++k) {
+    sim.post({Cmd::Law, 1});
+    sim.run_for(0.05);
+    seen.push_back(sim.frame()->snap.params.law);
+    CHECK(sim.frame()->error.empty());
+  }
+  CHECK(seen == std::vector<Law>{Law::Bizon, Law::McNamaraFalcon, Law::Random, Law::Crc, Law::Vdrc});
+  // Right after a change the r histogram is empty: random is skipped with a message.
+  sim.post({Cmd::Law, -1});  // vdrc -> crc
+  sim.post({Cmd::Law, -1});  // crc -> random: no histogram yet -> skipped to mcnamara-falcon
+  sim.run_for(0.0);
+  CHECK(sim.frame()->snap.params.law == Law::McNamaraFalcon);
+  CHECK(sim.frame()->message.find("random skipped") != std::string::npos);
+}
+
+TEST_CASE("simulator: pause, one event, one cycle, reset, new seed, speed") {
+  SimOptions o;
+  o.speed = 0;
+  o.paused = true;
+  Simulator sim(quick(), o);
+  sim.run_for(0.05);
+  CHECK(sim.frame()->snap.t_cycles == 0);
+  CHECK(sim.frame()->paused);
+  for (int k = 0; k < 20 && sim.frame()->snap.t_cycles == 0; ++k) {
+    sim.post({Cmd::StepEvent});
+    sim.run_for(0.0);
+  }
+  const double t1 = sim.frame()->snap.t_cycles;
+  CHECK(t1 > 0);
+  CHECK(sim.frame()->message.find("one event") != std::string::npos);
+  sim.post({Cmd::StepCycle});
+  sim.run_for(0.2);
+  CHECK(sim.frame()->snap.t_cycles == doctest::Approx(1.0));
+  CHECK(sim.frame()->paused);
+  sim.post({Cmd::TogglePause});
+  sim.run_for(0.1);
+  CHECK_FALSE(sim.frame()->paused);
+  CHECK(sim.frame()->snap.t_cycles > 1.0);
+  sim.post({Cmd::ResetStats});
+  sim.run_for(0.0);
+  CHECK(sim.frame()->message.find("reset - statistics restarted") != std::string::npos);
+  const auto seed0 = sim.frame()->snap.params.seed;
+  sim.post({Cmd::TogglePause});
+  sim.post({Cmd::NewSeed});
+  sim.run_for(0.0);
+  CHECK(sim.frame()->message.find("fresh column") != std::string::npos);
+  CHECK(sim.frame()->trace.empty());
+  CHECK(sim.frame()->snap.params.seed != seed0);
+  CHECK(sim.frame()->snap.t_cycles < 0.5);  // a fresh column from t = 0
+  sim.post({Cmd::FlatOut});
+  sim.run_for(0.0);
+  CHECK(sim.frame()->speed == 5);
+  sim.post({Cmd::Speed, 1});
+  sim.run_for(0.0);
+  CHECK(sim.frame()->speed == 10);
+}
+
+TEST_CASE("simulator: speed limit holds, and the thread answers a command within 100 ms flat out") {
+  {
+    SimOptions o;
+    o.speed = 20;
+    Simulator sim(quick(), o);
+    sim.start();
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    const double t = sim.frame()->snap.t_cycles;
+    sim.stop();
+    CHECK(t > 5);
+    CHECK(t < 15);
+  }
+  SimOptions o;
+  o.speed = 0;
+  Params p = quick();
+  p.n = 30;  // dense and busy
+  Simulator sim(p, o);
+  sim.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  double worst = 0;
+  for (int k = 0; k < 5; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto id = sim.frame()->message_id;
+    sim.post({Cmd::Gamma, 0.1});
+    while (sim.frame()->message_id == id) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    worst = std::max(worst, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  MESSAGE("worst command latency flat out: " << worst * 1e3 << " ms");
+  CHECK(worst < 0.1);
+  CHECK(sim.frame()->snap.params.gamma == doctest::Approx(10.5));
+  sim.stop();
+}
+
+TEST_CASE("save: JSON and CSV of the current frame") {
+  SimOptions o;
+  o.speed = 0;
+  Simulator sim(quick(), o);
+  sim.run_for(0.2);
+  const auto f = sim.frame();
+  const auto dir = std::filesystem::temp_directory_path() / "microbed-tui-save-test";
+  std::filesystem::remove_all(dir);
+  const std::string path = save_frame(*f, dir.string(), "t");
+  const auto j = nlohmann::json::parse(io::read_file(path));
+  CHECK(j["params"]["gamma"] == 10.0);
+  CHECK(j["params"]["law"] == "vdrc");
+  CHECK(j["observables"]["lambda"].get<double>() == doctest::Approx(f->snap.lambda));
+  CHECK(j["pdf_r"]["density"].size() == static_cast<size_t>(f->snap.r_hist.bins()));
+  CHECK(j["state"]["z_m"].size() == 10);
+  const std::string csv = io::read_file(dir / "t.csv");
+  CHECK(csv.rfind("t_cycles,lambda,lambda_err,zbar,zbar_err,tau_d_f\n", 0) == 0);
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == static_cast<long>(f->series.size()) + 1);
+  std::filesystem::remove_all(dir);
+  CHECK(save_stem(3).rfind("explore-", 0) == 0);
+}
