@@ -89,14 +89,22 @@ std::string fmt_rate(double r) {
 }
 
 json hist_json(const Histogram& h) {
+  // Only the bins from the first to the last non-empty one are stored ("first" = index of the first
+  // stored bin): PDFs of r with fine bins over [0,1] are mostly empty.
   json j;
   j["lo"] = h.lo;
   j["hi"] = h.hi;
+  j["bins"] = h.bins();
   j["total"] = h.total;
   j["below"] = h.below;
   j["above"] = h.above;
-  std::vector<double> d(h.counts.size());
-  for (int b = 0; b < h.bins(); ++b) d[b] = h.density(b);
+  int first = 0, last = h.bins() - 1;
+  while (first <= last && h.counts[first] == 0) ++first;
+  while (last >= first && h.counts[last] == 0) --last;
+  if (first > last) first = 0, last = -1;
+  std::vector<double> d;
+  for (int b = first; b <= last; ++b) d.push_back(h.density(b));
+  j["first"] = first;
   j["density"] = d;
   return j;
 }
@@ -282,6 +290,20 @@ json point_record(const SweepPoint& pt, const RunResult& r) {
   return j;
 }
 
+HistView hist_view(const json& h) {
+  HistView v;
+  v.lo = h.value("lo", 0.0);
+  v.hi = h.value("hi", 1.0);
+  const auto& d = h["density"];
+  v.bins = h.value("bins", static_cast<int>(d.size()));
+  v.total = h.value("total", std::uint64_t{0});
+  v.density.assign(static_cast<std::size_t>(std::max(0, v.bins)), 0.0);
+  const int first = h.value("first", 0);
+  for (std::size_t b = 0; b < d.size(); ++b)
+    if (first + static_cast<int>(b) < v.bins) v.density[first + b] = d[b].is_number() ? d[b].get<double>() : 0.0;
+  return v;
+}
+
 json run_point(const SweepPoint& pt, const RunOptions& opt) { return point_record(pt, run_protocol(pt.params, opt)); }
 
 namespace {
@@ -292,12 +314,9 @@ void write_point_dir(const fs::path& dir, const json& rec) {
   if (!rec.contains("pdf")) return;
   auto hist_csv = [](const json& h, const char* var) {
     std::string s = fmt::format("{0}_lo,{0}_hi,density\n", var);
-    const double lo = h["lo"], hi = h["hi"];
-    const auto& d = h["density"];
-    const double w = d.empty() ? 0 : (hi - lo) / d.size();
-    for (std::size_t b = 0; b < d.size(); ++b)
-      s += fmt::format("{},{},{}\n", format_number(lo + b * w), format_number(lo + (b + 1) * w),
-                       format_number(d[b].get<double>()));
+    const HistView v = hist_view(h);
+    for (int b = 0; b < v.bins; ++b)
+      s += fmt::format("{},{},{}\n", format_number(v.edge(b)), format_number(v.edge(b + 1)), format_number(v.density[b]));
     return s;
   };
   io::write_atomic(dir / "r_pdf.csv", hist_csv(rec["pdf"]["r"], "r"));

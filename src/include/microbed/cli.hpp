@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -42,6 +43,9 @@ void apply_toml_file(Params& p, const std::string& path);
 std::string preset_path(const std::string& name);
 // Read a PDF of r from CSV (columns r_lo,r_hi,density or r,density); throws UsageError.
 void load_r_pdf(Params& p);
+// Parse argv into app. Returns an exit status when the command must stop (help printed: 0; a parse
+// error printed as one line: 2), nothing when it should go on.
+std::optional<int> parse(CLI::App& app, int argc, char** argv, const char* cmd);
 // Run `body` and map exceptions to exit codes: UsageError/CLI11 errors -> 2 with one line.
 int guarded_main(const char* command, const std::function<int()>& body);
 // The assets folder (presets, colour maps, shaders).

@@ -36,7 +36,7 @@ struct Collision {
   double v_rel;       // |relative normal speed| at impact, m/s
   double r;           // restitution applied (1 if TC-elastic); 0 for a landing that came to rest
   bool tc_elastic;    // the TC guard made it elastic
-  bool rested;        // it ended in resting contact (r is then the effective 0)
+  bool rested;        // it ended in resting contact or a sticky merge (r is then the effective 0)
 };
 
 class CollisionObserver {
@@ -53,6 +53,7 @@ struct Counters {
   std::uint64_t stack = 0;           // rod on the resting stack (counted as rod-rod)
   std::uint64_t tc_elastic = 0;      // collisions the TC guard made elastic
   std::uint64_t resting = 0;         // landings that ended in resting contact
+  std::uint64_t sticky = 0;          // free pairs merged in lasting contact (TC and slow)
   std::uint64_t releases = 0;        // release events of the resting stack
   std::uint64_t search_steps = 0;    // conservative-advancement steps of the plate search
   double w_plate_net = 0;            // net work of the plate (incl. on resting rods), J/kg
@@ -135,6 +136,9 @@ class Engine {
   EventKind do_base(double t);
   void do_pair(int k, double t);
   void do_release(double t);
+  int cluster_bottom(int i) const;   // lowest rod of the free body containing rod i
+  int cluster_top(int i) const;      // highest rod of the free body containing rod i
+  void dissolve(int lo, int hi, double t);  // break the bodies in [lo, hi] into free rods
   void rebase();
   double restitution(double v_rel, double t, int a, int b, bool& tc);
   double rod_energy(int i, double t) const;
@@ -142,10 +146,12 @@ class Engine {
 
   Params p_;
   double g_, a0_, omega_, period_, aw_, aw2_, m_bound_, vc_, tc_, v_rest_;
+  bool merge_ = true;
   RestitutionLaw law_;
   Rng rng_;
   std::vector<Rod> rods_;
   std::vector<double> t_last_;
+  std::vector<std::uint8_t> bond_;    // bond_[k]: rods k and k+1 move as one rigid cluster
   std::vector<double> e_join_;        // energy of each resting rod when it came to rest
   int n_rest_ = 0;
   double rest_since_ = 0;             // when n_rest_ last changed (s since epoch)

@@ -17,6 +17,10 @@ inline constexpr double kPi = 3.14159265358979323846;
 enum class Law { Crc, Vdrc, Bizon, McNamaraFalcon, Random };
 std::string_view law_name(Law law);
 std::optional<Law> parse_law(std::string_view s);
+// What a collision flagged by the TC guard (within t_c of the last one) does.
+//  merge:   lasting contact: free bodies merge into a rigid cluster, a body on the pushing base rests on it
+//  elastic: the pure TC model of Luding & McNamara (r = 1)
+enum class Contact { Merge, Elastic };
 inline constexpr Law kAllLaws[] = {Law::Crc, Law::Vdrc, Law::Bizon, Law::McNamaraFalcon, Law::Random};
 
 struct Params {
@@ -36,6 +40,7 @@ struct Params {
   std::string r_pdf;             // CSV file with P(r) for law random
   std::vector<double> r_pdf_edges;    // alternatively, the PDF itself: bin edges (size k+1) ...
   std::vector<double> r_pdf_density;  // ... and densities (size k); filled from r_pdf when read
+  Contact contact = Contact::Merge;  // contact model for TC-flagged collisions (see Contact)
   bool validate = false;         // check invariants after every event
   int r_bins = 200;              // bins of the r PDFs over [0,1]
   int v_bins = 200;              // bins of the velocity PDF

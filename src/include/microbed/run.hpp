@@ -17,7 +17,7 @@ struct RunResult {
   double tau_d_f = 0, tau_d_f_err = 0, mean_energy = 0, power_in = 0, power_diss = 0;
   double mean_r = 0, mean_r_pair = 0, mean_r_plate = 0;
   std::uint64_t collisions = 0, pair_collisions = 0, plate_collisions = 0, stack_collisions = 0;
-  std::uint64_t tc_elastic = 0, resting_events = 0, samples = 0, warmup_collisions = 0;
+  std::uint64_t tc_elastic = 0, resting_events = 0, merges = 0, samples = 0, warmup_collisions = 0;
   double tc_elastic_fraction = 0, contact_time_fraction = 0;
   double sim_time_s = 0, wall_s = 0, collisions_per_s = 0;
   double worst_ledger_error = 0;

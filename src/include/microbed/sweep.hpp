@@ -73,8 +73,18 @@ inline bool in_shard(std::size_t index, const Shard& s) {
 // Running
 // A point's record: {"index", "hash", "label", "grid": {opt: text}, "result": RunResult::to_json(),
 // "pdf": {"r", "r_pair", "r_plate", "v"}, ...runner extras}. pdf entries are
-// {"lo","hi","density":[...],"total"}.
+// {"lo","hi","bins","total","below","above","first","density":[...]} with only the bins first.. of
+// the non-empty range stored; hist_view() gives the full histogram back.
 using PointRunner = std::function<nlohmann::json(const SweepPoint&, const RunOptions&)>;
+struct HistView {
+  double lo = 0, hi = 1;
+  int bins = 0;
+  std::uint64_t total = 0;
+  std::vector<double> density;  // all bins, unit area over [lo, hi]
+  double width() const { return bins ? (hi - lo) / bins : 0; }
+  double edge(int b) const { return lo + b * width(); }
+};
+HistView hist_view(const nlohmann::json& pdf_entry);
 // run_protocol + the record above.
 nlohmann::json run_point(const SweepPoint& pt, const RunOptions& opt);
 // The record of an already computed result (used by run_point and by runners that post-process).

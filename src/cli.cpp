@@ -1,0 +1,306 @@
+#include "microbed/cli.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "microbed/engine.hpp"
+
+namespace microbed::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct OptSpec {
+  const char* name;
+  const char* type;
+  const char* help;
+};
+// Every run option: name (without dashes), type shown in --help, description with unit and default.
+const OptSpec kOpts[] = {
+    {"n", "INT", "number of rods N (default 10)"},
+    {"law", "LAW", "restitution law: crc, vdrc, bizon, mcnamara-falcon, random (default vdrc)"},
+    {"r", "R", "CRC restitution r_c for law crc, in [0,1] (default 0.92)"},
+    {"eps", "EPS", "ε, restitution at and above v_c, in (0,1] (default 0.92)"},
+    {"vc", "M/S", "v_c, material velocity scale in m/s (default sqrt(g0 d) = 0.313; independent of g)"},
+    {"gamma", "GAMMA", "Γ = A0 ω² / g, dimensionless (default 10)"},
+    {"g-scale", "G", "g / g0 with g0 = 9.8 m/s² (default 1e-4)"},
+    {"a0", "D", "plate amplitude A0 in units of d = 0.01 m (default 1; 0 = still plate)"},
+    {"cycles", "CYCLES", "measurement length T in plate cycles (default 5000)"},
+    {"warmup", "COLL", "warm-up in collisions per rod (default 30000)"},
+    {"samples-per-cycle", "INT", "samples per plate cycle (default 10)"},
+    {"tc", "S", "TC-model contact duration t_c in s; 0 disables the guard (default 1e-5)"},
+    {"contact", "MODEL", "contact model for TC-flagged collisions: merge (rigid clusters, resting) or elastic (pure TC) (default merge)"},
+    {"seed", "INT", "random seed: initial state and law random (default 1)"},
+    {"r-pdf", "FILE", "CSV PDF of r for law random (columns r_lo,r_hi,density or r,density)"},
+    {"r-bins", "INT", "bins of the PDFs of r over [0,1] (default 200)"},
+    {"v-bins", "INT", "bins of the PDF of v (default 200)"},
+    {"v-range", "M/S", "PDF of v over ±v-range m/s; 0 = automatic ±4 A0ω (default 0)"},
+};
+
+bool known_option(const std::string& name) {
+  for (const auto& o : kOpts)
+    if (name == o.name) return true;
+  return name == "validate";
+}
+
+double parse_double(const std::string& name, const std::string& s) {
+  const char* b = s.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double x = std::strtod(b, &end);
+  if (s.empty() || end == b || *end != '\0')
+    throw UsageError(fmt::format("--{} '{}': not a number", name, s));
+  if (!std::isfinite(x) || errno == ERANGE)
+    throw UsageError(fmt::format("--{} '{}': must be a finite number", name, s));
+  return x;
+}
+
+long long parse_int(const std::string& name, const std::string& s, long long lo, long long hi) {
+  long long x = 0;
+  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), x);
+  if (s.empty() || ec == std::errc::invalid_argument || ptr != s.data() + s.size())
+    throw UsageError(fmt::format("--{} '{}': not an integer", name, s));
+  if (ec == std::errc::result_out_of_range || x < lo || x > hi)
+    throw UsageError(fmt::format("--{} {}: must be an integer in {}..{}", name, s, lo, hi));
+  return x;
+}
+
+std::string node_text(const toml::node& node, const std::string& file, const std::string& key) {
+  if (auto v = node.as_integer()) return std::to_string(v->get());
+  if (auto v = node.as_floating_point()) return fmt::format("{}", v->get());
+  if (auto v = node.as_string()) return v->get();
+  if (auto v = node.as_boolean()) return v->get() ? "true" : "false";
+  throw UsageError(fmt::format("{}: key '{}' must be a number, a string or a boolean", file, key));
+}
+
+}  // namespace
+
+void add_run_options(CLI::App& app, RunArgs& args) {
+  for (const auto& o : kOpts) {
+    const std::string name = o.name;
+    app.add_option_function<std::string>(
+           "--" + name, [&args, name](const std::string& s) { args.given[name] = s; }, o.help)
+        ->type_name(o.type);
+  }
+  app.add_option("--preset", args.preset,
+                 "a preset from assets/presets (e.g. paper-default, paper-crc, hard-regime)")
+      ->type_name("NAME");
+  app.add_option("--config", args.config, "a TOML file setting any run option (command line wins)")
+      ->type_name("FILE");
+  app.add_flag("--validate", args.validate, "check every invariant after every event (slow)");
+}
+
+void apply_option(Params& p, const std::string& name, const std::string& v) {
+  if (name == "n") p.n = static_cast<int>(parse_int(name, v, -1'000'000'000LL, 1'000'000'000LL));
+  else if (name == "law") {
+    const auto l = parse_law(v);
+    if (!l) throw UsageError(fmt::format("--law '{}': allowed: crc, vdrc, bizon, mcnamara-falcon, random", v));
+    p.law = *l;
+  } else if (name == "contact") {
+    if (v == "merge") p.contact = Contact::Merge;
+    else if (v == "elastic") p.contact = Contact::Elastic;
+    else throw UsageError(fmt::format("--contact '{}': allowed: merge, elastic", v));
+  } else if (name == "r") p.r_c = parse_double(name, v);
+  else if (name == "eps") p.eps = parse_double(name, v);
+  else if (name == "vc") p.v_c = parse_double(name, v);
+  else if (name == "gamma") p.gamma = parse_double(name, v);
+  else if (name == "g-scale") p.g_scale = parse_double(name, v);
+  else if (name == "a0") p.a0 = parse_double(name, v);
+  else if (name == "cycles") p.cycles = parse_double(name, v);
+  else if (name == "warmup") p.warmup = parse_double(name, v);
+  else if (name == "samples-per-cycle") p.samples_per_cycle = static_cast<int>(parse_int(name, v, -1'000'000'000LL, 1'000'000'000LL));
+  else if (name == "tc") p.tc = parse_double(name, v);
+  else if (name == "seed") {
+    if (!v.empty() && v[0] == '-') throw UsageError(fmt::format("--seed {}: must be an integer >= 0", v));
+    std::uint64_t x = 0;
+    const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+    if (v.empty() || ec != std::errc() || ptr != v.data() + v.size())
+      throw UsageError(fmt::format("--seed '{}': must be an integer in 0..18446744073709551615", v));
+    p.seed = x;
+  } else if (name == "r-pdf") {
+    if (v.empty()) throw UsageError("--r-pdf '': needs a file name");
+    p.r_pdf = v;
+    p.r_pdf_edges.clear();
+    p.r_pdf_density.clear();
+  } else if (name == "r-bins") p.r_bins = static_cast<int>(parse_int(name, v, 1, 1'000'000));
+  else if (name == "v-bins") p.v_bins = static_cast<int>(parse_int(name, v, 1, 1'000'000));
+  else if (name == "v-range") p.v_range = parse_double(name, v);
+  else if (name == "validate") {
+    if (v == "true" || v == "1") p.validate = true;
+    else if (v == "false" || v == "0") p.validate = false;
+    else throw UsageError(fmt::format("validate '{}': must be true or false", v));
+  } else
+    throw UsageError(fmt::format("unknown option '{}'", name));
+}
+
+void apply_toml_file(Params& p, const std::string& path) {
+  if (!fs::is_regular_file(path)) throw UsageError(fmt::format("--config {}: no such file", path));
+  toml::table tbl;
+  try {
+    tbl = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw UsageError(fmt::format("{}:{}:{}: malformed TOML: {}", path, e.source().begin.line,
+                                 e.source().begin.column, e.description()));
+  }
+  const fs::path base = fs::path(path).parent_path();
+  for (const auto& [k, node] : tbl) {
+    std::string key(k.str());
+    for (auto& ch : key)
+      if (ch == '_') ch = '-';
+    if (key == "description" || key == "name") continue;
+    if (!known_option(key))
+      throw UsageError(fmt::format("{}: unknown key '{}' (keys are the run options, e.g. gamma, g-scale, law)",
+                                   path, key));
+    std::string val = node_text(node, path, key);
+    if (key == "r-pdf" && fs::path(val).is_relative()) val = (base / val).string();
+    try {
+      apply_option(p, key, val);
+    } catch (const UsageError& e) {
+      throw UsageError(fmt::format("{}: {}", path, e.what()));
+    }
+  }
+}
+
+std::string assets_dir() {
+  if (const char* e = std::getenv("MICROBED_ASSETS"); e && *e) return e;
+  if (fs::is_directory(MICROBED_ASSETS_DIR)) return MICROBED_ASSETS_DIR;
+  return "assets";
+}
+
+std::string preset_path(const std::string& name) {
+  const fs::path dir = fs::path(assets_dir()) / "presets";
+  const fs::path f = dir / (name + ".toml");
+  if (fs::is_regular_file(f)) return f.string();
+  std::string known;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().extension() == ".toml") known += (known.empty() ? "" : ", ") + e.path().stem().string();
+  throw UsageError(fmt::format("--preset '{}': unknown; known presets: {}", name, known.empty() ? "(none)" : known));
+}
+
+void load_r_pdf(Params& p) {
+  if (p.r_pdf.empty() || !p.r_pdf_density.empty()) return;
+  std::ifstream in(p.r_pdf);
+  if (!in) throw UsageError(fmt::format("--r-pdf {}: cannot read the file", p.r_pdf));
+  std::string line;
+  std::vector<std::vector<double>> rows;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<double> row;
+    std::stringstream ss(line);
+    std::string cell;
+    bool numeric = true;
+    while (std::getline(ss, cell, ',')) {
+      char* end = nullptr;
+      const double x = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str()) {
+        numeric = false;
+        break;
+      }
+      row.push_back(x);
+    }
+    if (!numeric) {
+      if (rows.empty()) continue;  // a header line
+      throw UsageError(fmt::format("--r-pdf {}:{}: not a number in '{}'", p.r_pdf, lineno, line));
+    }
+    for (double x : row)
+      if (!std::isfinite(x)) throw UsageError(fmt::format("--r-pdf {}:{}: non-finite value", p.r_pdf, lineno));
+    rows.push_back(row);
+  }
+  if (rows.empty()) throw UsageError(fmt::format("--r-pdf {}: no data rows", p.r_pdf));
+  const size_t cols = rows[0].size();
+  for (const auto& r : rows)
+    if (r.size() != cols) throw UsageError(fmt::format("--r-pdf {}: rows have different numbers of columns", p.r_pdf));
+  std::vector<double> edges, dens;
+  if (cols >= 3) {  // r_lo, r_hi, density
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (i > 0 && std::fabs(rows[i][0] - rows[i - 1][1]) > 1e-12)
+        throw UsageError(fmt::format("--r-pdf {}: bins must be contiguous (r_lo of a row = r_hi of the previous)", p.r_pdf));
+      if (i == 0) edges.push_back(rows[i][0]);
+      edges.push_back(rows[i][1]);
+      dens.push_back(rows[i][2]);
+    }
+  } else if (cols == 2) {  // r (bin centre, uniform spacing), density
+    if (rows.size() < 2) throw UsageError(fmt::format("--r-pdf {}: need at least two rows of r,density", p.r_pdf));
+    const double h = rows[1][0] - rows[0][0];
+    if (!(h > 0)) throw UsageError(fmt::format("--r-pdf {}: r must increase", p.r_pdf));
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (i > 0 && std::fabs(rows[i][0] - rows[i - 1][0] - h) > 1e-9 * std::max(1.0, h) + 1e-12)
+        throw UsageError(fmt::format("--r-pdf {}: r must be uniformly spaced in the r,density form", p.r_pdf));
+      edges.push_back(rows[i][0] - 0.5 * h);
+      dens.push_back(rows[i][1]);
+    }
+    edges.push_back(rows.back()[0] + 0.5 * h);
+    if (edges.front() < 0 && edges.front() > -1e-9) edges.front() = 0;
+    if (edges.back() > 1 && edges.back() < 1 + 1e-9) edges.back() = 1;
+  } else {
+    throw UsageError(fmt::format("--r-pdf {}: need columns r_lo,r_hi,density or r,density", p.r_pdf));
+  }
+  p.r_pdf_edges = edges;
+  p.r_pdf_density = dens;
+}
+
+Params resolve(const RunArgs& args) {
+  Params p;
+  if (!args.preset.empty()) apply_toml_file(p, preset_path(args.preset));
+  if (!args.config.empty()) apply_toml_file(p, args.config);
+  for (const auto& [k, v] : args.given) apply_option(p, k, v);
+  if (args.validate) p.validate = true;
+  if (p.law == Law::Random) load_r_pdf(p);
+  const auto errs = p.validate_all();
+  if (!errs.empty()) throw UsageError(errs.front());
+  return p;
+}
+
+std::optional<int> parse(CLI::App& app, int argc, char** argv, const char* cmd) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::fputs(app.help().c_str(), stdout);
+    return 0;
+  } catch (const CLI::CallForAllHelp&) {
+    std::fputs(app.help("", CLI::AppFormatMode::All).c_str(), stdout);
+    return 0;
+  } catch (const CLI::CallForVersion&) {
+    std::printf("microbed %s\n", MICROBED_VERSION);
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    std::string msg = e.what();
+    for (auto& ch : msg)
+      if (ch == '\n') ch = ' ';
+    std::fprintf(stderr, "microbed %s: %s (see microbed %s --help)\n", cmd, msg.c_str(), cmd);
+    return 2;
+  }
+  return std::nullopt;
+}
+
+int guarded_main(const char* command, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "microbed %s: %s\n", command, e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "microbed %s: %s\n", command, e.what());
+    return 2;
+  } catch (const ValidationError& e) {
+    std::fprintf(stderr, "microbed %s: validation failed: %s\n", command, e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "microbed %s: %s\n", command, e.what());
+    return 1;
+  }
+}
+
+}  // namespace microbed::cli

@@ -1,0 +1,538 @@
+// The event loop of the vibrated column.
+//
+// ## Why the plate root search cannot miss a root
+//
+// The lowest free rod b flies freely above the "base": the plate, or the top of the resting stack that
+// rides it (rods 0..b-1). The gap F(t) = z_b(t) - (d/2 + b d) - A0 sin(ωt) has F'' = -g + A0ω² sin(ωt),
+// so F'' >= -M with M = g + A0ω². From any time t with F(t) >= 0,
+//     F(t + s) >= F(t) + F'(t) s - M s²/2,
+// and the right-hand side stays positive for s < s* = (F' + sqrt(F'² + 2 M F)) / M. No root of F lies in
+// (t, t + s*): t + s* is a guaranteed lower bound of the next root (conservative advancement). The base
+// slot of the scheduler holds such a bound; when it reaches the top of the queue it is refined (one
+// "search step"), unless another event touched rod b first, which restarts the search from that event.
+// The sequence of bounds increases monotonically to the first root and never passes it, grazing roots
+// included: a grazing root is a root, and every bound is below it. We accept a root when F <= ftol
+// (round-off scale) with F' < 0 (approaching). A point with F <= ftol and F' >= 0 is contact without
+// approach: if F'' < 0 there (the base pushes) it is a landing at zero speed and the rod comes to rest;
+// otherwise the gap opens.
+//
+// The take-off after resting contact is the one point where F = F' = F'' = 0 and s* = 0. There we know
+// more: F'' > 0 while sin(ωt) > 1/Γ, so F > 0 until the phase π - asin(1/Γ); the search restarts there.
+//
+// ## Resting contact and the resting stack
+//
+// A landing whose rebound would come back within t_c (the rebound flight 2u'/|F''| < t_c, u' the
+// outgoing relative speed) while the base pushes (F'' < 0) ends in resting contact: the rod rides the
+// base, its remaining relative kinetic energy counted as dissipated. Rods in resting contact form the
+// resting stack (rods 0..n_rest-1, touching, riding the plate rigidly). A rod landing on the stack top
+// collides with it as with the plate (the stack is held by the plate, which has infinite mass); with the
+// rule above it can join the stack. The stack leaves the plate when the plate's acceleration falls below
+// -g (sin ωt = 1/Γ, rising): every contact force in it turns tensile at that instant, so the whole stack
+// becomes free rods with equal velocities and zero gaps, which then move together exactly. This replaces
+// the TC-elastic chatter (~1/t_c collisions per contact) of dense, weakly driven columns.
+//
+// ## Ties and stale events
+//
+// See scheduler.hpp: one prediction per slot, overwritten when a rod changes; ties go to the lower slot.
+#include "microbed/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+namespace microbed {
+
+namespace {
+constexpr double kNever = Scheduler::kNever;
+constexpr std::uint32_t kMaxSearchSteps = 100000;  // a search that long is a bug, not physics
+std::string join_lines(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : "; ") + x;
+  return s;
+}
+}  // namespace
+
+Engine::Engine(const Params& p) { reconfigure(p); }
+
+void Engine::reconfigure(const Params& p) {
+  const auto errs = p.validate_all();
+  if (!errs.empty()) throw std::invalid_argument(join_lines(errs));
+  const bool keep = !rods_.empty() && p.n == p_.n;
+  std::vector<double> z, v;
+  double tcyc = 0;
+  if (keep) {
+    state(z, v);
+    tcyc = time_cycles();
+  }
+  p_ = p;
+  g_ = p.g();
+  a0_ = p.a0_m();
+  omega_ = p.omega();
+  period_ = 2 * kPi / omega_;
+  aw_ = a0_ * omega_;
+  aw2_ = a0_ * omega_ * omega_;
+  m_bound_ = g_ + aw2_;
+  vc_ = p.vc();
+  tc_ = p.tc;
+  v_rest_ = 1e-9 * std::sqrt(g_ * kD);
+  merge_ = p.contact == Contact::Merge;
+  law_ = RestitutionLaw(p);
+  if (!keep) {
+    reset(p.seed);
+    return;
+  }
+  // Keep the rods (all free, at the positions and velocities they had) and the time in cycles.
+  rng_.reseed(p.seed);
+  const double t_rel_cycles = tcyc - std::floor(tcyc);
+  epoch_ = static_cast<std::int64_t>(std::floor(tcyc));
+  now_ = t_rel_cycles * period_;
+  for (int i = 0; i < p_.n; ++i) rods_[i] = {z[i], v[i], now_};
+  std::fill(t_last_.begin(), t_last_.end(), -kNever);
+  std::fill(bond_.begin(), bond_.end(), 0);
+  n_rest_ = 0;
+  rest_since_ = now_;
+  // A rod pushed below the new plate position is lifted onto it (reported as a reconfiguration, not a
+  // collision; the energy reference restarts with the counters anyway).
+  for (int i = 0; i < p_.n; ++i) {
+    const double floor_z = plate_z_at(now_) + 0.5 * kD + i * kD;
+    const double prev = i > 0 ? rods_[i - 1].z + kD : floor_z;
+    rods_[i].z = std::max({rods_[i].z, floor_z, prev});
+  }
+  sched_.resize(kPair0 + std::max(0, p_.n - 1));
+  for (int k = 0; k + 1 < p_.n; ++k) schedule_pair(k);
+  schedule_base_from(now_);
+  sched_.set(kRelease, kNever);
+  reset_counters();
+  last_event_t_ = now_;
+}
+
+void Engine::reset(std::uint64_t seed) {
+  rng_.reseed(seed);
+  const int n = p_.n;
+  rods_.assign(n, Rod{0, 0, 0});
+  t_last_.assign(n, -kNever);
+  e_join_.assign(n, 0.0);
+  bond_.assign(std::max(n, 1), 0);
+  // A stacked column with small random gaps (up to 0.1 d each) and small random velocities
+  // (up to ±0.1 A0ω, or ±0.1 sqrt(g d) for a still plate), at t = 0 with the plate at z0 = 0.
+  const double vs = 0.1 * (aw_ > 0 ? aw_ : std::sqrt(g_ * kD));
+  double z = 0.5 * kD;
+  for (int i = 0; i < n; ++i) {
+    z += 0.1 * kD * rng_.uniform();
+    rods_[i] = {z, vs * (2 * rng_.uniform() - 1), 0.0};
+    z += kD;
+  }
+  n_rest_ = 0;
+  epoch_ = 0;
+  now_ = 0;
+  rest_since_ = 0;
+  search_steps_since_hit_ = 0;
+  sched_.resize(kPair0 + std::max(0, n - 1));
+  for (int k = 0; k + 1 < n; ++k) schedule_pair(k);
+  schedule_base_from(0.0);
+  sched_.set(kRelease, kNever);
+  reset_counters();
+  last_event_t_ = 0;
+}
+
+void Engine::reset_counters() {
+  c_ = Counters{};
+  rest_since_ = now_;
+  e_start_ = energy();
+  for (int k = 0; k < n_rest_; ++k) e_join_[k] = rod_energy(k, now_);
+  worst_ledger_ = 0;
+}
+
+// ---- kinematics -------------------------------------------------------------------------------
+
+double Engine::plate_z_at(double t) const { return a0_ * std::sin(omega_ * t); }
+double Engine::plate_v_at(double t) const { return aw_ * std::cos(omega_ * t); }
+double Engine::plate_a_at(double t) const { return -aw2_ * std::sin(omega_ * t); }
+
+double Engine::zat(int i, double t) const {
+  if (i < n_rest_) return plate_z_at(t) + 0.5 * kD + i * kD;
+  const Rod& r = rods_[i];
+  const double dt = t - r.t;
+  return r.z + dt * (r.v - 0.5 * g_ * dt);
+}
+
+double Engine::vat(int i, double t) const {
+  if (i < n_rest_) return plate_v_at(t);
+  const Rod& r = rods_[i];
+  return r.v - g_ * (t - r.t);
+}
+
+void Engine::set_free(int i, double t, double z, double v) { rods_[i] = {z, v, t}; }
+
+double Engine::rod_energy(int i, double t) const {
+  const double v = vat(i, t);
+  return 0.5 * v * v + g_ * (zat(i, t) - i * kD - 0.5 * kD);
+}
+
+double Engine::time_cycles() const { return static_cast<double>(epoch_) + now_ / period_; }
+double Engine::time_s() const { return static_cast<double>(epoch_) * period_ + now_; }
+double Engine::plate_z() const { return plate_z_at(now_); }
+double Engine::plate_v() const { return plate_v_at(now_); }
+double Engine::plate_phase() const {
+  double ph = std::fmod(omega_ * now_, 2 * kPi);
+  return ph < 0 ? ph + 2 * kPi : ph;
+}
+
+void Engine::state(std::vector<double>& z, std::vector<double>& v) const {
+  z.resize(p_.n);
+  v.resize(p_.n);
+  for (int i = 0; i < p_.n; ++i) {
+    z[i] = zat(i, now_);
+    v[i] = vat(i, now_);
+  }
+}
+
+double Engine::energy() const {
+  double e = 0;
+  for (int i = 0; i < p_.n; ++i) e += rod_energy(i, now_);
+  return e;
+}
+
+double Engine::plate_work_net() const {
+  double w = c_.w_plate_net;
+  for (int k = 0; k < n_rest_; ++k) w += rod_energy(k, now_) - e_join_[k];
+  return w;
+}
+
+double Engine::rest_time_rods() const { return c_.rest_time_rods + n_rest_ * (now_ - rest_since_); }
+
+// ---- prediction -------------------------------------------------------------------------------
+
+double Engine::pair_time(int k) const {
+  if (k < n_rest_ || bond_[k]) return kNever;  // inside the stack, or the stack top (the base event handles it)
+  const double t = now_;
+  const double dv = vat(k, t) - vat(k + 1, t);
+  if (!(dv > 0)) return kNever;
+  const double gap = zat(k + 1, t) - zat(k, t) - kD;
+  return t + std::max(gap, 0.0) / dv;
+}
+
+void Engine::schedule_pair(int k) {
+  if (k < 0 || k + 1 >= p_.n) return;
+  sched_.set(kPair0 + k, pair_time(k));
+}
+
+void Engine::schedule_base_from(double t_from) {
+  search_steps_since_hit_ = 0;
+  sched_.set(kBase, n_rest_ < p_.n ? t_from : kNever);
+}
+
+double Engine::next_phase_time(double phase) const {
+  // First t >= now_ with ωt ≡ phase (mod 2π).
+  const double two_pi = 2 * kPi;
+  double k = std::ceil((omega_ * now_ - phase) / two_pi);
+  double t = (phase + two_pi * k) / omega_;
+  if (t < now_) t += period_;
+  return t;
+}
+
+void Engine::schedule_release() {
+  if (n_rest_ == 0 || p_.gamma <= 1.0 || a0_ <= 0) {
+    sched_.set(kRelease, kNever);
+    return;
+  }
+  sched_.set(kRelease, next_phase_time(std::asin(1.0 / p_.gamma)));
+}
+
+double Engine::restitution(double v_rel, double t, int a, int b, bool& tc) {
+  tc = (t - t_last_[a] < tc_) || (b >= 0 && t - t_last_[b] < tc_);
+  return tc ? 1.0 : law_(v_rel, rng_);
+}
+
+// ---- events -----------------------------------------------------------------------------------
+
+EventKind Engine::do_base(double t) {
+  const int b = n_rest_;
+  const double zb = zat(b, t);
+  const double off = 0.5 * kD + b * kD;
+  const double F = zb - off - plate_z_at(t);
+  const double V = plate_v_at(t);
+  const double vb = vat(b, t);
+  const double dF = vb - V;
+  const double ftol = 1e-13 + 1e-15 * std::fabs(zb);
+  const double ddF = -g_ + aw2_ * std::sin(omega_ * t);
+  if (F > ftol || (dF >= 0 && !(ddF < 0 && dF < v_rest_))) {
+    // No collision here: refine the lower bound.
+    if (++search_steps_since_hit_ > kMaxSearchSteps)
+      throw ValidationError(fmt::format(
+          "plate root search did not converge after {} steps at t = {} cycles (rod {}, F = {:.3e} m, "
+          "F' = {:.3e} m/s)",
+          kMaxSearchSteps, time_cycles(), b, F, dF));
+    double s;
+    if (F <= ftol && ddF > 0 && p_.gamma > 1) {
+      // Gap opening from contact (take-off): F stays > 0 while sin(ωt) > 1/Γ.
+      const double turn = next_phase_time(kPi - std::asin(1.0 / p_.gamma));
+      s = std::max(turn - t, 0.0);
+      if (s <= 0) s = (dF + std::sqrt(dF * dF + 2 * m_bound_ * std::max(F, 0.0))) / m_bound_;
+    } else {
+      s = (dF + std::sqrt(dF * dF + 2 * m_bound_ * std::max(F, 0.0))) / m_bound_;
+    }
+    ++c_.search_steps;
+    sched_.set(kBase, t + s);
+    return EventKind::Search;
+  }
+  // A collision with the base (plate for b == 0, the resting stack's top otherwise).
+  const double u = std::max(-dF, 0.0);  // approach speed
+  bool tc = false;
+  const double r = restitution(u, t, b, b - 1, tc);
+  const double u_out = r * u;
+  // Resting contact: the base pushes (F'' < 0) and either the rebound would return within t_c, or the
+  // guard flags a lasting contact (contact model `merge`).
+  const bool rest = ddF < 0 && (u_out < v_rest_ || 2 * u_out < -ddF * tc_ || (tc && merge_));
+  const EventKind kind = b == 0 ? EventKind::Plate : EventKind::Stack;
+  ++c_.collisions;
+  ++(b == 0 ? c_.plate : c_.stack);
+  if (tc) ++c_.tc_elastic;
+  t_last_[b] = t;
+  if (b > 0) t_last_[b - 1] = t;
+  const int top = cluster_top(b);  // the lowest free body: rods b..top (a cluster when top > b)
+  if (rest) {
+    ++c_.resting;
+    // The whole body comes to rest on the base. Energy of each rod before (its actual position) and
+    // after (snapped onto the base, moving with it) goes into the plate's net work.
+    double e_before = 0;
+    for (int q = b; q <= top; ++q) e_before += rod_energy(q, t);
+    c_.rest_time_rods += n_rest_ * (t - rest_since_);
+    rest_since_ = t;
+    for (int q = b; q < top; ++q) bond_[q] = 0;
+    n_rest_ = top + 1;
+    double e_after = 0;
+    for (int q = b; q <= top; ++q) {
+      e_join_[q] = rod_energy(q, t);
+      e_after += e_join_[q];
+      t_last_[q] = t;
+    }
+    c_.w_plate_net += e_after - e_before;
+    c_.d_plate += 0.5 * (top - b + 1) * u * u;
+    for (int q = b; q <= top && q + 1 < p_.n; ++q) sched_.set(kPair0 + q, kNever);
+    if (b == 0) schedule_release();
+    schedule_base_from(t);
+  } else if (tc && merge_) {
+    // A lasting contact that cannot rest (the base pulls away faster than g): the body rebounds as a
+    // whole, elastically (the TC rule), so the contact does not chatter in zero time.
+    const double v_new = V + u_out;
+    const double m = top - b + 1;
+    c_.w_plate_net += 0.5 * m * (v_new * v_new - vb * vb);
+    c_.d_plate += 0.5 * m * (u * u - u_out * u_out);
+    for (int q = b; q <= top; ++q) set_free(q, t, zat(q, t), v_new);
+    schedule_pair(top);
+    schedule_base_from(t);
+  } else {
+    // The body breaks up: rod b rebounds, the rods above keep their velocity and the impulse travels up
+    // by ordinary collisions at zero gap.
+    const double v_new = V + u_out;
+    c_.w_plate_net += 0.5 * (v_new * v_new - vb * vb);
+    c_.d_plate += 0.5 * (u * u - u_out * u_out);
+    dissolve(b, top, t);
+    set_free(b, t, zb, v_new);
+    for (int q = b; q <= top; ++q) schedule_pair(q);
+    schedule_base_from(t);
+  }
+  if (obs_) obs_->on_collision(Collision{kind, b, time_cycles(), u, rest ? 0.0 : r, tc, rest});
+  return kind;
+}
+
+int Engine::cluster_bottom(int i) const {
+  while (i > n_rest_ && bond_[i - 1]) --i;
+  return i;
+}
+int Engine::cluster_top(int i) const {
+  while (i + 1 < p_.n && bond_[i]) ++i;
+  return i;
+}
+
+void Engine::dissolve(int lo, int hi, double t) {
+  for (int q = lo; q <= hi; ++q) {
+    if (q < hi) bond_[q] = 0;
+    set_free(q, t, zat(q, t), vat(q, t));
+  }
+}
+
+void Engine::do_pair(int k, double t) {
+  const int i = k, j = k + 1;
+  const double vi = vat(i, t), vj = vat(j, t);
+  const double delta = vi - vj;
+  if (!(delta > 0)) {  // round-off made it non-approaching: re-predict
+    schedule_pair(k);
+    return;
+  }
+  bool tc = false;
+  double r = restitution(delta, t, i, j, tc);
+  const int lo = cluster_bottom(i), hi = cluster_top(j);
+  // Lasting contact (contact model `merge`): a collision within t_c of the last one (the TC guard's
+  // case) merges the two bodies into one rigid cluster (completely inelastic, momentum conserved);
+  // with the model `elastic` it is elastic, the pure TC model. Any other collision breaks the bodies
+  // up and is an ordinary binary collision of rods i and j; the impulse then travels through the
+  // former cluster by collisions at zero gap.
+  const bool stick = tc && merge_;
+  if (stick) {
+    ++c_.sticky;
+    const double ma = i - lo + 1, mb = hi - j + 1;
+    const double vm = (ma * vi + mb * vj) / (ma + mb);
+    for (int q = lo; q <= hi; ++q) set_free(q, t, zat(q, t), vm);  // exactly equal velocities
+    for (int q = lo; q < hi; ++q) bond_[q] = 1;
+    c_.d_pair += 0.5 * (ma * mb / (ma + mb)) * delta * delta;
+    r = 0;
+  } else {
+    dissolve(lo, hi, t);
+    const double h = 0.5 * (1 + r) * delta;
+    set_free(i, t, zat(i, t), vi - h);
+    set_free(j, t, zat(j, t), vj + h);
+    c_.d_pair += 0.25 * (1 - r * r) * delta * delta;
+  }
+  ++c_.collisions;
+  ++c_.pair;
+  if (tc) ++c_.tc_elastic;
+  t_last_[i] = t_last_[j] = t;
+  if (lo == n_rest_)
+    schedule_base_from(t);
+  else
+    schedule_pair(lo - 1);
+  for (int q = lo; q <= hi; ++q) schedule_pair(q);
+  if (obs_) obs_->on_collision(Collision{EventKind::Pair, i, time_cycles(), delta, r, tc, stick});
+}
+
+void Engine::do_release(double t) {
+  const int nr = n_rest_;
+  const double V = plate_v_at(t);
+  const double zp = plate_z_at(t);
+  for (int k = 0; k < nr; ++k) {
+    const double z = zp + 0.5 * kD + k * kD;
+    c_.w_plate_net += 0.5 * V * V + g_ * (z - k * kD - 0.5 * kD) - e_join_[k];
+    set_free(k, t, z, V);
+  }
+  c_.rest_time_rods += nr * (t - rest_since_);
+  rest_since_ = t;
+  n_rest_ = 0;
+  ++c_.releases;
+  sched_.set(kRelease, kNever);
+  for (int k = 0; k < nr; ++k) schedule_pair(k);
+  // Rod 0 leaves with F = F' = F'' = 0: no root before the phase π - asin(1/Γ) (see the top of the file).
+  schedule_base_from(next_phase_time(kPi - std::asin(1.0 / p_.gamma)));
+}
+
+EventKind Engine::step() {
+  const int slot = sched_.top();
+  const double t = sched_.top_time();
+  if (t == kNever) return EventKind::None;
+  if (p_.validate && t < last_event_t_ - 1e-12 * std::max(1.0, std::fabs(t)))
+    throw ValidationError(fmt::format("event order violated: t = {:.17g} s after {:.17g} s (slot {})", t,
+                                      last_event_t_, slot));
+  last_event_t_ = t;
+  now_ = t;
+  ++c_.events;
+  EventKind kind;
+  if (slot == kBase) {
+    kind = do_base(t);
+  } else if (slot == kRelease) {
+    do_release(t);
+    kind = EventKind::Release;
+  } else {
+    do_pair(slot - kPair0, t);
+    kind = EventKind::Pair;
+  }
+  if (now_ > kRebaseCycles * period_) rebase();
+  if (p_.validate) validate_after(now_);
+  return kind;
+}
+
+void Engine::advance_to_cycles(double t_cycles) {
+  for (;;) {
+    const double target = (t_cycles - static_cast<double>(epoch_)) * period_;
+    if (sched_.top_time() > target) {
+      if (target > now_) now_ = target;
+      break;
+    }
+    step();
+  }
+  if (now_ > kRebaseCycles * period_) rebase();
+}
+
+void Engine::advance_collisions(std::uint64_t count) {
+  const std::uint64_t target = c_.collisions + count;
+  while (c_.collisions < target)
+    if (step() == EventKind::None) break;
+}
+
+void Engine::rebase() {
+  const double shift = kRebaseCycles * period_;
+  for (auto& r : rods_) r.t -= shift;
+  for (auto& t : t_last_) t -= shift;
+  rest_since_ -= shift;
+  now_ -= shift;
+  last_event_t_ -= shift;
+  sched_.shift(shift);
+  epoch_ += kRebaseCycles;
+}
+
+// ---- validating mode --------------------------------------------------------------------------
+
+void Engine::check_invariants() const { validate_after(now_); }
+
+void Engine::validate_after(double t) const {
+  const int n = p_.n;
+  double zprev = 0;
+  for (int i = 0; i < n; ++i) {
+    const double z = zat(i, t), v = vat(i, t);
+    if (!std::isfinite(z) || !std::isfinite(v))
+      throw ValidationError(fmt::format("non-finite state: rod {} z = {} v = {} at t = {} cycles", i, z, v,
+                                        time_cycles()));
+    const double tol = 1e-10 + 1e-12 * std::fabs(z);
+    if (i == 0) {
+      const double F = z - 0.5 * kD - plate_z_at(t);
+      if (F < -tol)
+        throw ValidationError(fmt::format("rod 0 below the plate by {:.3e} m at t = {} cycles", -F,
+                                          time_cycles()));
+    } else {
+      const double gap = z - zprev - kD;
+      if (gap < -tol)
+        throw ValidationError(fmt::format("overlap of rods {} and {} by {:.3e} m at t = {} cycles", i - 1, i,
+                                          -gap, time_cycles()));
+    }
+    zprev = z;
+  }
+  // Energy ledger: E(now) - E(start) = W_plate,net - D_rod-rod.
+  const double e = energy();
+  const double w = plate_work_net();
+  const double err = (e - e_start_) - (w - c_.d_pair);
+  const double scale = std::fabs(e) + std::fabs(e_start_) + std::fabs(w) + c_.d_pair + c_.d_plate +
+                       n * g_ * kD * 1e-6;
+  const double rel = std::fabs(err) / scale;
+  worst_ledger_ = std::max(worst_ledger_, rel);
+  if (!(rel < 1e-9))
+    throw ValidationError(fmt::format("energy ledger off by {:.3e} J/kg (relative {:.3e}) at t = {} cycles",
+                                      err, rel, time_cycles()));
+}
+
+// ---- scenarios --------------------------------------------------------------------------------
+
+namespace scenario {
+Params paper_default() { return Params{}; }
+Params single_rod(Law law, double r, double gamma, double g_scale) {
+  Params p;
+  p.n = 1;
+  p.law = law;
+  p.r_c = r;
+  p.gamma = gamma;
+  p.g_scale = g_scale;
+  p.warmup = 100;
+  p.cycles = 100;
+  return p;
+}
+Params hard_regime() {
+  Params p;
+  p.n = 50;
+  p.gamma = 1.5;
+  p.g_scale = 1e-4;
+  p.cycles = 200;
+  p.warmup = 300;
+  return p;
+}
+}  // namespace scenario
+
+}  // namespace microbed

@@ -1,0 +1,44 @@
+#include "microbed/output.hpp"
+
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "microbed/io.hpp"
+
+namespace microbed {
+
+namespace fs = std::filesystem;
+
+std::string histogram_csv(const std::vector<const Histogram*>& h, const std::vector<std::string>& names,
+                          const char* x_name) {
+  std::string s = fmt::format("{}_lo,{}_hi,{}", x_name, x_name, x_name);
+  for (const auto& n : names) s += ",density_" + n + ",count_" + n;
+  s += "\n";
+  const Histogram& ref = *h.front();
+  for (int b = 0; b < ref.bins(); ++b) {
+    s += fmt::format("{:.10g},{:.10g},{:.10g}", ref.lo + b * ref.width(), ref.lo + (b + 1) * ref.width(), ref.center(b));
+    for (const Histogram* x : h) s += fmt::format(",{:.10g},{:.0f}", x->density(b), x->counts[b]);
+    s += "\n";
+  }
+  return s;
+}
+
+void write_run_outputs(const RunResult& r, const std::string& dir) {
+  const fs::path d(dir);
+  const Measurement& m = *r.measurement;
+  io::write_atomic(d / "pdf_r.csv", histogram_csv({&m.r_all, &m.r_pair, &m.r_plate}, {"all", "pair", "plate"}, "r"));
+  io::write_atomic(d / "pdf_v.csv", histogram_csv({&m.v_hist}, {"v"}, "v"));
+  std::string s = "t_cycles,lambda,zbar,zcm_d,energy,n_resting\n";
+  for (const auto& row : m.series)
+    s += fmt::format("{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.0f}\n", row.t_cycles, row.lambda_inst, row.zbar_inst,
+                     row.zcm_d, row.energy, row.n_resting);
+  io::write_atomic(d / "series.csv", s);
+  io::write_atomic(d / "r_sequence.npy", io::npy_f64(m.r_sequence));
+  auto j = r.to_json();
+  j["r_sequence_length"] = m.r_sequence.size();
+  j["r_sequence_truncated"] = m.r_sequence_truncated;
+  io::write_atomic(d / "summary.json", j.dump(2) + "\n");  // last: its presence means the folder is complete
+}
+
+}  // namespace microbed

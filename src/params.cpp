@@ -1,0 +1,79 @@
+#include "microbed/params.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+
+namespace microbed {
+
+std::string_view law_name(Law law) {
+  switch (law) {
+    case Law::Crc: return "crc";
+    case Law::Vdrc: return "vdrc";
+    case Law::Bizon: return "bizon";
+    case Law::McNamaraFalcon: return "mcnamara-falcon";
+    case Law::Random: return "random";
+  }
+  return "?";
+}
+
+std::optional<Law> parse_law(std::string_view s) {
+  for (Law l : kAllLaws)
+    if (law_name(l) == s) return l;
+  return std::nullopt;
+}
+
+double Params::omega() const {
+  // A0 = 0 is a still plate: Γ then only sets the cycle length, as if A0 were d.
+  const double a = a0 > 0 ? a0_m() : kD;
+  return std::sqrt(gamma * g() / a);
+}
+
+double Params::vc() const { return v_c > 0 ? v_c : std::sqrt(kG0 * kD); }
+
+std::vector<std::string> Params::validate_all() const {
+  std::vector<std::string> e;
+  auto fin = [](double x) { return std::isfinite(x); };
+  if (n < 1 || n > 10'000'000) e.push_back(fmt::format("--n {}: the number of rods must be an integer in 1..10000000", n));
+  if (!fin(r_c) || r_c < 0 || r_c > 1) e.push_back(fmt::format("--r {}: the CRC restitution must be in [0, 1]", r_c));
+  if (!fin(eps) || eps <= 0 || eps > 1) e.push_back(fmt::format("--eps {}: ε must be in (0, 1]", eps));
+  if (!fin(v_c) || v_c < 0) e.push_back(fmt::format("--vc {}: v_c must be > 0 m/s (0 = default sqrt(g0 d))", v_c));
+  if (!fin(gamma) || gamma <= 0 || gamma > 1e6) e.push_back(fmt::format("--gamma {}: Γ must be a finite number in (0, 1e6]", gamma));
+  if (!fin(g_scale) || g_scale <= 0 || g_scale > 1e3)
+    e.push_back(fmt::format("--g-scale {}: g/g0 must be a finite number in (0, 1000]", g_scale));
+  if (!fin(a0) || a0 < 0 || a0 > 1e4) e.push_back(fmt::format("--a0 {}: the amplitude (units of d) must be in [0, 1e4]", a0));
+  if (!fin(cycles) || cycles <= 0 || cycles > 1e9) e.push_back(fmt::format("--cycles {}: the measurement length must be in (0, 1e9] cycles", cycles));
+  if (!fin(warmup) || warmup < 0 || warmup > 1e9)
+    e.push_back(fmt::format("--warmup {}: the warm-up must be in [0, 1e9] collisions per rod", warmup));
+  if (samples_per_cycle < 1 || samples_per_cycle > 100000)
+    e.push_back(fmt::format("--samples-per-cycle {}: must be an integer in 1..100000", samples_per_cycle));
+  if (!fin(tc) || tc < 0 || tc > 1e3) e.push_back(fmt::format("--tc {}: t_c must be in [0, 1000] s", tc));
+  if (r_bins < 1 || r_bins > 1000000) e.push_back(fmt::format("--r-bins {}: must be in 1..1000000", r_bins));
+  if (v_bins < 1 || v_bins > 1000000) e.push_back(fmt::format("--v-bins {}: must be in 1..1000000", v_bins));
+  if (!fin(v_range) || v_range < 0) e.push_back(fmt::format("--v-range {}: must be >= 0 m/s (0 = automatic)", v_range));
+  if (!fin(max_wall_s) || max_wall_s < 0) e.push_back(fmt::format("max_wall_s {}: must be >= 0", max_wall_s));
+  if (law == Law::Random) {
+    if (r_pdf_density.empty())
+      e.push_back(r_pdf.empty() ? std::string("--law random needs --r-pdf FILE (a PDF of r to draw from)")
+                                : fmt::format("--r-pdf {}: no PDF was read", r_pdf));
+    else if (r_pdf_edges.size() != r_pdf_density.size() + 1)
+      e.push_back("the PDF of r needs k+1 bin edges for k densities");
+    else {
+      double mass = 0;
+      for (size_t i = 0; i < r_pdf_density.size(); ++i) {
+        const double w = r_pdf_edges[i + 1] - r_pdf_edges[i];
+        if (!(w > 0) || !fin(r_pdf_density[i]) || r_pdf_density[i] < 0) {
+          e.push_back("the PDF of r needs increasing bin edges and finite densities >= 0");
+          mass = -1;
+          break;
+        }
+        mass += w * r_pdf_density[i];
+      }
+      if (mass == 0) e.push_back("the PDF of r has zero total mass");
+      if (!r_pdf_edges.empty() && (r_pdf_edges.front() < 0 || r_pdf_edges.back() > 1))
+        e.push_back(fmt::format("the PDF of r spans [{}, {}]: r must lie in [0, 1]", r_pdf_edges.front(), r_pdf_edges.back()));
+    }
+  }
+  return e;
+}
+
+}  // namespace microbed

@@ -1,0 +1,177 @@
+#include "microbed/run.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace microbed {
+
+nlohmann::json params_to_json(const Params& p) {
+  nlohmann::json j;
+  j["n"] = p.n;
+  j["law"] = std::string(law_name(p.law));
+  j["r"] = p.r_c;
+  j["eps"] = p.eps;
+  j["vc"] = p.vc();
+  j["gamma"] = p.gamma;
+  j["g_scale"] = p.g_scale;
+  j["a0"] = p.a0;
+  j["cycles"] = p.cycles;
+  j["warmup"] = p.warmup;
+  j["samples_per_cycle"] = p.samples_per_cycle;
+  j["tc"] = p.tc;
+  j["seed"] = p.seed;
+  j["contact"] = p.contact == Contact::Merge ? "merge" : "elastic";
+  if (!p.r_pdf.empty()) j["r_pdf"] = p.r_pdf;
+  if (p.law == Law::Random) j["r_pdf_bins"] = p.r_pdf_density.size();
+  j["r_bins"] = p.r_bins;
+  j["v_bins"] = p.v_bins;
+  j["v_range"] = p.v_range;
+  j["validate"] = p.validate;
+  // Derived.
+  j["d_m"] = kD;
+  j["g0"] = kG0;
+  j["g"] = p.g();
+  j["a0_m"] = p.a0_m();
+  j["omega"] = p.omega();
+  j["f"] = p.freq();
+  j["period_s"] = p.period();
+  j["v_c"] = p.vc();
+  j["a0_omega"] = p.a0_m() * p.omega();
+  j["a0_gamma_m"] = p.a0_gamma();
+  return j;
+}
+
+nlohmann::json RunResult::to_json() const {
+  nlohmann::json j;
+  auto num = [](double x) -> nlohmann::json { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
+  j["lambda"] = num(lambda);
+  j["lambda_err"] = num(lambda_err);
+  j["zbar"] = num(zbar);
+  j["zbar_err"] = num(zbar_err);
+  j["zcm_d"] = num(zcm_d);
+  j["tau_d_f"] = num(tau_d_f);
+  j["tau_d_f_err"] = num(tau_d_f_err);
+  j["mean_energy"] = num(mean_energy);
+  j["power_in"] = num(power_in);
+  j["power_diss"] = num(power_diss);
+  j["mean_r"] = num(mean_r);
+  j["mean_r_pair"] = num(mean_r_pair);
+  j["mean_r_plate"] = num(mean_r_plate);
+  j["collisions"] = collisions;
+  j["pair_collisions"] = pair_collisions;
+  j["plate_collisions"] = plate_collisions;
+  j["stack_collisions"] = stack_collisions;
+  j["tc_elastic"] = tc_elastic;
+  j["tc_elastic_fraction"] = num(tc_elastic_fraction);
+  j["resting_events"] = resting_events;
+  j["merges"] = merges;
+  j["contact_time_fraction"] = num(contact_time_fraction);
+  j["samples"] = samples;
+  j["warmup_collisions"] = warmup_collisions;
+  j["sim_time_s"] = num(sim_time_s);
+  j["wall_s"] = num(wall_s);
+  j["collisions_per_s"] = num(collisions_per_s);
+  j["worst_ledger_error"] = num(worst_ledger_error);
+  j["warnings"] = warnings;
+  j["params"] = params_to_json(params);
+  j["version"] = MICROBED_VERSION;
+  return j;
+}
+
+RunResult run_protocol(const Params& p, const RunOptions& opt) {
+  const auto t_wall0 = std::chrono::steady_clock::now();
+  auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_wall0).count(); };
+  auto check_wall = [&] {
+    if (p.max_wall_s > 0 && wall() > p.max_wall_s)
+      throw std::runtime_error(fmt::format("run exceeded its wall-time limit of {} s", p.max_wall_s));
+  };
+  Engine e(p);
+  RunResult res;
+  res.params = p;
+  auto m = std::make_shared<Measurement>(p, opt.keep_sequence, opt.keep_series);
+  res.measurement = m;
+
+  // 1. Warm-up: warmup·N collisions, in chunks (progress, wall limit).
+  const auto warm = static_cast<std::uint64_t>(std::llround(p.warmup * p.n));
+  const std::uint64_t chunk = std::max<std::uint64_t>(1, std::min<std::uint64_t>(warm / 50 + 1, 1'000'000));
+  while (e.counters().collisions < warm) {
+    const auto before = e.counters().events;
+    e.advance_collisions(std::min(chunk, warm - e.counters().collisions));
+    if (e.counters().events == before) break;  // nothing left to happen (e.g. a resting column, Γ < 1)
+    if (opt.progress) opt.progress(0.2 * static_cast<double>(e.counters().collisions) / warm, "warmup");
+    check_wall();
+  }
+  res.warmup_collisions = e.counters().collisions;
+  const std::uint64_t warm_coll = e.counters().collisions;
+
+  // 2. To the next whole plate cycle; 3. measure for T cycles.
+  const double start = std::ceil(e.time_cycles());
+  e.advance_to_cycles(start);
+  e.reset_counters();
+  e.set_observer(m.get());
+  const auto total = static_cast<std::uint64_t>(std::llround(p.cycles * p.samples_per_cycle));
+  const std::uint64_t report_every = std::max<std::uint64_t>(1, total / 100);
+  for (std::uint64_t k = 0; k < total; ++k) {
+    e.advance_to_cycles(start + static_cast<double>(k) / p.samples_per_cycle);
+    m->sample(e);
+    if (k % report_every == 0) {
+      if (opt.progress) opt.progress(0.2 + 0.8 * static_cast<double>(k) / total, "measure");
+      check_wall();
+    }
+  }
+  e.advance_to_cycles(start + p.cycles);
+  e.set_observer(nullptr);
+
+  const Counters& c = e.counters();
+  const double t_meas = p.cycles * p.period();
+  res.lambda = m->lambda();
+  res.lambda_err = m->lambda_err();
+  res.zbar = m->zbar();
+  res.zbar_err = m->zbar_err();
+  res.zcm_d = m->zcm_d();
+  res.mean_energy = m->mean_energy();
+  res.power_diss = (c.d_pair + c.d_plate) / t_meas;
+  res.power_in = (e.plate_work_net() + c.d_plate) / t_meas;
+  const double tau = res.power_diss > 0 ? res.mean_energy / res.power_diss : std::nan("");
+  res.tau_d_f = tau * p.freq();
+  // Error of τ_D f from the batch-means error of ⟨E⟩ (the dissipated power over the whole window is
+  // far better determined than ⟨E⟩ for these runs).
+  res.tau_d_f_err = res.mean_energy != 0 ? std::fabs(res.tau_d_f) * m->energy_err() / std::fabs(res.mean_energy) : 0;
+  const double nb = static_cast<double>(m->r_all.total);
+  res.mean_r = nb > 0 ? m->sum_r / nb : std::nan("");
+  res.mean_r_pair = m->n_pair ? m->sum_r_pair / m->n_pair : std::nan("");
+  res.mean_r_plate = m->n_plate ? m->sum_r_plate / m->n_plate : std::nan("");
+  res.collisions = c.collisions;
+  res.pair_collisions = c.pair;
+  res.plate_collisions = c.plate;
+  res.stack_collisions = c.stack;
+  res.tc_elastic = c.tc_elastic;
+  res.resting_events = c.resting;
+  res.merges = c.sticky;
+  res.tc_elastic_fraction = c.collisions ? static_cast<double>(c.tc_elastic) / c.collisions : 0;
+  res.contact_time_fraction = e.rest_time_rods() / (p.n * t_meas);
+  res.samples = m->samples();
+  res.sim_time_s = e.time_s();
+  res.wall_s = wall();
+  res.collisions_per_s = res.wall_s > 0 ? (warm_coll + c.collisions) / res.wall_s : 0;
+  res.worst_ledger_error = e.worst_ledger_error();
+  if (res.tc_elastic_fraction > 0.2)
+    res.warnings.push_back(fmt::format(
+        "{:.1f}% of the collisions came within t_c = {} s of the previous one (the TC guard's case; contact "
+        "model {}: {}): the result is set by the guard and the contact model, not by the restitution law",
+        100 * res.tc_elastic_fraction, p.tc, p.contact == Contact::Merge ? "merge" : "elastic",
+        p.contact == Contact::Merge ? "merged into clusters or rested on the plate" : "made elastic"));
+  if (res.contact_time_fraction > 0.2)
+    res.warnings.push_back(fmt::format(
+        "rods spent {:.1f}% of the time in resting contact on the plate: the contact model sets much of the result",
+        100 * res.contact_time_fraction));
+  if (c.collisions > 0 && c.resting > 0.2 * c.collisions)
+    res.warnings.push_back(fmt::format("{:.1f}% of the collisions ended in resting contact",
+                                       100.0 * c.resting / c.collisions));
+  if (c.collisions == 0) res.warnings.push_back("no collision during the measurement");
+  return res;
+}
+
+}  // namespace microbed
