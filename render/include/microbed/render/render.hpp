@@ -2,6 +2,7 @@
 // The renderer's public API: pure drawing functions of a Snapshot (or of plot data) into PNG files.
 // Every function throws std::runtime_error with a one-line message naming the problem (bad size,
 // unwritable path, no OSMesa) — commands map that to exit status 2.
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -14,6 +15,11 @@ struct FrameOptions {
   int width = 1280, height = 720;
   enum class Scale { Follow, Linear, Log } scale = Scale::Follow;  // height axis of the column
   std::map<std::string, std::string> text;  // extra PNG tEXt chunks (parameters are always added)
+  // Added by the renderer (all optional; see docs/RENDER.md "Camera"):
+  double view_top_d = 0;  // > 0: top of the view in d (z/d for follow/linear, (z+A0)/d for log)
+  double v_max = 0;       // colour scale ±v_max in m/s; 0 = automatic (2·A0·ω, rounded up)
+  int samples = 0;        // MSAA samples (0 = off: a frame is axis-aligned; 4 for smoother edges)
+  int png_compression = 1;  // zlib level 0..9
 };
 // One column frame: rods coloured by velocity with a colour bar, the plate, a height scale in d, and a
 // text overlay (t in cycles, Γ, g, law, N, running λ). Written atomically.
@@ -31,6 +37,7 @@ struct SpaceTimeOptions {
   int width = 1280, height = 720;
   bool colour_by_velocity = false;  // else one colour per rod
   bool log_height = false;
+  std::map<std::string, std::string> text;  // extra PNG tEXt chunks (added by the renderer)
 };
 void write_spacetime_png(const SpaceTime& st, const std::string& path, const SpaceTimeOptions& opt = {});
 
@@ -46,7 +53,13 @@ struct PlotSpec {
   std::vector<Series> series;
   int width = 1200, height = 800;
   std::map<std::string, std::string> text;  // PNG tEXt chunks (e.g. parameters, version)
+  // Added by the renderer: fixed axis ranges (NaN = automatic from the data and error bars).
+  double x_lo = std::numeric_limits<double>::quiet_NaN(), x_hi = std::numeric_limits<double>::quiet_NaN();
+  double y_lo = std::numeric_limits<double>::quiet_NaN(), y_hi = std::numeric_limits<double>::quiet_NaN();
 };
 void write_plot_png(const PlotSpec& spec, const std::string& path);
+
+// The PNG text chunks that describe a parameter set (added to every picture of a run).
+std::map<std::string, std::string> param_chunks(const Params& p);
 
 }  // namespace microbed::render
