@@ -7,6 +7,7 @@
 #include <string>
 
 #include "microbed/tui/grid.hpp"
+#include "microbed/tui/layout.hpp"
 #include "microbed/tui/screen.hpp"
 #include "microbed/tui/widgets.hpp"
 
@@ -252,10 +253,16 @@ TEST_CASE("help lists every key the key map knows") {
     const std::string one(1, static_cast<char>(ch));
     const bool listed = keys.find(" " + one + " ") != std::string::npos || (ch == ' ' && keys.find("space") != std::string::npos) ||
                         (ch == '=' && keys.find(" + ") != std::string::npos) || (ch == '_' && keys.find(" - ") != std::string::npos) ||
-                        (ch == 'Q' && keys.find(" q ") != std::string::npos);
+                        (ch == 'Q' && keys.find(" q ") != std::string::npos) ||
+                        (ch == '.' && keys.find(" . c ") != std::string::npos) || (ch == 'c' && keys.find(" . c ") != std::string::npos);
     CHECK(listed);
   }
-  for (const auto& [k, what] : key_help()) CHECK(t.find(what.substr(0, 20)) != std::string::npos);
+  for (const auto& [k, what] : key_help()) CHECK(t.find(what) != std::string::npos);
+  // At the minimum terminal size every key is still listed in full.
+  const Layout L = layout(kMinRows, kMinCols);
+  const std::string small = draw_help(L.help.h, L.help.w, Style{true, true}).text();
+  MESSAGE("\n" << small);
+  for (const auto& [k, what] : key_help()) CHECK(small.find(what) != std::string::npos);
 }
 
 TEST_CASE("key map: the commands and their directions") {

@@ -34,8 +34,8 @@ Layout layout(int rows, int cols) {
   const int hv_w = rw / 2;
   L.hist_v = Rect{hy, rx, hist_h, hv_w};
   L.hist_r = Rect{hy, rx + hv_w, hist_h, rw - hv_w};
-  // Help overlay: centred, up to 80 x 30.
-  const int hw = std::min(L.cols - 4, 80), hh = std::min(L.rows - 2, 30);
+  // Help overlay: centred, up to 80 x 30 (the whole height on a short terminal: every key fits).
+  const int hw = std::min(L.cols, 80), hh = std::min(L.rows, 30);
   L.help = Rect{(L.rows - hh) / 2, (L.cols - hw) / 2, hh, hw};
   return L;
 }

@@ -104,7 +104,8 @@ Grid draw_column(const Snapshot& s, const HeightMap& hm, int h, int w, const Sty
   if (axis_w) {
     for (int r = 0; r < h; r += 4) {
       const double f = 1.0 - (r + 0.5) / h;
-      const double zd = hm.inverse(f) / kD;
+      double zd = hm.inverse(f) / kD;
+      if (std::fabs(zd) < 0.5) zd = 0;  // no "-0"
       char buf[16];
       if (std::fabs(zd) >= 1000) std::snprintf(buf, sizeof buf, "%4.0fk", zd / 1000);
       else std::snprintf(buf, sizeof buf, "%5.0f", zd);
@@ -410,23 +411,23 @@ std::string status_text(const Frame& f, bool utf8) {
 }
 
 const std::vector<std::pair<std::string, std::string>>& key_help() {
+  // Descriptions fit the help box at the minimum terminal width (64 columns).
   static const std::vector<std::pair<std::string, std::string>> k = {
-      {"? h", "help: this overlay (any key closes it)"},
-      {"q", "quit (Ctrl-C too); the terminal is restored"},
+      {"? h", "this help (any key closes it)"},
+      {"q", "quit (Ctrl-C too), restoring the terminal"},
       {"space", "pause / run"},
-      {".", "one event (pauses)"},
-      {"c", "one plate cycle (pauses)"},
+      {". c", "one event / one plate cycle (then paused)"},
       {"+ - Up Down", "Gamma up / down by 0.1 (fine)"},
       {"] [ PgUp PgDn", "Gamma up / down by 1 (coarse)"},
-      {"g G", "g_scale next / previous: 1, 1e-2, 1e-3, 1e-4"},
-      {"l L", "law next / previous: crc vdrc bizon mcnamara-falcon random"},
-      {"N n", "N up / down by 1 (re-initialises the column)"},
+      {"g G", "g_scale next / prev: 1, 1e-2, 1e-3, 1e-4"},
+      {"l L", "law: crc vdrc bizon mcnamara-falcon random"},
+      {"N n", "N up / down by 1 (a fresh column)"},
       {"E e", "eps (r_c for crc) up / down by 0.01"},
       {"T t", "t_c x10 / /10"},
-      {"S s", "faster / slower (simulated cycles per wall second)"},
+      {"S s", "faster / slower (cycles per wall second)"},
       {"f", "as fast as possible on / off"},
       {"r", "reset statistics"},
-      {"x", "new seed: restart the column from a fresh stack"},
+      {"x", "new seed: a fresh column from t = 0"},
       {"v", "column height scale: follow, fixed, log"},
       {"p", "save a snapshot PNG (renderer)"},
       {"w", "save the current data (JSON + CSV)"},
@@ -439,15 +440,18 @@ Grid draw_help(int h, int w, const Style& st) {
   if (h < 3 || w < 10) return g;
   for (int r = 0; r < h; ++r)
     for (int c = 0; c < w; ++c) g.set(r, c, " ");
-  draw_box(g, 0, 0, h, w, "keys (any key closes)", st.utf8, Color::Cyan);
-  int r = 1;
+  // Text goes into an inner grid so it can never overwrite the border.
+  Grid in(h - 2, w - 3);
+  int r = 0;
   for (const auto& [key, what] : key_help()) {
-    if (r >= h - 2) break;
-    g.put(r, 2, key, Color::Yellow, true);
-    g.put(r, 18, what);
+    if (r >= in.rows()) break;
+    in.put(r, 1, key, Color::Yellow, true);
+    in.put(r, 16, what);
     ++r;
   }
-  if (r < h - 1) g.put(h - 2, 2, "A change restarts the statistics; the message line says so.");
+  if (r + 1 < in.rows()) in.put(in.rows() - 1, 1, "A change restarts the statistics and says so below.");
+  g.blit(1, 1, in);
+  draw_box(g, 0, 0, h, w, "keys (any key closes)", st.utf8, Color::Cyan);
   return g;
 }
 

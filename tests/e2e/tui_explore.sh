@@ -1,0 +1,188 @@
+#!/usr/bin/env bash
+# End-to-end test of `microbed explore`: drives the real program under a private tmux server (works
+# without a terminal, e.g. in CI). Checks: no-terminal refusal, panels appear, a key changes Γ and the
+# status line shows it (with its latency), UI fps, flat-out responsiveness, resize to tiny and back,
+# `?` help, saving data, `q` quits with 0 and the alternate screen off, Ctrl-C and a crash signal
+# restore the terminal, NO_COLOR and --ascii degrade the output. Prints every screen it checks.
+set -uo pipefail
+BIN=${1:?usage: tui_explore.sh MICROBED_BINARY [SOURCE_DIR]}
+BIN=$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")
+command -v tmux >/dev/null || { echo "tui_explore: tmux is not installed (scripts/setup installs it)"; exit 1; }
+
+SOCK=microbed-test-$$
+WORK=$(mktemp -d)
+# One tmux server per session (private sockets): tmux 3.3 can crash when a second session is
+# created on a server whose windows were resized by hand.
+SESSIONS=()
+tm() { local s=$1; shift; tmux -L "$SOCK-$s" "$@"; }
+cleanup() { for s in "${SESSIONS[@]}"; do tm "$s" kill-server 2>/dev/null; done; rm -rf "$WORK"; }
+trap cleanup EXIT
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+ok() { echo "ok: $*"; }
+now_ms() { echo $(( $(date +%s%N) / 1000000 )); }
+cap() { tm "$1" capture-pane -p -t "$1"; }
+show() { echo "----- screen ($1): $2"; cap "$1"; echo "-----"; }
+# wait_for TARGET TEXT [TIMEOUT_S]: poll the pane until TEXT appears.
+wait_for() {
+  local t=$1 pat=$2 end=$(( $(now_ms) + ${3:-10} * 1000 ))
+  while (( $(now_ms) < end )); do
+    cap "$t" | grep -qF -- "$pat" && return 0
+    sleep 0.03
+  done
+  return 1
+}
+wait_gone() {
+  local t=$1 pat=$2 end=$(( $(now_ms) + ${3:-10} * 1000 ))
+  while (( $(now_ms) < end )); do
+    cap "$t" | grep -qF -- "$pat" || return 0
+    sleep 0.03
+  done
+  return 1
+}
+# A session running an interactive shell with a known environment.
+new_shell() {  # NAME TERM [extra env...]
+  local name=$1 term=$2
+  shift 2
+  SESSIONS+=("$name")
+  tm "$name" -f /dev/null new-session -d -s "$name" -x 120 -y 40 \
+    env -i PATH="$PATH" HOME="$WORK" TERM="$term" LANG=C.UTF-8 "$@" PS1='$ ' bash --norc --noprofile -i
+  wait_for "$name" '$' 5 || fail "shell did not start in $name"
+}
+run_in() { tm "$1" send-keys -t "$1" "cd $WORK && $2; echo EXIT=\$?" Enter; }
+
+# ---- 1. without a terminal: one line, exit 2; --help still works --------------------------------
+out=$("$BIN" explore </dev/null 2>&1 >/dev/null); rc=$?
+echo "no terminal: rc=$rc, stderr: $out"
+[ $rc -eq 2 ] || fail "explore without a terminal exited $rc, want 2"
+[ "$(printf '%s\n' "$out" | wc -l)" -eq 1 ] || fail "explore without a terminal printed more than one line"
+grep -q "needs a terminal" <<<"$out" || fail "no-terminal message"
+"$BIN" explore --help </dev/null | grep -q -- "--speed" || fail "explore --help"
+"$BIN" explore --gamma -1 </dev/null >/dev/null 2>"$WORK/err"; rc=$?
+[ $rc -eq 2 ] || fail "explore --gamma -1 exited $rc, want 2"
+echo "bad option: rc=$rc: $(head -c 300 "$WORK/err")"
+
+# ---- 2. the dashboard in a UTF-8, 256-colour terminal -------------------------------------------
+new_shell main xterm-256color
+run_in main "\"$BIN\" explore --seed 3 --speed 5"
+if wait_for main "PDF of r" 10; then ok "dashboard up"; else fail "dashboard did not appear"; fi
+sleep 1.5
+show main "startup"
+screen=$(cap main)
+for p in "column follow" "space-time" "observables since" "PDF of v" "PDF of r" "N=10" "vdrc ε=0.920" "Γ=10.00" \
+         "g=1e-4 g0" "RUNNING 5 cyc/s" "? help" "λ =" "τ_D f ="; do
+  grep -qF -- "$p" <<<"$screen" || fail "startup screen lacks '$p'"
+done
+LC_ALL=C grep -q $'\xe2[\xa0-\xa3]' <<<"$screen" && ok "braille in the space-time strip" || fail "no braille on a UTF-8 terminal"
+tm main capture-pane -e -p -t main | grep -q $'\e\\[3[1-7]m\|\e\\[38;5;' && ok "colours on" || fail "no colour escapes on xterm-256color"
+[ "$(tm main display -p -t main '#{alternate_on}')" = 1 ] && ok "alternate screen on while running" || fail "alternate screen not on"
+fps=$(cap main | tail -1 | grep -o '[0-9]\+ fps' | grep -o '[0-9]\+')
+echo "UI frames per second: ${fps:-?}"
+[ "${fps:-0}" -ge 20 ] || fail "UI fps ${fps:-?} < 20"
+
+# A key changes Γ; the status line shows it, the message line says the statistics restarted.
+t0=$(now_ms); tm main send-keys -t main ']'
+if wait_for main "Γ=11.00" 5; then echo "key latency (']' -> status shows Γ=11.00, incl. polling): $(( $(now_ms) - t0 )) ms"; else fail "Γ did not change"; fi
+wait_for main "statistics restarted" 2 || fail "no 'statistics restarted' message"
+show main "after ] (Γ up by 1)"
+cap main | head -1 | grep -qF "Γ=11.00" || fail "status line (row 1) does not show Γ=11.00"
+
+# Flat out: the UI still answers within 100 ms.
+tm main send-keys -t main 'f'
+wait_for main "RUNNING max" 3 || fail "f did not switch to flat out"
+sleep 1
+worst=0
+for k in 1 2 3; do
+  g=$(printf '%.2f' "$(echo "11 - 0.1 * $k" | bc -l)")
+  t0=$(now_ms); tm main send-keys -t main '-'
+  wait_for main "Γ=$g" 3 || fail "flat out: '-' did not give Γ=$g"
+  d=$(( $(now_ms) - t0 )); (( d > worst )) && worst=$d
+done
+echo "flat-out key latency, worst of 3 (incl. tmux polling): $worst ms"
+(( worst < 300 )) || fail "flat-out key latency $worst ms"
+fps=$(cap main | tail -1 | grep -o '[0-9]\+ fps' | grep -o '[0-9]\+')
+echo "UI frames per second flat out: ${fps:-?}"
+[ "${fps:-0}" -ge 20 ] || fail "UI fps flat out ${fps:-?} < 20"
+show main "flat out"
+
+# Resize to tiny and back.
+tm main resize-window -t main -x 40 -y 10
+wait_for main "terminal too small: need 64×20" 3 && ok "too-small screen" || fail "no too-small screen at 40x10"
+show main "resized to 40x10"
+tm main resize-window -t main -x 120 -y 40
+wait_for main "PDF of r (| CRC r_c=0.92) ───" 3 && ok "back to full size" || fail "panels did not come back after resize"
+tm main resize-window -t main -x 70 -y 22
+wait_for main "PDF of r" 3 && ok "small but enough (70x22)" || fail "no panels at 70x22"
+show main "resized to 70x22"
+tm main resize-window -t main -x 120 -y 40
+wait_for main "PDF of r (| CRC r_c=0.92) ───" 3 || fail "panels did not come back"
+
+# Help overlay; any key closes it.
+tm main send-keys -t main '?'
+wait_for main "keys (any key closes)" 3 && ok "help opens" || fail "? did not open the help"
+show main "help overlay"
+for k in "pause / run" "Gamma up / down by 1" "g_scale next" "law: crc" "N up / down" "reset statistics" \
+         "new seed" "save a snapshot PNG" "save the current data" "quit"; do
+  cap main | grep -qF -- "$k" || fail "help lacks '$k'"
+done
+tm main send-keys -t main 'z'
+wait_gone main "keys (any key closes)" 3 && ok "help closes" || fail "help did not close"
+
+# Other live controls: g, law, N, pause.
+tm main send-keys -t main 'g'
+wait_for main "g=1 g0" 3 || fail "g did not cycle g_scale to 1"
+tm main send-keys -t main 'l'
+wait_for main "bizon" 3 || fail "l did not cycle the law to bizon"
+tm main send-keys -t main 'N'
+wait_for main "N=11" 3 || fail "N did not add a rod"
+tm main send-keys -t main ' '
+wait_for main "PAUSED" 3 || fail "space did not pause"
+show main "after g, l, N, space"
+
+# Save the data.
+tm main send-keys -t main 'w'
+wait_for main "saved " 3 || fail "w did not save"
+ls "$WORK"/explore-*.json >/dev/null 2>&1 && ok "saved $(ls "$WORK"/explore-*.json | head -1 | xargs basename)" || fail "no JSON written"
+python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['params']['n']==11 and d['params']['law']=='bizon'" \
+  "$(ls "$WORK"/explore-*.json | head -1)" 2>/dev/null || fail "saved JSON content"
+
+# q quits with 0 and the terminal restored.
+tm main send-keys -t main 'q'
+wait_for main "EXIT=0" 5 && ok "q exits 0" || fail "q did not exit 0"
+[ "$(tm main display -p -t main '#{alternate_on}')" = 0 ] && ok "alternate screen off after q" || fail "alternate screen still on after q"
+show main "after q"
+cap main | grep -qF "explore --seed 3" || fail "the shell's screen was not restored"
+
+# ---- 3. Ctrl-C, monochrome (NO_COLOR) and ASCII ---------------------------------------------------
+new_shell mono xterm-256color NO_COLOR=1
+run_in mono "\"$BIN\" explore --ascii"
+wait_for mono "PDF of r" 10 || fail "ascii dashboard did not appear"
+sleep 1
+show mono "--ascii with NO_COLOR=1"
+s=$(cap mono)
+LC_ALL=C grep -q $'[\x80-\xff]' <<<"$s" && fail "--ascii screen has non-ASCII bytes" || ok "--ascii screen is pure ASCII"
+grep -qF "G=10.00" <<<"$s" || fail "ascii status line lacks G=10.00"
+tm mono capture-pane -e -p -t mono | grep -q $'\e\\[3[1-7]m\|\e\\[38;5;' && fail "colour escapes with NO_COLOR" || ok "no colours with NO_COLOR"
+tm mono send-keys -t mono C-c
+wait_for mono "EXIT=130" 5 && ok "Ctrl-C exits 130" || fail "Ctrl-C did not exit 130"
+[ "$(tm mono display -p -t mono '#{alternate_on}')" = 0 ] && ok "alternate screen off after Ctrl-C" || fail "alternate screen on after Ctrl-C"
+
+# ---- 4. A terminal without colours, then a crash signal -------------------------------------------
+new_shell crash vt100
+run_in crash "\"$BIN\" explore"
+wait_for crash "PDF of r" 10 || fail "dashboard on vt100 did not appear"
+tm crash capture-pane -e -p -t crash | grep -q $'\e\\[3[1-7]m' && fail "colour escapes on vt100" || ok "no colours on vt100"
+shell_pid=$(tm crash display -p -t crash '#{pane_pid}')
+app_pid=$(pgrep -P "$shell_pid" | head -1)
+if [ -n "$app_pid" ]; then
+  kill -SEGV "$app_pid"
+  wait_for crash "EXIT=139" 5 && ok "SIGSEGV: exit 139" || fail "SIGSEGV did not end with 139"
+  wait_for crash "terminal restored" 2 || fail "no crash message"
+  [ "$(tm crash display -p -t crash '#{alternate_on}')" = 0 ] && ok "alternate screen off after SIGSEGV" || fail "alternate screen on after SIGSEGV"
+  show crash "after SIGSEGV"
+else
+  fail "could not find the explore process"
+fi
+
+echo "tui_explore: $fails failure(s)"
+[ $fails -eq 0 ]
