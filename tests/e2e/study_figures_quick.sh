@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# `microbed figures --quick` runs (well under 3 minutes on 2 cores) and every output parses: CSVs with
+# headers and numeric columns, a manifest per figure, plots.json, summary.json without errors. A second
+# run reuses every cached run.
+# $1 = microbed binary, $2 = source dir.
+set -euo pipefail
+M=$1
+W=$(mktemp -d)
+trap 'rm -rf "$W"' EXIT
+start=$(date +%s)
+"$M" figures --quick --out "$W/fig" -j 2 -q
+took=$(( $(date +%s) - start ))
+echo "figures --quick took ${took}s"
+[ "$took" -lt 180 ] || { echo "FAIL: figures --quick took ${took}s (limit 180 s)" >&2; exit 1; }
+python3 - "$W/fig" <<'PY'
+import csv, json, math, os, sys
+d = sys.argv[1]
+figs = ["fig3_r_pdf", "fig4_v_pdf", "fig5_6_vs_gamma", "bizon_vs_vdrc", "fig7_sim_exp_rand", "fig8_spectrum"]
+summary = json.load(open(os.path.join(d, "summary.json")))
+assert summary["errors"] == [], summary["errors"]
+plots = json.load(open(os.path.join(d, "plots.json")))
+assert len(plots) >= 6
+for f in figs:
+    m = json.load(open(os.path.join(d, f, "manifest.json")))
+    for k in ("parameters", "statistics", "version", "run_wall_s_sum", "points", "files"):
+        assert k in m, (f, k)
+    assert m["statistics"]["quick"] is True
+    assert len(m["points"]) > 0, f
+    for name in m["files"]:
+        rows = list(csv.reader(open(os.path.join(d, f, name))))
+        assert len(rows) >= 2, (f, name, "no data rows")
+        head = rows[0]
+        assert all(h and not h[0].isdigit() for h in head), (f, name, head)
+        for r in rows[1:]:
+            assert len(r) == len(head), (f, name, r)
+            for h, v in zip(head, r):
+                if h in ("law", "curve") or v == "": continue
+                assert math.isfinite(float(v)), (f, name, h, v)
+# Content checks that hold for any statistics.
+f5 = list(csv.DictReader(open(os.path.join(d, "fig5_6_vs_gamma", "data.csv"))))
+assert {r["law"] for r in f5} == {"vdrc", "crc"}
+assert all(float(r["lambda"]) > -1e-9 for r in f5 if r["lambda"])
+f7 = list(csv.DictReader(open(os.path.join(d, "fig7_sim_exp_rand", "data.csv"))))
+assert {r["n"] for r in f7} == {"10", "30"}
+assert all(r["lambda_exp"] and r["lambda_rand"] for r in f7), "missing lambda_exp or lambda_rand"
+peaks = list(csv.DictReader(open(os.path.join(d, "fig8_spectrum", "peaks.csv"))))
+assert any(p["curve"] == "vdrc_1e-4g" for p in peaks)
+print("figures --quick outputs ok:", len(figs), "figures,", summary["runs"], "runs")
+PY
+"$M" figures --quick --out "$W/fig" -j 2 2> "$W/again.log"
+grep -q "(0 computed" "$W/again.log" || { cat "$W/again.log" >&2; echo "FAIL: rerun recomputed runs" >&2; exit 1; }
+echo ok
