@@ -1,0 +1,37 @@
+#pragma once
+// The PNG hook of `microbed figures` for an executable built with the renderer. Header-only and not part
+// of the core library (the core must not depend on render): include it from src/cli/main.cpp under
+// MICROBED_HAVE_RENDER and call install_render_plot_hook() once at the start of main().
+#include "microbed/render/render.hpp"
+#include "microbed/sweep.hpp"
+
+namespace microbed::study {
+
+inline render::PlotSpec to_plot_spec(const PlotDesc& d) {
+  render::PlotSpec s;
+  s.title = d.title;
+  s.xlabel = d.xlabel;
+  s.ylabel = d.ylabel;
+  s.logx = d.logx;
+  s.logy = d.logy;
+  s.text = d.text;
+  for (const auto& in : d.series) {
+    render::Series o;
+    o.name = in.name;
+    o.x = in.x;
+    o.y = in.y;
+    o.yerr = in.yerr;
+    o.style = in.style == "line"      ? render::Series::Style::Line
+              : in.style == "markers" ? render::Series::Style::Markers
+              : in.style == "steps"   ? render::Series::Style::Steps
+                                      : render::Series::Style::LineMarkers;
+    s.series.push_back(std::move(o));
+  }
+  return s;
+}
+
+inline void install_render_plot_hook() {
+  set_plot_hook([](const PlotDesc& d, const std::string& png) { render::write_plot_png(to_plot_spec(d), png); });
+}
+
+}  // namespace microbed::study
