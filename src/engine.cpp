@@ -111,6 +111,7 @@ void Engine::reset(std::uint64_t seed) {
   const int n = p_.n;
   rods_.assign(n, Rod{0, 0, 0});
   t_last_.assign(n, -kNever);
+  same_instant_.assign(n, 0);
   e_join_.assign(n, 0.0);
   bond_.assign(std::max(n, 1), 0);
   // A stacked column with small random gaps (up to 0.1 d each) and small random velocities
@@ -133,6 +134,28 @@ void Engine::reset(std::uint64_t seed) {
   sched_.set(kRelease, kNever);
   reset_counters();
   last_event_t_ = 0;
+}
+
+void Engine::set_state(double t_cycles, const std::vector<double>& z, const std::vector<double>& v) {
+  if (static_cast<int>(z.size()) != p_.n || static_cast<int>(v.size()) != p_.n)
+    throw std::invalid_argument(fmt::format("set_state: need {} positions and velocities", p_.n));
+  epoch_ = static_cast<std::int64_t>(std::floor(t_cycles));
+  now_ = (t_cycles - static_cast<double>(epoch_)) * period_;
+  for (int i = 0; i < p_.n; ++i) {
+    if (!std::isfinite(z[i]) || !std::isfinite(v[i])) throw std::invalid_argument("set_state: non-finite state");
+    const double floor_z = i == 0 ? plate_z_at(now_) + 0.5 * kD : z[i - 1] + kD;
+    if (z[i] < floor_z - 1e-12)
+      throw std::invalid_argument(fmt::format("set_state: rod {} at z = {} m overlaps (lowest allowed {} m)", i, z[i], floor_z));
+    rods_[i] = {z[i], v[i], now_};
+  }
+  std::fill(t_last_.begin(), t_last_.end(), -kNever);
+  std::fill(bond_.begin(), bond_.end(), 0);
+  n_rest_ = 0;
+  for (int k = 0; k + 1 < p_.n; ++k) schedule_pair(k);
+  schedule_base_from(now_);
+  sched_.set(kRelease, kNever);
+  reset_counters();
+  last_event_t_ = now_;
 }
 
 void Engine::reset_counters() {
@@ -239,8 +262,26 @@ void Engine::schedule_release() {
   sched_.set(kRelease, next_phase_time(std::asin(1.0 / p_.gamma)));
 }
 
+// The TC guard's test. Contact model `elastic`: the pure rule, t - t_last < t_c. Contact model `merge`:
+// the same, except that an impact propagating through touching rods at one instant is not a lasting
+// contact: a rod's first two collisions at the same instant (hit from one side, passing the impulse on
+// to the other) are ordinary; a third at that instant is flagged (it would start a collapse in zero time).
+bool Engine::flagged(int i, double t) const {
+  if (!(t - t_last_[i] < tc_)) return false;
+  return !(merge_ && t == t_last_[i] && same_instant_[i] < 2);
+}
+
+void Engine::touch(int i, double t) {
+  if (t == t_last_[i]) {
+    if (same_instant_[i] < 255) ++same_instant_[i];
+  } else {
+    t_last_[i] = t;
+    same_instant_[i] = 1;
+  }
+}
+
 double Engine::restitution(double v_rel, double t, int a, int b, bool& tc) {
-  tc = (t - t_last_[a] < tc_) || (b >= 0 && t - t_last_[b] < tc_);
+  tc = flagged(a, t) || (b >= 0 && flagged(b, t));
   return tc ? 1.0 : law_(v_rel, rng_);
 }
 
@@ -288,8 +329,8 @@ EventKind Engine::do_base(double t) {
   ++c_.collisions;
   ++(b == 0 ? c_.plate : c_.stack);
   if (tc) ++c_.tc_elastic;
-  t_last_[b] = t;
-  if (b > 0) t_last_[b - 1] = t;
+  touch(b, t);
+  if (b > 0) touch(b - 1, t);
   const int top = cluster_top(b);  // the lowest free body: rods b..top (a cluster when top > b)
   if (rest) {
     ++c_.resting;
@@ -305,7 +346,7 @@ EventKind Engine::do_base(double t) {
     for (int q = b; q <= top; ++q) {
       e_join_[q] = rod_energy(q, t);
       e_after += e_join_[q];
-      t_last_[q] = t;
+      touch(q, t);
     }
     c_.w_plate_net += e_after - e_before;
     c_.d_plate += 0.5 * (top - b + 1) * u * u;
@@ -388,7 +429,8 @@ void Engine::do_pair(int k, double t) {
   ++c_.collisions;
   ++c_.pair;
   if (tc) ++c_.tc_elastic;
-  t_last_[i] = t_last_[j] = t;
+  touch(i, t);
+  touch(j, t);
   if (lo == n_rest_)
     schedule_base_from(t);
   else

@@ -81,6 +81,11 @@ class Engine {
   // The initial stacked column with small random velocities (PHYSICS.md §2.1), at t = 0.
   void reset(std::uint64_t seed);
 
+  // Put every rod in free flight at (z, v) at time t (plate cycles since the start). The rods must be
+  // ordered, not overlap and lie on or above the plate; throws std::invalid_argument otherwise.
+  // Counters restart; TC memories and clusters are cleared.
+  void set_state(double t_cycles, const std::vector<double>& z, const std::vector<double>& v);
+
   // Process the next event (collision, release or search step). Returns its kind.
   EventKind step();
   // Process every event up to time t (plate cycles since the start); the clock then reads t.
@@ -140,6 +145,8 @@ class Engine {
   int cluster_top(int i) const;      // highest rod of the free body containing rod i
   void dissolve(int lo, int hi, double t);  // break the bodies in [lo, hi] into free rods
   void rebase();
+  bool flagged(int i, double t) const;   // the TC guard's test for rod i at time t
+  void touch(int i, double t);            // record a collision of rod i at time t
   double restitution(double v_rel, double t, int a, int b, bool& tc);
   double rod_energy(int i, double t) const;
   void validate_after(double t) const;
@@ -151,6 +158,7 @@ class Engine {
   Rng rng_;
   std::vector<Rod> rods_;
   std::vector<double> t_last_;
+  std::vector<std::uint8_t> same_instant_;  // collisions of each rod at the instant t_last_
   std::vector<std::uint8_t> bond_;    // bond_[k]: rods k and k+1 move as one rigid cluster
   std::vector<double> e_join_;        // energy of each resting rod when it came to rest
   int n_rest_ = 0;

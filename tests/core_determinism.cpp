@@ -1,0 +1,68 @@
+// Same seed => same run, bit for bit; and a determinism hash of a reference run. The hash changes only
+// with a deliberate change of the physics or of the event order: update kReferenceHash then, with the
+// reason in the commit message.
+#include <doctest/doctest.h>
+
+#include <cstring>
+
+#include "core_helpers.hpp"
+#include "microbed/scheduler.hpp"
+
+using namespace microbed;
+
+namespace {
+std::uint64_t fnv(std::uint64_t h, const void* data, size_t n) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ULL;
+  return h;
+}
+std::uint64_t run_hash(std::uint64_t seed) {
+  Params p;  // the paper's default case
+  p.seed = seed;
+  Engine e(p);
+  e.advance_collisions(100000);
+  std::vector<double> z, v;
+  e.state(z, v);
+  std::uint64_t h = 1469598103934665603ULL;
+  h = fnv(h, z.data(), z.size() * sizeof(double));
+  h = fnv(h, v.data(), v.size() * sizeof(double));
+  const double t = e.time_s();
+  h = fnv(h, &t, sizeof t);
+  const auto& c = e.counters();
+  h = fnv(h, &c.pair, sizeof c.pair);
+  h = fnv(h, &c.plate, sizeof c.plate);
+  return h;
+}
+}  // namespace
+
+TEST_CASE("same seed, same run; different seed, different run") {
+  CHECK(run_hash(1) == run_hash(1));
+  CHECK(run_hash(1) != run_hash(2));
+}
+
+TEST_CASE("determinism hash of the reference run") {
+  // Reference: paper default, seed 1, 1e5 collisions, this machine (x86-64, g++ 12, -O2/-O3 without
+  // -ffast-math; the sanitizer build computes the same bits).
+  constexpr std::uint64_t kReferenceHash = 18130825342041383892ULL;
+  const std::uint64_t h = run_hash(1);
+  MESSAGE("determinism hash: " << h);
+  CHECK(h == kReferenceHash);
+}
+
+TEST_CASE("scheduler: the top is the minimum, ties go to the lower slot") {
+  Scheduler s;
+  s.resize(37);
+  Rng rng(3);
+  std::vector<double> t(37, Scheduler::kNever);
+  for (int k = 0; k < 20000; ++k) {
+    const int slot = static_cast<int>(rng.next() % 37);
+    const double x = (rng.next() % 4 == 0) ? Scheduler::kNever : static_cast<double>(rng.next() % 50);
+    s.set(slot, x);
+    t[slot] = x;
+    int best = 0;
+    for (int i = 1; i < 37; ++i)
+      if (t[i] < t[best]) best = i;
+    REQUIRE(s.top_time() == t[best]);
+    if (t[best] != Scheduler::kNever) REQUIRE(s.top() == best);
+  }
+}

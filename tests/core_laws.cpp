@@ -1,0 +1,53 @@
+// Restitution laws and the random law's sampler.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "core_helpers.hpp"
+
+using namespace microbed;
+
+TEST_CASE("restitution laws match their definitions") {
+  Params p;
+  const double vc = p.vc();
+  Rng rng(1);
+  CHECK(vc == doctest::Approx(std::sqrt(9.8 * 0.01)));
+  p.law = Law::Crc;
+  CHECK(RestitutionLaw(p)(0.1, rng) == 0.92);
+  p.law = Law::Vdrc;
+  RestitutionLaw vd(p);
+  CHECK(vd(0.0, rng) == 1.0);
+  CHECK(vd(0.5 * vc, rng) == doctest::Approx(1 - 0.08 * std::pow(0.5, 0.2)).epsilon(1e-15));
+  CHECK(vd(2 * vc, rng) == 0.92);
+  p.law = Law::Bizon;
+  CHECK(RestitutionLaw(p)(0.5 * vc, rng) == doctest::Approx(1 - 0.08 * std::pow(0.5, 0.75)).epsilon(1e-15));
+  p.law = Law::McNamaraFalcon;
+  RestitutionLaw mf(p);
+  CHECK(mf(0.5 * vc, rng) == doctest::Approx(vd(0.5 * vc, rng)).epsilon(1e-15));
+  CHECK(mf(4 * vc, rng) == doctest::Approx(0.92 * std::pow(4.0, -0.25)).epsilon(1e-15));
+  CHECK(mf(vc * (1 + 1e-12), rng) == doctest::Approx(0.92).epsilon(1e-9));  // continuous at v_c
+}
+
+TEST_CASE("law random reproduces the PDF it draws from") {
+  Params p;
+  p.law = Law::Random;
+  p.r_pdf_edges = {0.5, 0.7, 0.9, 1.0};
+  p.r_pdf_density = {1.0, 0.0, 6.0};  // masses 0.2, 0, 0.6 -> normalised 0.25, 0, 0.75
+  RestitutionLaw law(p);
+  Rng rng(99);
+  const int n = 200000;
+  int in0 = 0, in1 = 0, in2 = 0;
+  double sum = 0;
+  for (int k = 0; k < n; ++k) {
+    const double r = law(0.1, rng);
+    REQUIRE(r >= 0.5);
+    REQUIRE(r <= 1.0);
+    sum += r;
+    (r < 0.7 ? in0 : r < 0.9 ? in1 : in2)++;
+  }
+  const double sd = std::sqrt(0.25 * 0.75 / n);  // binomial error of a fraction
+  CHECK(std::fabs(in0 / double(n) - 0.25) < 4 * sd);
+  CHECK(in1 == 0);
+  CHECK(std::fabs(in2 / double(n) - 0.75) < 4 * sd);
+  CHECK(sum / n == doctest::Approx(law.pdf().mean()).epsilon(1e-3));
+}
