@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# microbed run: bad input -> one line on stderr naming the value, exit 2, no files; good input -> the
+# JSON contract and the --out files. Usage: core_cli.sh MICROBED SOURCE_DIR
+set -u
+bin="$1"; src="$2"
+tmp=$(mktemp -d); trap 'chmod -R u+w "$tmp"; rm -rf "$tmp"' EXIT
+fail=0
+bad() {  # bad EXPECTED_TEXT ARGS...: exit 2, one stderr line containing EXPECTED_TEXT, nothing on stdout
+  local want="$1"; shift
+  local out err rc
+  out=$("$bin" run --quiet "$@" 2>"$tmp/err"); rc=$?
+  err=$(cat "$tmp/err")
+  local lines; lines=$(printf '%s' "$err" | grep -c '')
+  if [ "$rc" -ne 2 ] || [ "$lines" -ne 1 ] || ! grep -qF -- "$want" "$tmp/err" || [ -n "$out" ]; then
+    echo "FAIL: run $* -> rc=$rc lines=$lines stderr='$err' stdout='$out' (want '$want')"; fail=1
+  fi
+}
+bad "--n 0" --n 0
+bad "--n -3" --n -3
+bad "--n '1.5'" --n 1.5
+bad "--gamma 0" --gamma 0
+bad "--gamma 'nan'" --gamma nan
+bad "--gamma 'inf'" --gamma inf
+bad "--gamma 'abc'" --gamma abc
+bad "--law 'foo'" --law foo
+bad "--r 1.5" --law crc --r 1.5
+bad "--eps 0" --eps 0
+bad "--cycles 0" --cycles 0
+bad "--g-scale" --g-scale -1
+bad "--tc" --tc -1
+bad "--samples-per-cycle" --samples-per-cycle 0
+bad "--seed" --seed -5
+bad "--contact" --contact sticky
+bad "needs --r-pdf" --law random
+bad "--r-pdf $tmp/missing.csv" --law random --r-pdf "$tmp/missing.csv"
+bad "--bogus" --bogus 3
+bad "--preset 'nope'" --preset nope
+printf 'gamma = [1, 2\n' > "$tmp/broken.toml"
+bad "malformed TOML" --config "$tmp/broken.toml"
+printf 'gama = 3\n' > "$tmp/typo.toml"
+bad "unknown key 'gama'" --config "$tmp/typo.toml"
+printf 'gamma = 0\n' > "$tmp/zero.toml"
+bad "--gamma 0" --config "$tmp/zero.toml"
+mkdir "$tmp/ro"; chmod 555 "$tmp/ro"
+if [ "$(id -u)" -ne 0 ]; then bad "--out $tmp/ro/x" --out "$tmp/ro/x" --cycles 1 --warmup 1; fi
+touch "$tmp/afile"
+bad "--out $tmp/afile/sub" --out "$tmp/afile/sub" --cycles 1 --warmup 1
+# Nothing was written by the failures.
+if [ -n "$(find "$tmp" -name '*.json' -o -name '*.csv' -o -name '*.npy' | grep -v -e broken -e typo -e zero)" ]; then
+  echo "FAIL: files written by failing runs"; fail=1
+fi
+
+# A good run: exactly one JSON object with the contract keys; the config file and the command line merge.
+printf 'n = 4\ngamma = 12.5\nlaw = "bizon"\n' > "$tmp/cfg.toml"
+"$bin" run --config "$tmp/cfg.toml" --gamma 11 --cycles 20 --warmup 100 --json --quiet --out "$tmp/out" >"$tmp/j.json" 2>"$tmp/err" || { echo "FAIL: good run"; cat "$tmp/err"; fail=1; }
+python3 - "$tmp/j.json" "$tmp/out" <<'PY' || fail=1
+import json, sys, os, struct
+txt = open(sys.argv[1]).read()
+j = json.loads(txt)
+assert txt.strip().count('\n') == 0, "more than one line of JSON"
+keys = "lambda zbar zcm_d tau_d_f mean_energy power_in power_diss mean_r mean_r_pair mean_r_plate collisions pair_collisions plate_collisions tc_elastic resting_events samples sim_time_s wall_s collisions_per_s".split()
+missing = [k for k in keys if k not in j]
+assert not missing, f"missing keys {missing}"
+p = j["params"]
+assert p["n"] == 4 and p["gamma"] == 11 and p["law"] == "bizon", p
+for k in ("omega", "f", "v_c"): assert k in p, k
+assert j["samples"] == 200, j["samples"]
+d = sys.argv[2]
+for f in ("summary.json", "pdf_r.csv", "pdf_v.csv", "series.csv", "r_sequence.npy"):
+    assert os.path.isfile(os.path.join(d, f)), f
+assert not [f for f in os.listdir(d) if ".tmp." in f], "temporary files left"
+raw = open(os.path.join(d, "r_sequence.npy"), "rb").read()
+assert raw[:6] == b"\x93NUMPY"
+hl = struct.unpack("<H", raw[8:10])[0]
+n = (len(raw) - 10 - hl) // 8
+s = json.load(open(os.path.join(d, "summary.json")))
+assert n == s["r_sequence_length"] and n > 0, (n, s["r_sequence_length"])
+vals = struct.unpack(f"<{n}d", raw[10+hl:])
+assert all(0 <= v <= 1 for v in vals)
+hdr = open(os.path.join(d, "pdf_r.csv")).readline().strip().split(",")
+assert hdr[:3] == ["r_lo", "r_hi", "r"] and "density_all" in hdr, hdr
+rows = open(os.path.join(d, "series.csv")).read().strip().split("\n")
+assert len(rows) == 201, len(rows)
+PY
+# --help lists every option with its default; --version answers.
+"$bin" run --help | grep -q -- "--g-scale" || { echo "FAIL: run --help"; fail=1; }
+"$bin" --version | grep -q "microbed" || { echo "FAIL: --version"; fail=1; }
+# Same seed => same JSON observables.
+a=$("$bin" run --cycles 30 --warmup 200 --json --quiet | python3 -c 'import json,sys; d=json.load(sys.stdin); d.pop("wall_s"); d.pop("collisions_per_s"); print(json.dumps(d, sort_keys=True))')
+b=$("$bin" run --cycles 30 --warmup 200 --json --quiet | python3 -c 'import json,sys; d=json.load(sys.stdin); d.pop("wall_s"); d.pop("collisions_per_s"); print(json.dumps(d, sort_keys=True))')
+[ "$a" = "$b" ] || { echo "FAIL: same seed, different JSON"; fail=1; }
+# The hard regime finishes and reports the contact model's share with a warning.
+"$bin" run --n 50 --gamma 1.5 --g-scale 1e-4 --law vdrc --cycles 200 --warmup 300 --json --quiet >"$tmp/h.json" 2>"$tmp/herr" || { echo "FAIL: hard regime"; fail=1; }
+grep -q "warning" "$tmp/herr" || { echo "FAIL: no warning in the hard regime"; fail=1; }
+python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert "contact_time_fraction" in d and d["tc_elastic"] > 0' "$tmp/h.json" || fail=1
+[ $fail -eq 0 ] && echo "core_cli: all passed"
+exit $fail
