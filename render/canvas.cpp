@@ -480,10 +480,16 @@ float Canvas::text(float x, float y, std::string_view utf8, int px, Rgba c, HAli
     pen = std::round(x + ox) - x;
     oy = std::round(y + oy) - y;
   }
+  char32_t prev = 0;
   for (char32_t cp : cps) {
     const Font::Glyph& g = font_.glyph(cp, px);
+    // Without a shaping engine, combining marks (U+0300..U+036F) sit at lower-case height: lift them
+    // above capitals (Z̄, Ā) so they do not merge into the letter.
+    const bool lift = cp >= 0x300 && cp <= 0x36F && ((prev >= U'A' && prev <= U'Z') || (prev >= 0x391 && prev <= 0x3A9));
+    prev = cp;
     if (g.w > 0) {
-      const float gx0 = pen + static_cast<float>(g.left), gy0 = oy - static_cast<float>(g.top);
+      const float gx0 = pen + static_cast<float>(g.left);
+      const float gy0 = oy - static_cast<float>(g.top) - (lift ? std::round(0.22f * static_cast<float>(px)) : 0.f);
       const float gx1 = gx0 + static_cast<float>(g.w), gy1 = gy0 + static_cast<float>(g.h);
       const float s = 1.f / Font::kAtlas;
       float X[4], Y[4];

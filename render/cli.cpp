@@ -1,5 +1,375 @@
+// `microbed render frames|spacetime` and the headless main job.
 #include "microbed/render/cli.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "microbed/cli.hpp"
+#include "microbed/engine.hpp"
+#include "microbed/io.hpp"
+#include "microbed/measure.hpp"
+#include "microbed/run.hpp"
+#include "microbed/snapshot.hpp"
+#include "microbed/render/frame_writer.hpp"
+#include "microbed/render/render.hpp"
+#include "microbed/render/scene.hpp"
+
 namespace microbed::render {
-int cli_main(int, char**) { return 2; }
-int headless_main_job() { return 2; }
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using cli::UsageError;
+
+FrameOptions::Scale parse_scale(const std::string& s) {
+  if (s == "follow") return FrameOptions::Scale::Follow;
+  if (s == "linear") return FrameOptions::Scale::Linear;
+  if (s == "log") return FrameOptions::Scale::Log;
+  throw UsageError("--scale '" + s + "': allowed: follow, linear, log");
 }
+
+// An output folder that exists (created if needed) and is writable; UsageError otherwise.
+void usable_dir(const fs::path& dir, const char* option) {
+  try {
+    io::ensure_writable_dir(dir);
+  } catch (const std::exception& e) {
+    throw UsageError(std::string(option) + " '" + dir.string() + "': " + e.what());
+  }
+  // Root passes access(2) everywhere: prove it by creating a file.
+  const fs::path probe = dir / (".microbed-probe-" + std::to_string(::getpid()));
+  std::FILE* f = std::fopen(probe.c_str(), "wb");
+  if (!f) throw UsageError(std::string(option) + " '" + dir.string() + "': folder is not writable");
+  std::fclose(f);
+  std::remove(probe.c_str());
+}
+
+// The folder of an output file must exist and be writable (we do not create it: a typo would
+// silently make folders).
+void usable_file(const fs::path& file, const char* option) {
+  if (file.empty() || file.filename().empty())
+    throw UsageError(std::string(option) + " '" + file.string() + "': need a file name, e.g. spacetime.png");
+  const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw UsageError(std::string(option) + " '" + file.string() + "': folder '" + dir.string() +
+                     "' does not exist");
+  if (fs::is_directory(file, ec))
+    throw UsageError(std::string(option) + " '" + file.string() + "': is a folder, need a file name");
+  const fs::path probe = dir / (".microbed-probe-" + std::to_string(::getpid()));
+  std::FILE* f = std::fopen(probe.c_str(), "wb");
+  if (!f) throw UsageError(std::string(option) + " '" + file.string() + "': folder '" + dir.string() +
+                           "' is not writable");
+  std::fclose(f);
+  std::remove(probe.c_str());
+}
+
+bool have_ffmpeg() { return std::system("command -v ffmpeg >/dev/null 2>&1") == 0; }
+
+// The column after the protocol's warm-up, aligned to a whole cycle, with a running measurement.
+struct Column {
+  Params p;
+  Engine e;
+  Measurement m;
+  double t0 = 0;        // cycles: start of the picture window
+  double next_sample;   // cycles
+  explicit Column(const Params& params) : p(params), e(params), m(params), next_sample(0) {
+    e.advance_collisions(static_cast<std::uint64_t>(p.warmup * p.n));
+    t0 = std::ceil(e.time_cycles() - 1e-9);
+    e.advance_to_cycles(t0);
+    e.reset_counters();
+    e.set_observer(&m);
+    next_sample = t0;
+  }
+  // Advance to t (cycles), sampling the measurement on its grid on the way.
+  void advance(double t) {
+    const double dt = 1.0 / std::max(1, p.samples_per_cycle);
+    while (next_sample <= t + 1e-12) {
+      e.advance_to_cycles(next_sample);
+      m.sample(e);
+      next_sample += dt;
+    }
+    e.advance_to_cycles(t);
+  }
+};
+
+struct FramesArgs {
+  int frames = 60;
+  double every = 0.1;
+  std::string size = "1280x720", out = "microbed-frames", mp4, scale = "follow";
+  int samples = 0, fps = 30;
+};
+
+// Render a frame sequence into `dir`; returns the manifest.
+nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h, const fs::path& dir, bool quiet) {
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> pipe(nullptr, &pclose);
+  if (!a.mp4.empty()) {
+    if (!have_ffmpeg()) {
+      std::fprintf(stderr,
+                   "microbed render: --mp4 %s: ffmpeg is not installed, so no video is made; writing the PNG "
+                   "frames only (apt-get install ffmpeg to get the video)\n",
+                   a.mp4.c_str());
+    } else {
+      const std::string cmd = "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(w) + "x" +
+                              std::to_string(h) + " -framerate " + std::to_string(a.fps) +
+                              " -i - -vf pad=ceil(iw/2)*2:ceil(ih/2)*2 -pix_fmt yuv420p '" + a.mp4 + "'";
+      pipe.reset(popen(cmd.c_str(), "w"));
+      if (!pipe) throw UsageError("--mp4 " + a.mp4 + ": could not start ffmpeg");
+    }
+  }
+  Column col(p);
+  Renderer r(w, h);
+  FrameOptions fo;
+  fo.width = w;
+  fo.height = h;
+  fo.scale = parse_scale(a.scale);
+  fo.samples = a.samples;
+  FrameWriter writer(0, 8, PngOptions{1, true});
+  nlohmann::json frames = nlohmann::json::array();
+  double cam_top = 0;  // the follow camera's smoothed top (d)
+  const auto wall0 = std::chrono::steady_clock::now();
+  for (int f = 0; f < a.frames; ++f) {
+    const double t = col.t0 + f * a.every;
+    col.advance(t);
+    const Snapshot s = make_snapshot(col.e, &col.m);
+    if (fo.scale == FrameOptions::Scale::Follow) {
+      // Rise at once to keep every rod in view, come down slowly (no jitter between frames).
+      FrameOptions probe = fo;
+      probe.view_top_d = 0;
+      const double need = column_view(s, probe).y.hi;
+      cam_top = f == 0 ? need : std::max(need, cam_top + 0.08 * (need - cam_top));
+      fo.view_top_d = cam_top;
+    }
+    Image img;
+    r.column(s, fo, img);
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06d.png", f);
+    if (pipe) {
+      for (int y = h - 1; y >= 0; --y)
+        std::fwrite(&img.rgb[static_cast<std::size_t>(y) * w * 3], 1, static_cast<std::size_t>(w) * 3, pipe.get());
+    }
+    nlohmann::json fr = {{"file", name}, {"t_cycles", s.t_cycles}, {"time_s", s.time_s},
+                         {"plate_z_m", s.plate_z}, {"top_d", fo.view_top_d}};
+    if (s.samples > 0 && std::isfinite(s.lambda)) fr["lambda"] = s.lambda;
+    frames.push_back(fr);
+    writer.submit(std::move(img), dir / name, frame_chunks(s, fo));
+    if (!quiet && (f + 1) % 10 == 0)
+      std::fprintf(stderr, "render frames: %d/%d\n", f + 1, a.frames);
+  }
+  writer.finish();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  bool video = false;
+  if (pipe) {
+    const int rc = pclose(pipe.release());
+    if (rc != 0) std::fprintf(stderr, "microbed render: ffmpeg failed (status %d); %s not made\n", rc, a.mp4.c_str());
+    else video = true;
+  }
+  nlohmann::json man = {{"kind", "microbed frame sequence"},
+                        {"frames", frames},
+                        {"count", a.frames},
+                        {"every_cycles", a.every},
+                        {"size", {w, h}},
+                        {"camera", a.scale},
+                        {"params", params_to_json(p)},
+                        {"wall_s", wall}};
+  if (!a.mp4.empty()) man["mp4"] = video ? nlohmann::json(a.mp4) : nlohmann::json(nullptr);
+  io::write_atomic(dir / "manifest.json", man.dump(2) + "\n");
+  return man;
+}
+
+SpaceTime record_spacetime(const Params& p, double cycles, int per_cycle) {
+  Column col(p);
+  SpaceTime st;
+  st.params = p;
+  const long total = std::max(2L, static_cast<long>(std::llround(cycles * per_cycle)) + 1);
+  std::vector<double> z, v;
+  for (long k = 0; k < total; ++k) {
+    const double t = col.t0 + static_cast<double>(k) / per_cycle;
+    col.advance(t);
+    col.e.state(z, v);
+    st.t_cycles.push_back(t);
+    st.plate_z.push_back(col.e.plate_z());
+    st.z.push_back(z);
+    st.v.push_back(v);
+  }
+  return st;
+}
+
+// Errors of the renderer (size, folders, OSMesa, writes) are usage-level: exit status 2.
+template <class F>
+int render_guard(const char* cmd, F&& body) {
+  return cli::guarded_main(cmd, [&]() -> int {
+    try {
+      return body();
+    } catch (const ValidationError&) {
+      throw;
+    } catch (const UsageError&) {
+      throw;
+    } catch (const CLI::Error&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      throw UsageError(e.what());
+    }
+  });
+}
+
+int frames_main(int argc, char** argv) {
+  CLI::App app{"Column frames of a run as PNG files (frame_000000.png ...) plus manifest.json", "render frames"};
+  cli::RunArgs ra;
+  cli::add_run_options(app, ra);
+  FramesArgs a;
+  app.add_option("--frames", a.frames, "number of frames (default 60)")->check(CLI::Range(1, 1000000));
+  app.add_option("--every", a.every, "plate cycles between frames (default 0.1)")->check(CLI::PositiveNumber);
+  app.add_option("--size", a.size, "frame size WxH in pixels (default 1280x720)");
+  app.add_option("--out", a.out, "output folder, created if needed (default microbed-frames)");
+  app.add_option("--mp4", a.mp4, "also pipe the frames to ffmpeg to make this video (when ffmpeg is installed)");
+  app.add_option("--fps", a.fps, "frame rate of the video (default 30)")->check(CLI::Range(1, 240));
+  app.add_option("--scale", a.scale, "height axis: follow (camera follows the column), linear, log (default follow)");
+  app.add_option("--msaa", a.samples, "multisample anti-aliasing: 0 or 4 (default 0)");
+  return render_guard("render frames", [&]() -> int {
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e) == 0 ? 0 : 2;
+    }
+    int w = 0, h = 0;
+    try {
+      parse_size(a.size, w, h);
+    } catch (const BadArgument& e) {
+      throw UsageError(e.what());
+    }
+    parse_scale(a.scale);
+    if (a.samples != 0 && a.samples != 4) throw UsageError("--msaa " + std::to_string(a.samples) + ": allowed: 0, 4");
+    if (ra.given.count("cycles"))
+      throw UsageError("--cycles has no meaning for render frames: use --frames N and --every CYCLES");
+    const Params p = cli::resolve(ra);
+    usable_dir(a.out, "--out");
+    const auto man = render_frames(p, a, w, h, a.out, false);
+    std::printf("wrote %d frames (%dx%d) and manifest.json to %s\n", a.frames, w, h, fs::path(a.out).string().c_str());
+    return 0;
+  });
+}
+
+int spacetime_main(int argc, char** argv) {
+  CLI::App app{"A space-time plot of a run (every rod's height and the plate against time) as PNG",
+               "render spacetime"};
+  cli::RunArgs ra;
+  cli::add_run_options(app, ra);  // note: its --cycles is read here as the plot's window K
+  std::string size = "1280x720", out = "spacetime.png", colour = "rod";
+  int per_cycle = 0;
+  bool log = false;
+  app.add_option("--size", size, "image size WxH in pixels (default 1280x720)");
+  app.add_option("--out", out, "output PNG file (its folder must exist; default spacetime.png)");
+  app.add_option("--per-cycle", per_cycle, "samples per plate cycle (default: enough for 2 per pixel, >= 50)")
+      ->check(CLI::Range(2, 100000));
+  app.add_option("--colour", colour, "rod (one colour per rod) or velocity (default rod)");
+  app.add_flag("--log", log, "log height axis: log10(1 + (z + A0)/d)");
+  return render_guard("render spacetime", [&]() -> int {
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e) == 0 ? 0 : 2;
+    }
+    int w = 0, h = 0;
+    try {
+      parse_size(size, w, h);
+    } catch (const BadArgument& e) {
+      throw UsageError(e.what());
+    }
+    if (colour != "rod" && colour != "velocity") throw UsageError("--colour '" + colour + "': allowed: rod, velocity");
+    // --cycles K is the window of the plot here, not the measurement length of `run`.
+    double k = 20;
+    if (auto it = ra.given.find("cycles"); it != ra.given.end()) {
+      Params tmp;
+      cli::apply_option(tmp, "cycles", it->second);
+      k = tmp.cycles;
+      if (!(k > 0) || k > 1e6) throw UsageError("--cycles " + it->second + ": the window must be in (0, 1e6] cycles");
+      ra.given.erase(it);
+    }
+    const Params p = cli::resolve(ra);
+    usable_file(out, "--out");
+    if (per_cycle == 0) per_cycle = std::clamp(static_cast<int>(std::ceil(2.0 * w / k)), 50, 2000);
+    const double samples = k * per_cycle;
+    if (samples > 2e6) throw UsageError("--cycles x --per-cycle = " + std::to_string(static_cast<long long>(samples)) +
+                                        " samples: at most 2000000");
+    const SpaceTime st = record_spacetime(p, k, per_cycle);
+    SpaceTimeOptions so;
+    so.width = w;
+    so.height = h;
+    so.colour_by_velocity = colour == "velocity";
+    so.log_height = log;
+    write_spacetime_png(st, out, so);
+    std::printf("wrote %s (%dx%d, %g cycles from t = %g, %d samples per cycle)\n", out.c_str(), w, h, k,
+                st.t_cycles.front(), per_cycle);
+    return 0;
+  });
+}
+
+}  // namespace
+
+int cli_main(int argc, char** argv) {
+  const std::string sub = argc >= 2 ? argv[1] : "";
+  if (sub == "frames") return frames_main(argc - 1, argv + 1);
+  if (sub == "spacetime") return spacetime_main(argc - 1, argv + 1);
+  if (sub == "--help" || sub == "-h" || sub == "help") {
+    std::printf(
+        "usage: microbed render frames    [run options] --frames N --every CYCLES --size WxH --out DIR [--mp4 FILE]\n"
+        "       microbed render spacetime [run options] --cycles K --size WxH --out FILE.png\n"
+        "Headless OSMesa rendering to PNG (see docs/RENDER.md); microbed render SUBCOMMAND --help for options.\n");
+    return 0;
+  }
+  std::fprintf(stderr, "microbed render: unknown subcommand '%s'; allowed: frames, spacetime (see microbed render --help)\n",
+               sub.c_str());
+  return 2;
+}
+
+int headless_main_job() {
+  return cli::guarded_main("(headless)", [&]() -> int {
+    const char* env = std::getenv("MICROBED_OUT");
+    const fs::path dir = env && *env ? fs::path(env) : fs::path("microbed-out");
+    Params p = scenario::paper_default();
+    // The paper's case, shortened so the whole job takes seconds: warm-up 3000 collisions per rod
+    // (instead of 30000) and a 4-cycle frame sequence.
+    p.warmup = 3000;
+    try {
+      usable_dir(dir / "frames", "output folder (MICROBED_OUT)");
+      std::printf("microbed: no terminal, so the headless export of the paper's default case (N = %d, %s, Γ = %g, "
+                  "g = %g g0)\n",
+                  p.n, std::string(law_name(p.law)).c_str(), p.gamma, p.g_scale);
+      std::fflush(stdout);
+      FramesArgs a;
+      a.frames = 40;
+      a.every = 0.1;
+      render_frames(p, a, 1280, 720, dir / "frames", true);
+      const SpaceTime st = record_spacetime(p, 20, 100);
+      SpaceTimeOptions so;
+      write_spacetime_png(st, (dir / "spacetime.png").string(), so);
+      so.colour_by_velocity = true;
+      write_spacetime_png(st, (dir / "spacetime-velocity.png").string(), so);
+    } catch (const ValidationError&) {
+      throw;
+    } catch (const UsageError&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      throw UsageError(e.what());
+    }
+    std::printf("wrote %s/frames/frame_000000.png … frame_000039.png (+ manifest.json), %s/spacetime.png and "
+                "%s/spacetime-velocity.png\n(set MICROBED_OUT to choose the folder; microbed render --help for more)\n",
+                dir.string().c_str(), dir.string().c_str(), dir.string().c_str());
+    return 0;
+  });
+}
+
+}  // namespace microbed::render

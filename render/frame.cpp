@@ -68,7 +68,7 @@ ColumnView column_view(const Snapshot& s, const FrameOptions& opt) {
         top = v.y.lo + nice_ceil(std::max(need, a0_d + 3.0) - v.y.lo);
       }
       if (need > top) {
-        v.extended = opt.scale == FrameOptions::Scale::Linear || opt.view_top_d > 0;
+        v.extended = opt.scale == FrameOptions::Scale::Linear;
         top = v.y.lo + nice_ceil(need - v.y.lo);
       }
       v.y.hi = top;
@@ -103,7 +103,7 @@ float colour_bar_row(const FrameLayout& L, double v, double vmax) {
 
 namespace {
 
-Histogram pdf_hist(const Histogram& h, std::vector<double>& x, std::vector<double>& y) {
+void pdf_hist(const Histogram& h, std::vector<double>& x, std::vector<double>& y) {
   x.clear();
   y.clear();
   double tot = 0;
@@ -113,7 +113,6 @@ Histogram pdf_hist(const Histogram& h, std::vector<double>& x, std::vector<doubl
     x.push_back(h.lo + (b + 0.5) * w);
     y.push_back(tot > 0 ? h.counts[static_cast<std::size_t>(b)] / (tot * w) : 0);
   }
-  return h;
 }
 
 // Merge bins so a small inset shows a readable curve.
@@ -257,8 +256,8 @@ void Renderer::column(const Snapshot& s, const FrameOptions& opt, Image& out) {
     } else {
       line("λ = —   (no samples yet)", th.muted);
     }
-    std::snprintf(buf, sizeof buf, "plate z₀ = %s d, V = %s m/s;  rods resting on it: %d",
-                  num_text(s.plate_z / kD, 3).c_str(), num_text(s.plate_v, 3).c_str(), s.n_resting);
+    std::snprintf(buf, sizeof buf, "plate z₀ = %+.2f d, V = %+.4f m/s;  rods resting on it: %d",
+                  s.plate_z / kD + 0.0, s.plate_v + 0.0, s.n_resting);
     line(buf, th.muted);
     if (s.collisions > 0) {
       std::snprintf(buf, sizeof buf, "%llu collisions, %.1f%% made elastic by the TC guard",
@@ -287,6 +286,15 @@ void Renderer::column(const Snapshot& s, const FrameOptions& opt, Image& out) {
         Series se;
         se.style = Series::Style::Steps;
         pdf_hist(h, se.x, se.y);
+        // Show the occupied range only (an r PDF lives near 1), with a few empty bins either side.
+        std::size_t a = 0, b = se.y.size();
+        while (a < b && se.y[a] <= 0) ++a;
+        while (b > a && se.y[b - 1] <= 0) --b;
+        const std::size_t margin = std::max<std::size_t>(2, (b - a) / 10);
+        a = a > margin ? a - margin : 0;
+        b = std::min(se.y.size(), b + margin);
+        se.x = std::vector<double>(se.x.begin() + static_cast<std::ptrdiff_t>(a), se.x.begin() + static_cast<std::ptrdiff_t>(b));
+        se.y = std::vector<double>(se.y.begin() + static_cast<std::ptrdiff_t>(a), se.y.begin() + static_cast<std::ptrdiff_t>(b));
         rebin(se.x, se.y, 60);
         ps.series.push_back(std::move(se));
         const float x0 = L.panel_x0 + wi * static_cast<float>(k), x1 = x0 + wi - (k + 1 < nins ? fs : 0);
