@@ -26,6 +26,9 @@ namespace an = microbed::analysis;
 
 namespace {
 
+// Tag of the spectrum runs (part of their hash: bump it when the spectrum record changes).
+const char* kSpectrumTag = "spectrum-v2";
+
 struct Config {
   bool quick = false;
   std::vector<double> gammas;     // figs 5, 6, Bizon
@@ -50,15 +53,17 @@ Config make_config(bool quick) {
     c.g_scales = {1, 1e-2, 1e-3, 1e-4};
     c.g_bizon = {1, 1e-2, 1e-4};
     c.seeds = {1, 2, 3, 4};
-    // 1 − r log-spaced from 0.08 (r = ε = 0.92, the VDRC minimum) to 0.001: dense towards r → 1.
-    for (double x : parse_number_list("log:0.001:0.08:10")) c.crc_grid.push_back(1 - x);
+    // 1 − r log-spaced from 0.08 (r = ε = 0.92, the VDRC minimum) to 0.01 with 16 nodes (spacing in r
+    // ≈ 0.006 near r = 0.96, about one sd of the VDRC PDF at 1e-4 g: λ_c(r) is strongly convex there and
+    // linear interpolation needs it), then 0.995, 0.998, 0.999 for the r → 1 tail.
+    for (double x : parse_number_list("log:0.01:0.08:16,0.005,0.002,0.001")) c.crc_grid.push_back(1 - x);
   } else {
     c.gammas = {3, 10, 30};
     c.gammas7 = {5, 10};
     c.g_scales = {1, 1e-4};
     c.g_bizon = {1e-4};
     c.seeds = {1, 2};
-    for (double x : parse_number_list("log:0.002:0.08:5")) c.crc_grid.push_back(1 - x);
+    for (double x : parse_number_list("log:0.01:0.08:6,0.002")) c.crc_grid.push_back(1 - x);
     c.cycles = 500;
     c.warmup = 3000;
     c.spectrum_cycles = 5000;
@@ -114,7 +119,7 @@ Params point(const Config& c, Law law, int n, double g, double gamma, std::uint6
 
 // The runner: run_point, and for "spectrum" points also the spectrum and ACF of the r sequence.
 json runner(const SweepPoint& pt, const RunOptions& opt) {
-  if (pt.tag != "spectrum") return run_point(pt, opt);
+  if (pt.tag != kSpectrumTag) return run_point(pt, opt);
   RunOptions o = opt;
   o.keep_sequence = true;
   RunResult r = run_protocol(pt.params, o);
@@ -136,9 +141,24 @@ json runner(const SweepPoint& pt, const RunOptions& opt) {
   sp["constant"] = s.constant;
   sp["collisions_per_cycle"] = cpc;
   sp["peak_to_median"] = an::peak_to_median(s);
+  // Low-frequency shape: exponent b of PSD ∝ f^b for f < 0.01 per collision (0 = white, < 0 = red:
+  // long correlations), and the integrated correlation time 1 + 2 Σ_{k=1}^{K} C(k), K = 2000.
+  {
+    std::vector<double> fx, py;
+    for (std::size_t i = 0; i < lb.freq.size(); ++i)
+      if (lb.freq[i] < 0.01) fx.push_back(lb.freq[i]), py.push_back(lb.power[i]);
+    const an::LinearFit lf = an::fit_power_law(fx, py);
+    sp["low_freq_exponent"] = lf.ok ? lf.slope : NAN;
+    sp["low_freq_exponent_err"] = lf.ok ? lf.slope_err : NAN;
+  }
   sp["freq"] = lb.freq;
   sp["power"] = lb.power;
   sp["acf"] = ac.c;
+  {
+    double tau = 1;
+    for (std::size_t k = 1; k < ac.c.size(); ++k) tau += 2 * ac.c[k];
+    sp["integrated_correlation_collisions"] = ac.constant ? 0.0 : tau;
+  }
   sp["peaks"] = json::array();
   for (const auto& p : peaks)
     sp["peaks"].push_back({{"freq", p.freq}, {"period_collisions", p.period_collisions},
@@ -411,9 +431,9 @@ missing. PNGs are written only when the executable has the renderer (see plots.j
       p.cycles = c.spectrum_cycles;
       return p;
     };
-    const std::string h_spec_vdrc = reg.add(spec_params(Law::Vdrc, c.g_micro), "spectrum");
-    const std::string h_spec_vdrc_g = reg.add(spec_params(Law::Vdrc, 1.0), "spectrum");
-    const std::string h_spec_crc = reg.add(spec_params(Law::Crc, c.g_micro), "spectrum");
+    const std::string h_spec_vdrc = reg.add(spec_params(Law::Vdrc, c.g_micro), kSpectrumTag);
+    const std::string h_spec_vdrc_g = reg.add(spec_params(Law::Vdrc, 1.0), kSpectrumTag);
+    const std::string h_spec_crc = reg.add(spec_params(Law::Crc, c.g_micro), kSpectrumTag);
 
     SweepOptions so;
     so.jobs = jobs;
@@ -467,8 +487,8 @@ missing. PNGs are written only when the executable has the renderer (see plots.j
     std::optional<Params> spec_rand;
     {
       const Params vp = spec_params(Law::Vdrc, c.g_micro);
-      spec_rand = random_from(get(vp, "spectrum"), vp);
-      if (spec_rand) reg2.add(*spec_rand, "spectrum");
+      spec_rand = random_from(get(vp, kSpectrumTag), vp);
+      if (spec_rand) reg2.add(*spec_rand, kSpectrumTag);
     }
     so.label = "figures (stage 2)";
     if (!quiet) std::fprintf(stderr, "figures: stage 2, %zu runs of law random\n", reg2.points.size());
@@ -785,7 +805,7 @@ missing. PNGs are written only when the executable has the renderer (see plots.j
                                                           {"vdrc_g", rec.count(h_spec_vdrc_g) ? &rec[h_spec_vdrc_g] : nullptr},
                                                           {"crc_1e-4g", rec.count(h_spec_crc) ? &rec[h_spec_crc] : nullptr}};
       if (spec_rand) {
-        const json* j = get(*spec_rand, "spectrum");
+        const json* j = get(*spec_rand, kSpectrumTag);
         sp.emplace_back("random_1e-4g", j);
       }
       Csv spec, acf, peaks;
@@ -830,7 +850,9 @@ missing. PNGs are written only when the executable has the renderer (see plots.j
         json top = s["peaks"].empty() ? json() : s["peaks"][0];
         res[name] = {{"n", s["n"]}, {"collisions_per_cycle", s["collisions_per_cycle"]},
                      {"peak_to_median", s["peak_to_median"]}, {"constant", s["constant"]}, {"top_peak", top},
-                     {"variance", s["variance"]}};
+                     {"variance", s["variance"]}, {"low_freq_exponent", s["low_freq_exponent"]},
+                     {"low_freq_exponent_err", s["low_freq_exponent_err"]},
+                     {"integrated_correlation_collisions", s["integrated_correlation_collisions"]}};
         acfs.push_back(a);
       }
       for (std::size_t k = 0; k < maxlag; ++k) {

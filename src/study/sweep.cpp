@@ -215,6 +215,7 @@ std::string point_hash(const Params& p, const std::string& tag) {
   j["r_pdf_density"] = p.r_pdf_density;
   j["max_r_sequence"] = p.max_r_sequence;
   j["tag"] = tag;
+  j["version"] = MICROBED_VERSION;  // a new version never reuses an old result
   return fmt::format("{:016x}", fnv1a(j.dump()));
 }
 
