@@ -307,8 +307,11 @@ TEST_CASE("whole screen: panels, status, message, help overlay, too small") {
     CHECK(g.lines()[39].find("statistics restarted") != std::string::npos);
     CHECK(g.lines()[39].find("? help") != std::string::npos);
     CHECK(g.lines()[39].find("30 fps") != std::string::npos);
+    CHECK(g.lines()[39].find("key") == std::string::npos);  // no key pressed yet
     if (!utf8) CHECK(all_ascii(t));
   }
+  ss.key_ms = 12.4;
+  CHECK(compose_screen(f, 40, 120, ss, Style{true, true}).lines()[39].find("30 fps  key 12 ms") != std::string::npos);
   ss.help = true;
   const std::string h = compose_screen(f, 40, 120, ss, Style{true, true}).text();
   CHECK(h.find("keys (any key closes)") != std::string::npos);

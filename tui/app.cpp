@@ -120,7 +120,9 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
 #ifdef MICROBED_TUI_HAVE_RENDER
     std::future<std::string> png_job;
 #endif
-    bool quit = false;
+    bool quit = false, key_pending = false;
+    std::uint64_t key_msg_before = 0;
+    auto key_t0 = Clock::now();
     while (!quit) {
       const int ch = getch();
       if (const int sig = g_stop_signal.load()) {
@@ -175,7 +177,13 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
 #endif
               ss.message_is_error = false;
               break;
-            case UiAction::Command: sim.post(k.cmd); break;
+            case UiAction::Command:
+              // Key latency: from here until a frame carrying the command's message is drawn.
+              key_t0 = Clock::now();
+              key_msg_before = f->message_id;
+              key_pending = true;
+              sim.post(k.cmd);
+              break;
             case UiAction::None: break;
           }
         }
@@ -194,6 +202,7 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
       }
 #endif
       const auto now = Clock::now();
+      if (key_pending && sim.frame()->message_id != key_msg_before) force = true;  // show a change at once
       if (!force && now - last_draw < frame_dt) continue;
       f = sim.frame();
       if (f->message_id != seen_msg) {
@@ -201,6 +210,7 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
         ss.message = f->message;
         ss.message_is_error = false;
       }
+      const bool key_done = key_pending && f->message_id != key_msg_before;
       track_heights(ss, *f);
       int rows = 0, cols = 0;
       getmaxyx(stdscr, rows, cols);
@@ -217,6 +227,10 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
         }
       attrset(A_NORMAL);
       refresh();
+      if (key_done) {
+        ss.key_ms = std::chrono::duration<double, std::milli>(Clock::now() - key_t0).count();
+        key_pending = false;
+      }
       last_draw = now;
       ++fps_frames;
       const double el = std::chrono::duration<double>(now - fps_t0).count();

@@ -90,8 +90,11 @@ Grid compose_screen(const Frame& f, int rows, int cols, const ScreenState& s, co
 
   // Message line.
   {
-    char right[64];
-    std::snprintf(right, sizeof right, "  ? help  q quit  %3.0f fps ", s.fps);
+    char right[96];
+    if (s.key_ms >= 0)
+      std::snprintf(right, sizeof right, "  ? help  q quit  %3.0f fps  key %.0f ms ", s.fps, s.key_ms);
+    else
+      std::snprintf(right, sizeof right, "  ? help  q quit  %3.0f fps ", s.fps);
     const int rw = display_width(right);
     std::string msg = !f.error.empty() ? "ERROR: " + f.error : s.message;
     const bool err = !f.error.empty() || s.message_is_error;

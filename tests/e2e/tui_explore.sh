@@ -83,6 +83,8 @@ echo "UI frames per second: ${fps:-?}"
 # A key changes Γ; the status line shows it, the message line says the statistics restarted.
 t0=$(now_ms); tm main send-keys -t main ']'
 if wait_for main "Γ=11.00" 5; then echo "key latency (']' -> status shows Γ=11.00, incl. polling): $(( $(now_ms) - t0 )) ms"; else fail "Γ did not change"; fi
+wait_for main " ms " 2
+echo "in-app key latency: $(cap main | tail -1 | grep -o 'key [0-9]\+ ms')"
 wait_for main "statistics restarted" 2 || fail "no 'statistics restarted' message"
 show main "after ] (Γ up by 1)"
 cap main | head -1 | grep -qF "Γ=11.00" || fail "status line (row 1) does not show Γ=11.00"
@@ -99,6 +101,9 @@ for k in 1 2 3; do
   d=$(( $(now_ms) - t0 )); (( d > worst )) && worst=$d
 done
 echo "flat-out key latency, worst of 3 (incl. tmux polling): $worst ms"
+inapp=$(cap main | tail -1 | grep -o 'key [0-9]\+ ms' | grep -o '[0-9]\+')
+echo "in-app key latency flat out (key read -> command applied -> frame drawn): ${inapp:-?} ms"
+[ -n "$inapp" ] && (( inapp < 100 )) || fail "in-app key latency ${inapp:-?} ms >= 100"
 (( worst < 300 )) || fail "flat-out key latency $worst ms"
 fps=$(cap main | tail -1 | grep -o '[0-9]\+ fps' | grep -o '[0-9]\+')
 echo "UI frames per second flat out: ${fps:-?}"

@@ -21,6 +21,7 @@ struct ScreenState {
   std::string message;       // shown on the message line
   bool message_is_error = false;
   double fps = 0;            // measured UI frames per second
+  double key_ms = -1;        // last key -> command applied -> drawn, ms (< 0: none yet)
 };
 
 // Update follow_top / max_top from a new frame.
