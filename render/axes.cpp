@@ -118,7 +118,16 @@ Ticks log_ticks(double lo, double hi) {
         if (w >= lo && w <= hi) t.minor.push_back(w);
       }
   }
-  if (t.major.size() < 2) {  // less than a decade: label 1-2-5 values too
+  if (t.major.size() < 3 && span <= 3) {  // two decades or less: label 1-2-5 values, all as plain numbers
+    t.major.clear();
+    t.labels.clear();
+    for (int e = e0 - 1; e <= e1; ++e) {
+      const double v = std::pow(10.0, e);
+      if (v >= lo * (1 - 1e-9) && v <= hi * (1 + 1e-9)) {
+        t.major.push_back(v);
+        t.labels.push_back(num_text(v, 2));
+      }
+    }
     for (int e = e0 - 1; e <= e1; ++e)
       for (int m : {2, 5}) {
         const double v = m * std::pow(10.0, e);

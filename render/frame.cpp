@@ -34,7 +34,7 @@ double ColumnView::value(double z_m) const {
 }
 
 std::string ColumnView::axis_title() const {
-  return scale == FrameOptions::Scale::Log ? "(z + A₀) / d   (log scale: log₁₀(1 + h/d))" : "z / d";
+  return scale == FrameOptions::Scale::Log ? "(z + A₀)/d, log scale" : "z / d";
 }
 
 ColumnView column_view(const Snapshot& s, const FrameOptions& opt) {
@@ -236,7 +236,11 @@ void Renderer::column(const Snapshot& s, const FrameOptions& opt, Image& out) {
     const float x = L.panel_x0;
     const float dy = fs * 1.55f;
     auto line = [&](const std::string& t, Rgba col) {
-      c.text(x, y, t, fs, col, HAlign::Left, VAlign::Top);
+      // Shrink a line that would not fit the panel (small frames) rather than clip it.
+      int px = fs;
+      const float room = L.panel_x1 - x;
+      while (px > 7 && c.text_width(t, px) > room) --px;
+      c.text(x, y, t, px, col, HAlign::Left, VAlign::Top);
       y += dy;
     };
     std::snprintf(buf, sizeof buf, "t = %.2f cycles   (%s s)", s.t_cycles, num_text(s.time_s, 4).c_str());
@@ -268,7 +272,7 @@ void Renderer::column(const Snapshot& s, const FrameOptions& opt, Image& out) {
     const char* cam = view.scale == FrameOptions::Scale::Follow ? "follow"
                       : view.scale == FrameOptions::Scale::Linear ? "linear" : "log";
     std::snprintf(buf, sizeof buf, "camera: %s, top %s d%s;  colour ±%s m/s", cam, num_text(view.y.hi, 4).c_str(),
-                  view.extended ? " (extended to keep every rod in view)" : "", num_text(vmax, 3).c_str());
+                  view.extended ? " (raised to keep every rod in view)" : "", num_text(vmax, 3).c_str());
     line(buf, th.muted);
 
     // Insets: the running PDFs of v and r, when there are any.

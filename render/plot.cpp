@@ -198,7 +198,7 @@ void draw_plot(Canvas& c, const PlotSpec& spec, float x0, float y0, float x1, fl
   draw_axes(c, ax, ay, th, fs, s, true, spec.xlabel, spec.ylabel);
 
   const float lw = std::max(1.f, 1.8f * s);
-  const float mr = std::max(2.f, 3.6f * s);
+  const float mr = std::max(3.f, 3.6f * s);
   bool any = false;
   for (std::size_t k = 0; k < spec.series.size(); ++k) {
     const Series& se = spec.series[k];
@@ -262,7 +262,27 @@ void draw_plot(Canvas& c, const PlotSpec& spec, float x0, float y0, float x1, fl
     for (std::size_t k : named) wmax = std::max(wmax, c.text_width(spec.series[k].name, fs));
     const float row = fs * 1.45f, sw = fs * 2.2f, pad = fs * 0.6f;
     const float bw = pad * 3 + sw + wmax, bh = pad * 2 + row * static_cast<float>(named.size());
-    const float bx1 = right - fs * 0.6f, bx0 = bx1 - bw, by0 = top + fs * 0.6f;
+    // The corner (top right, top left, bottom right, bottom left) that hides the fewest points.
+    float bx0 = 0, by0 = 0;
+    std::size_t best = static_cast<std::size_t>(-1);
+    const float m = fs * 0.6f;
+    const float cand[4][2] = {{right - m - bw, top + m}, {left + m, top + m}, {right - m - bw, bottom - m - bh},
+                              {left + m, bottom - m - bh}};
+    for (const auto& cd : cand) {
+      std::size_t hidden = 0;
+      for (const Series& se : spec.series)
+        for (std::size_t i = 0; i < std::min(se.x.size(), se.y.size()); ++i) {
+          if (!usable(se.x[i], spec.logx) || !usable(se.y[i], spec.logy)) continue;
+          const float px = ax.map(se.x[i]), py = ay.map(se.y[i]);
+          if (px >= cd[0] - m && px <= cd[0] + bw + m && py >= cd[1] - m && py <= cd[1] + bh + m) ++hidden;
+        }
+      if (hidden < best) {
+        best = hidden;
+        bx0 = cd[0];
+        by0 = cd[1];
+      }
+    }
+    const float bx1 = bx0 + bw;
     c.rect(bx0, by0, bx1, by0 + bh, th.box);
     c.frame(bx0, by0, bx1, by0 + bh, 1, th.grid);
     for (std::size_t j = 0; j < named.size(); ++j) {

@@ -6,7 +6,7 @@
 #include "microbed/render/canvas.hpp"
 #include "microbed/render/context.hpp"
 #include "microbed/render/image.hpp"
-#include "render_test_util.hpp"
+#include "microbed/render/testing.hpp"
 
 using namespace microbed::render;
 

@@ -7,7 +7,7 @@
 #include "microbed/render/context.hpp"
 #include "microbed/render/image.hpp"
 #include "microbed/render/render.hpp"
-#include "render_test_util.hpp"
+#include "microbed/render/testing.hpp"
 
 using namespace microbed;
 using namespace microbed::render;

@@ -7,7 +7,7 @@
 
 #include "microbed/render/colormap.hpp"
 #include "microbed/render/scene.hpp"
-#include "render_test_util.hpp"
+#include "microbed/render/testing.hpp"
 
 using namespace microbed;
 using namespace microbed::render;

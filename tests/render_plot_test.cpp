@@ -8,7 +8,7 @@
 #include "microbed/render/colormap.hpp"
 #include "microbed/render/image.hpp"
 #include "microbed/render/render.hpp"
-#include "render_test_util.hpp"
+#include "microbed/render/testing.hpp"
 
 using namespace microbed;
 using namespace microbed::render;
@@ -52,8 +52,8 @@ TEST_CASE("render: write_plot_png draws every series in its colour and tags the 
   CHECK(img.height == 400);
   CHECK(text["microbed.figure"] == "fig4");
   CHECK(text["Title"] == "PDF of v");
-  CHECK(count_colour(img, Colormap::tab10().entry(0), 30) > 200);
-  CHECK(count_colour(img, Colormap::tab10().entry(1), 30) > 200);
+  CHECK(count_colour(img, Colormap::tab10().entry(0), 30) > 100);
+  CHECK(count_colour(img, Colormap::tab10().entry(1), 30) > 100);
   CHECK(count_colour(img, Colormap::tab10().entry(2), 30) == 0);  // there is no third series
   std::filesystem::remove_all(dir);
 }

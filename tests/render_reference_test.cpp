@@ -11,7 +11,7 @@
 
 #include "microbed/render/image.hpp"
 #include "microbed/render/scene.hpp"
-#include "render_test_util.hpp"
+#include "microbed/render/testing.hpp"
 
 using namespace microbed;
 using namespace microbed::render;

@@ -1,5 +1,5 @@
 #pragma once
-// Shared helpers of the renderer's tests (tests/render_*.cpp): hand-made snapshots, temp folders.
+// Helpers for the renderer's tests (tests/render_*.cpp) and benchmark: hand-made snapshots, temp folders.
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>

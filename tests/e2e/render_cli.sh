@@ -1,0 +1,91 @@
+#!/usr/bin/env bash
+# e2e: `microbed render frames|spacetime`, their errors, and the headless main job.
+#   $1 = path of the microbed binary, $2 = source dir
+set -uo pipefail
+BIN=${1:?usage: render_cli.sh MICROBED_BIN SRC_DIR}
+T=$(mktemp -d "${TMPDIR:-/tmp}/microbed-e2e-render.XXXXXX")
+trap 'rm -rf "$T"' EXIT
+fail=0
+ok()   { echo "ok   $*"; }
+bad()  { echo "FAIL $*"; fail=1; }
+is_png() { [ "$(head -c 8 "$1" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ]; }
+FAST=(--warmup 200 --seed 7)
+
+# --- frames
+if "$BIN" render frames "${FAST[@]}" --frames 5 --every 0.25 --size 320x240 --out "$T/f" >"$T/out" 2>"$T/err"; then
+  ok "render frames exits 0"
+else
+  bad "render frames failed: $(cat "$T/err")"
+fi
+n=$(ls "$T/f"/frame_*.png 2>/dev/null | wc -l)
+[ "$n" -eq 5 ] && ok "5 frames written" || bad "expected 5 frames, found $n"
+for f in "$T/f"/frame_00000{0,4}.png; do is_png "$f" && ok "$f is a PNG" || bad "$f is not a PNG"; done
+python3 - "$T/f/manifest.json" <<'PY' && ok "manifest.json lists the frames" || bad "manifest.json wrong"
+import json, sys
+m = json.load(open(sys.argv[1]))
+assert m["count"] == 5 and len(m["frames"]) == 5, m
+assert m["frames"][0]["file"] == "frame_000000.png"
+assert m["size"] == [320, 240] and m["params"]["seed"] == 7
+t = [f["t_cycles"] for f in m["frames"]]
+assert all(abs((b - a) - 0.25) < 1e-9 for a, b in zip(t, t[1:])), t
+PY
+ls -A "$T/f" | grep -q '\.tmp' && bad "temporary files left in the frame folder" || ok "no temporary files left"
+grep -aq "microbed.params" "$T/f/frame_000000.png" && ok "frames carry the parameters (tEXt)" || bad "no microbed.params chunk"
+
+# Same seed, same frames (deterministic simulation and drawing).
+"$BIN" render frames "${FAST[@]}" --frames 2 --every 0.25 --size 320x240 --out "$T/f2" >/dev/null 2>&1
+cmp -s "$T/f/frame_000001.png" "$T/f2/frame_000001.png" && ok "same seed, same frame" || bad "frames differ between identical runs"
+
+# --- spacetime (its --cycles is the window)
+if "$BIN" render spacetime "${FAST[@]}" --cycles 3 --size 400x300 --out "$T/st.png" --colour velocity >"$T/out" 2>"$T/err"; then
+  is_png "$T/st.png" && ok "render spacetime writes a PNG" || bad "spacetime output is not a PNG"
+  grep -q "3 cycles" "$T/out" && ok "spacetime window is --cycles" || bad "spacetime did not report 3 cycles: $(cat "$T/out")"
+else
+  bad "render spacetime failed: $(cat "$T/err")"
+fi
+"$BIN" render spacetime "${FAST[@]}" --cycles 2 --log --size 400x300 --out "$T/stlog.png" >/dev/null 2>&1 \
+  && ok "log space-time" || bad "log space-time failed"
+
+# --- errors: exit 2, one line on stderr naming the value, no files
+expect_usage() {  # name, expected text, command...
+  local name=$1 text=$2; shift 2
+  "$@" >"$T/out" 2>"$T/err"
+  local rc=$?
+  local lines; lines=$(wc -l <"$T/err")
+  if [ $rc -eq 2 ] && [ "$lines" -eq 1 ] && grep -qF -- "$text" "$T/err"; then ok "$name: exit 2, '$(cat "$T/err")'"
+  else bad "$name: rc=$rc, stderr: $(cat "$T/err")"; fi
+}
+expect_usage "size 0x10" "'0x10'" "$BIN" render frames --frames 1 --size 0x10 --out "$T/e1"
+[ -e "$T/e1" ] && bad "bad size created the output folder" || ok "bad size: nothing written"
+expect_usage "size foo" "'foo'" "$BIN" render spacetime --size foo --out "$T/e2.png"
+[ -e "$T/e2.png" ] && bad "bad size wrote a file" || ok "bad size: no file"
+touch "$T/plain"
+expect_usage "unwritable --out" "$T/plain/sub" "$BIN" render frames "${FAST[@]}" --frames 1 --size 320x240 --out "$T/plain/sub"
+expect_usage "missing folder" "does not exist" "$BIN" render spacetime "${FAST[@]}" --cycles 1 --out "$T/nope/st.png"
+expect_usage "scale" "allowed: follow, linear, log" "$BIN" render frames --scale sideways --out "$T/e3"
+expect_usage "cycles on frames" "--cycles" "$BIN" render frames --cycles 5 --out "$T/e4"
+expect_usage "bad run option" "--gamma" "$BIN" render spacetime --gamma abc --out "$T/e5.png"
+expect_usage "unknown subcommand" "allowed: frames, spacetime" "$BIN" render movie
+
+# --- --mp4 says clearly when ffmpeg is missing (and still writes the frames)
+if ! command -v ffmpeg >/dev/null 2>&1; then
+  "$BIN" render frames "${FAST[@]}" --frames 2 --size 320x240 --out "$T/m" --mp4 "$T/m.mp4" >/dev/null 2>"$T/err"
+  grep -q "ffmpeg is not installed" "$T/err" && ok "--mp4 without ffmpeg says so" || bad "--mp4 message missing: $(cat "$T/err")"
+  [ -e "$T/m/frame_000001.png" ] && ok "--mp4 without ffmpeg still writes frames" || bad "no frames with --mp4"
+else
+  "$BIN" render frames "${FAST[@]}" --frames 4 --size 320x240 --out "$T/m" --mp4 "$T/m.mp4" >/dev/null 2>&1
+  [ -s "$T/m.mp4" ] && ok "--mp4 made a video" || bad "--mp4 made no video"
+fi
+
+# --- the headless main job (stdout is not a terminal here)
+if MICROBED_OUT="$T/h" "$BIN" </dev/null >"$T/out" 2>"$T/err"; then
+  grep -q "$T/h" "$T/out" && ok "headless job says where" || bad "headless job did not name its folder: $(cat "$T/out")"
+  [ -e "$T/h/spacetime.png" ] && [ -e "$T/h/frames/manifest.json" ] && [ -e "$T/h/frames/frame_000000.png" ] \
+    && ok "headless job wrote frames and a space-time plot" || bad "headless job output missing: $(ls -R "$T/h")"
+else
+  bad "headless job failed: $(cat "$T/err")"
+fi
+MICROBED_OUT="$T/plain/x" "$BIN" </dev/null >/dev/null 2>"$T/err"; rc=$?
+[ $rc -eq 2 ] && ok "headless job with an unwritable folder: exit 2" || bad "headless unwritable: rc=$rc $(cat "$T/err")"
+
+exit $fail
