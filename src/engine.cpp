@@ -242,15 +242,72 @@ void Engine::schedule_pair(int k) {
 
 void Engine::schedule_base_from(double t_from) {
   search_steps_since_hit_ = 0;
-  sched_.set(kBase, n_rest_ < p_.n ? t_from : kNever);
+  if (n_rest_ >= p_.n) {
+    sched_.set(kBase, kNever);
+    return;
+  }
+  // Probe at once (this saves a queue round trip per restart): either something is due at t_from,
+  // or the first conservative-advancement bound is already known.
+  BaseProbe pr;
+  sched_.set(kBase, base_probe(t_from, &pr) ? t_from : pr.next);
 }
 
-double Engine::next_phase_time(double phase) const {
-  // First t >= now_ with ωt ≡ phase (mod 2π).
+double Engine::safe_step(double F, double dF, double sphi, double cphi) const {
+  // The largest s with F + F's - M s²/2 > 0 for a bound M >= max(-F'') over [t, t + s].
+  F = std::max(F, 0.0);
+  // (F' + sqrt(F'² + 2MF)) / M, in the form without cancellation for F' < 0.
+  auto s_of = [&](double M) {
+    const double root = std::sqrt(dF * dF + 2 * M * F);
+    return dF >= 0 ? (dF + root) / M : 2 * F / (root - dF);
+  };
+  // Over a window of phase width a, sin(φ + τ) >= sin φ + τ cos φ - τ²/2 (|sin''| <= 1), so
+  // -F'' = g - A0ω² sin <= g - A0ω² L(a) with L(a) = min(sin φ, sin φ + a cos φ - a²/2).
+  auto m_of = [&](double s) {
+    const double a = omega_ * s;
+    const double L = std::max(std::min(sphi, sphi + a * cphi - 0.5 * a * a), -1.0);
+    return std::max(g_ - aw2_ * L, 1e-3 * g_);
+  };
+  const double s0 = s_of(m_bound_);  // the loose bound M = g + A0ω² is always valid
+  if (aw2_ <= 0) return s0;
+  const double m1 = m_of(s0);
+  const double s1 = s_of(m1);
+  // s1 is valid if the bound over its own (longer) window is no larger than the M it was made with.
+  return m_of(s1) <= m1 ? s1 : s0;
+}
+
+bool Engine::base_probe(double t, BaseProbe* pr) const {
+  const int b = n_rest_;
+  const double zb = zat(b, t);
+  const double ph = omega_ * t;
+  const double sphi = std::sin(ph), cphi = std::cos(ph);
+  pr->zb = zb;
+  pr->vb = vat(b, t);
+  const double F = pr->F = zb - (0.5 * kD + b * kD) - a0_ * sphi;
+  pr->V = aw_ * cphi;
+  const double dF = pr->dF = pr->vb - pr->V;
+  const double ddF = pr->ddF = -g_ + aw2_ * sphi;
+  const double ftol = 1e-13 + 1e-15 * std::fabs(zb);
+  if (!(F > ftol || (dF >= 0 && !(ddF < 0 && dF < v_rest_)))) return true;  // a collision is due
+  if (F <= ftol && ddF > 0 && p_.gamma > 1) {
+    // Gap opening from contact (take-off): F stays > 0 while sin(ωt) > 1/Γ.
+    const double turn = next_phase_time_from(t, kPi - std::asin(1.0 / p_.gamma));
+    if (turn > t) {
+      pr->next = turn;
+      return false;
+    }
+  }
+  pr->next = t + safe_step(F, dF, sphi, cphi);
+  return false;
+}
+
+double Engine::next_phase_time(double phase) const { return next_phase_time_from(now_, phase); }
+
+double Engine::next_phase_time_from(double t0, double phase) const {
+  // First t >= t0 with ωt ≡ phase (mod 2π).
   const double two_pi = 2 * kPi;
-  double k = std::ceil((omega_ * now_ - phase) / two_pi);
+  const double k = std::ceil((omega_ * t0 - phase) / two_pi);
   double t = (phase + two_pi * k) / omega_;
-  if (t < now_) t += period_;
+  if (t < t0) t += period_;
   return t;
 }
 
@@ -289,34 +346,20 @@ double Engine::restitution(double v_rel, double t, int a, int b, bool& tc) {
 
 EventKind Engine::do_base(double t) {
   const int b = n_rest_;
-  const double zb = zat(b, t);
-  const double off = 0.5 * kD + b * kD;
-  const double F = zb - off - plate_z_at(t);
-  const double V = plate_v_at(t);
-  const double vb = vat(b, t);
-  const double dF = vb - V;
-  const double ftol = 1e-13 + 1e-15 * std::fabs(zb);
-  const double ddF = -g_ + aw2_ * std::sin(omega_ * t);
-  if (F > ftol || (dF >= 0 && !(ddF < 0 && dF < v_rest_))) {
+  BaseProbe pr;
+  if (!base_probe(t, &pr)) {
     // No collision here: refine the lower bound.
     if (++search_steps_since_hit_ > kMaxSearchSteps)
       throw ValidationError(fmt::format(
           "plate root search did not converge after {} steps at t = {} cycles (rod {}, F = {:.3e} m, "
           "F' = {:.3e} m/s)",
-          kMaxSearchSteps, time_cycles(), b, F, dF));
-    double s;
-    if (F <= ftol && ddF > 0 && p_.gamma > 1) {
-      // Gap opening from contact (take-off): F stays > 0 while sin(ωt) > 1/Γ.
-      const double turn = next_phase_time(kPi - std::asin(1.0 / p_.gamma));
-      s = std::max(turn - t, 0.0);
-      if (s <= 0) s = (dF + std::sqrt(dF * dF + 2 * m_bound_ * std::max(F, 0.0))) / m_bound_;
-    } else {
-      s = (dF + std::sqrt(dF * dF + 2 * m_bound_ * std::max(F, 0.0))) / m_bound_;
-    }
+          kMaxSearchSteps, time_cycles(), b, pr.F, pr.dF));
     ++c_.search_steps;
-    sched_.set(kBase, t + s);
+    sched_.set(kBase, pr.next);
     return EventKind::Search;
   }
+  const double zb = pr.zb, vb = pr.vb, dF = pr.dF, ddF = pr.ddF;
+  const double V = pr.V;  // the base's velocity
   // A collision with the base (plate for b == 0, the resting stack's top otherwise).
   const double u = std::max(-dF, 0.0);  // approach speed
   bool tc = false;
@@ -404,6 +447,28 @@ void Engine::do_pair(int k, double t) {
   }
   bool tc = false;
   double r = restitution(delta, t, i, j, tc);
+  const bool clustered = (i > n_rest_ && bond_[i - 1]) || bond_[j];
+  if (!clustered && !(tc && merge_)) {
+    // The common case: two single rods, an ordinary binary collision.
+    const double h = 0.5 * (1 + r) * delta;
+    set_free(i, t, zat(i, t), vi - h);
+    set_free(j, t, zat(j, t), vj + h);
+    c_.d_pair += 0.25 * (1 - r * r) * delta * delta;
+    ++c_.collisions;
+    ++c_.pair;
+    if (tc) ++c_.tc_elastic;
+    touch(i, t);
+    touch(j, t);
+    if (i == n_rest_)
+      schedule_base_from(t);
+    else
+      schedule_pair(k - 1);
+    // The pair itself now separates (Δ' = -rΔ), or moves together for r = 0.
+    sched_.set(kPair0 + k, kNever);
+    schedule_pair(k + 1);
+    if (obs_) obs_->on_collision(Collision{EventKind::Pair, i, time_cycles(), delta, r, tc, false});
+    return;
+  }
   const int lo = cluster_bottom(i), hi = cluster_top(j);
   // Lasting contact (contact model `merge`): a collision within t_c of the last one (the TC guard's
   // case) merges the two bodies into one rigid cluster (completely inelastic, momentum conserved);

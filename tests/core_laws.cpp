@@ -51,3 +51,26 @@ TEST_CASE("law random reproduces the PDF it draws from") {
   CHECK(std::fabs(in2 / double(n) - 0.75) < 4 * sd);
   CHECK(sum / n == doctest::Approx(law.pdf().mean()).epsilon(1e-3));
 }
+
+TEST_CASE("fast fifth root matches std::pow to 1e-12 relative") {
+  Rng rng(5);
+  double worst = 0;
+  for (int k = 0; k < 2'000'000; ++k) {
+    // Log-uniform over 1e-30 .. 1e3, plus exact powers of two and edges of the table cells.
+    const double x = std::pow(10.0, -30 + 33 * rng.uniform());
+    const double ref = std::pow(x, 0.2);
+    worst = std::max(worst, std::fabs(fastmath::root5(x) - ref) / ref);
+  }
+  for (int e = -60; e <= 60; ++e)
+    for (int k = 0; k <= 256; ++k) {
+      const double x = std::ldexp(1.0 + k / 256.0, e);
+      const double ref = std::pow(x, 0.2);
+      worst = std::max(worst, std::fabs(fastmath::root5(x) - ref) / ref);
+      const double xm = std::nextafter(x, 0.0);
+      worst = std::max(worst, std::fabs(fastmath::root5(xm) - std::pow(xm, 0.2)) / std::pow(xm, 0.2));
+    }
+  MESSAGE("worst relative error of root5: " << worst);
+  CHECK(worst < 1e-12);
+  CHECK(fastmath::root5(0.0) == 0.0);
+  CHECK(fastmath::root5(1.0) == 1.0);
+}

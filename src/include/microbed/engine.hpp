@@ -138,6 +138,15 @@ class Engine {
   void schedule_base_from(double t_from);  // start a base search at t_from (a time with F > 0)
   void schedule_release();
   double next_phase_time(double phase) const;  // first t >= now with ωt ≡ phase (mod 2π)
+  double next_phase_time_from(double t0, double phase) const;
+  // Evaluate the base gap of the lowest free rod at t: true when a collision is due at t, otherwise
+  // pr->next is a guaranteed lower bound of the next root (see the top of engine.cpp).
+  struct BaseProbe {
+    double zb, vb, V, F, dF, ddF;  // rod position, velocity, base velocity; gap and its derivatives
+    double next;                // when no collision is due: lower bound of the next root
+  };
+  bool base_probe(double t, BaseProbe* pr) const;
+  double safe_step(double F, double dF, double sin_phase, double cos_phase) const;
   EventKind do_base(double t);
   void do_pair(int k, double t);
   void do_release(double t);

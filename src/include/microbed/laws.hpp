@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "microbed/fastmath.hpp"
 #include "microbed/params.hpp"
 
 namespace microbed {
@@ -46,10 +47,15 @@ class RestitutionLaw {
     switch (law_) {
       case Law::Crc: return rc_;
       case Law::Vdrc:
-      case Law::Bizon:
-        return v < vc_ ? 1.0 - one_m_eps_ * std::pow(v * inv_vc_, expo_) : eps_;
+        return v < vc_ ? 1.0 - one_m_eps_ * fastmath::root5(v * inv_vc_) : eps_;
+      case Law::Bizon: {
+        if (!(v < vc_)) return eps_;
+        const double s = std::sqrt(v * inv_vc_);
+        return 1.0 - one_m_eps_ * s * std::sqrt(s);  // x^(3/4) = sqrt(x) sqrt(sqrt(x))
+      }
       case Law::McNamaraFalcon:
-        return v < vc_ ? 1.0 - one_m_eps_ * std::pow(v * inv_vc_, 0.2) : eps_ * std::pow(v * inv_vc_, -0.25);
+        return v < vc_ ? 1.0 - one_m_eps_ * fastmath::root5(v * inv_vc_)
+                       : eps_ / std::sqrt(std::sqrt(v * inv_vc_));
       case Law::Random: return pdf_.sample(rng.uniform());
     }
     return rc_;
