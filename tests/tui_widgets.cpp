@@ -167,6 +167,13 @@ TEST_CASE("observables: labels with value and error, plot range") {
   CHECK(t.find("Z̄ = 0.5 ± 0.02") != std::string::npos);
   CHECK(t.find("τ_D f = 3") != std::string::npos);
   CHECK(t.find("1.49") != std::string::npos);  // y max of λ
+  CHECK(t.find("t = 0.0 .. 4.9 cyc") != std::string::npos);
+  // Tiny values still fit the y gutter.
+  std::vector<SeriesPoint> tiny = {{0, 1e-16, 0, 1, 0, 1}, {1, 3e-16, 0, 1, 0, 1}};
+  const Grid gt = draw_series(tiny, 0, 6, 40, Style{false, false});
+  MESSAGE("\n" << gt.text());
+  CHECK(gt.lines()[1].substr(0, 8) == "3.0e-16|");
+  CHECK(gt.lines()[5].substr(0, 8) == "1.0e-16|");
   const std::string a = draw_observables(f.series, 12, 60, Style{false, false}).text();
   CHECK(all_ascii(a));
   CHECK(a.find("lambda = 1.49 +- 0.05") != std::string::npos);

@@ -227,13 +227,30 @@ Grid draw_series(const std::vector<SeriesPoint>& series, int which, int h, int w
     g.put(1 + ph / 2, gutter, "(no samples yet)");
     return g;
   }
-  if (ymax - ymin < 1e-12 * std::max(1.0, std::fabs(ymax))) {
-    const double pad = std::max(std::fabs(ymax) * 0.05, 1e-9);
+  const double yscale = std::max(std::fabs(ymin), std::fabs(ymax));
+  if (yscale == 0 || ymax - ymin <= 1e-9 * yscale) {  // flat: give it a visible range
+    const double pad = yscale > 0 ? 0.05 * yscale : 1.0;
     ymin -= pad;
     ymax += pad;
   }
-  g.put(1, 0, pad_right(fmt_num(ymax), gutter - 1));
-  g.put(h - 1, 0, pad_right(fmt_num(ymin), gutter - 1));
+  auto tick = [&](double y) {  // at most gutter-1 characters
+    std::string t = fmt_num(y);
+    if (display_width(t) > gutter - 1) t = fmt_num(y, 2);
+    if (display_width(t) > gutter - 1) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.0e", y);
+      t = buf;
+    }
+    return pad_right(t, gutter - 1);
+  };
+  g.put(1, 0, tick(ymax));
+  g.put(h - 1, 0, tick(ymin));
+  if (which == 0 && t1 > t0) {  // the time span of the plots, right-aligned on the first header
+    char span[64];
+    std::snprintf(span, sizeof span, "t = %.1f .. %.1f cyc", t0, t1);
+    const int x = w - display_width(span);
+    if (x > display_width(head) + 2) g.put(0, x, span);
+  }
   for (int r = 1; r < h; ++r) g.set(r, gutter - 1, st.utf8 ? "│" : "|");
   DotCanvas cv(ph, pw, st.utf8);
   const int W = cv.width_px(), H = cv.height_px();
