@@ -14,6 +14,7 @@
 
 #include <curses.h>
 
+#include "microbed/cli.hpp"
 #include "microbed/tui/app.hpp"
 #include "microbed/tui/save.hpp"
 #include "microbed/tui/screen.hpp"
@@ -60,8 +61,16 @@ void install_signals() {
 
 // The terminal session: endwin() on every way out of the scope.
 struct Curses {
+  SCREEN* screen = nullptr;
   Curses() {
-    initscr();
+    // newterm, not initscr: an unknown TERM is an error we report, not an exit inside ncurses.
+    screen = newterm(nullptr, stdout, stdin);
+    if (!screen) {
+      const char* term = std::getenv("TERM");
+      throw cli::UsageError(std::string("cannot drive this terminal (TERM=") + (term ? term : "unset") +
+                            "); try TERM=xterm-256color");
+    }
+    set_term(screen);
     g_curses_active = true;
     cbreak();
     noecho();
@@ -72,7 +81,10 @@ struct Curses {
   }
   ~Curses() {
     if (g_curses_active.exchange(false)) endwin();
+    if (screen) delscreen(screen);
   }
+  Curses(const Curses&) = delete;
+  Curses& operator=(const Curses&) = delete;
 };
 
 int colour_pair(Color c) { return static_cast<int>(c); }  // pairs 1..7 = Red..White

@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -19,10 +21,21 @@ int explore_main(int argc, char** argv) {
     cli::add_run_options(app, args);
     DashboardOptions o;
     app.add_option("--speed", o.speed, "simulated plate cycles per wall second; 0 = as fast as possible")
-        ->check(CLI::NonNegativeNumber)
+        ->check(CLI::Validator(
+            [](std::string& text) -> std::string {
+              try {
+                size_t used = 0;
+                const double v = std::stod(text, &used);
+                if (used == text.size() && std::isfinite(v) && v >= 0) return {};
+              } catch (const std::exception&) {
+              }
+              return "'" + text + "' is not allowed: a number >= 0 (cycles per wall second; 0 = as fast as possible)";
+            },
+            "CYC/S"))
         ->capture_default_str();
     app.add_flag("--paused", o.paused, "start paused");
     app.add_option("--out", o.out_dir, "folder for saved snapshots (p: PNG) and data (w: JSON + CSV)")
+        ->type_name("DIR")
         ->capture_default_str();
     app.add_flag("--ascii", o.ascii, "ASCII only (default: braille and Unicode on UTF-8 terminals)");
     app.add_flag("--no-colour,--no-color", o.no_colour, "monochrome (also when NO_COLOR is set)");
@@ -32,6 +45,8 @@ int explore_main(int argc, char** argv) {
       return app.exit(e);
     } catch (const CLI::CallForAllHelp& e) {
       return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+      throw cli::UsageError(e.what());  // one line, exit 2, like every command
     }
     const Params p = cli::resolve(args);
     if (!isatty(STDIN_FILENO) || !isatty(STDOUT_FILENO)) {

@@ -171,11 +171,12 @@ void Simulator::change(Params np, const std::string& what, bool restart_column) 
     say("rejected (" + what + "): " + problems.front());
     return;
   }
+  const std::uint64_t coll_before = e_->counters().collisions;
+  const int n_before = e_->n();
   try {
-    coll_base_ += e_->counters().collisions;
-    const int n_before = e_->n();
+    e_->reconfigure(np);  // validates first: on a throw nothing has changed
+    coll_base_ += coll_before;
     e_->set_observer(nullptr);
-    e_->reconfigure(np);
     if (restart_column) e_->reset(np.seed);
     m_ = std::make_unique<Measurement>(e_->params());
     e_->set_observer(m_.get());

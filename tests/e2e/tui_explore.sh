@@ -61,9 +61,21 @@ grep -q "needs a terminal" <<<"$out" || fail "no-terminal message"
 "$BIN" explore --gamma -1 </dev/null >/dev/null 2>"$WORK/err"; rc=$?
 [ $rc -eq 2 ] || fail "explore --gamma -1 exited $rc, want 2"
 echo "bad option: rc=$rc: $(head -c 300 "$WORK/err")"
+for bad in "--speed -5" "--no-such-option" "--n abc"; do
+  "$BIN" explore $bad </dev/null >/dev/null 2>"$WORK/err"; rc=$?
+  echo "explore $bad: rc=$rc: $(head -1 "$WORK/err")"
+  [ $rc -eq 2 ] || fail "explore $bad exited $rc, want 2"
+  [ "$(wc -l <"$WORK/err")" -eq 1 ] || fail "explore $bad: not one line"
+done
 
 # ---- 2. the dashboard in a UTF-8, 256-colour terminal -------------------------------------------
 new_shell main xterm-256color
+# A terminal type ncurses does not know: one line, exit 2 (not an exit inside ncurses).
+run_in main "TERM=no-such-term \"$BIN\" explore"
+wait_for main "EXIT=2" 5 && ok "unknown TERM: exit 2" || fail "unknown TERM did not exit 2"
+cap main | grep -qF "cannot drive this terminal (TERM=no-such-term)" || fail "unknown TERM message"
+tm main send-keys -t main "clear" Enter
+wait_gone main "EXIT=2" 3
 run_in main "\"$BIN\" explore --seed 3 --speed 5"
 if wait_for main "PDF of r" 10; then ok "dashboard up"; else fail "dashboard did not appear"; fi
 sleep 1.5
