@@ -7,6 +7,7 @@
 #include <string>
 
 #include "microbed/tui/grid.hpp"
+#include "microbed/tui/app.hpp"
 #include "microbed/tui/layout.hpp"
 #include "microbed/tui/screen.hpp"
 #include "microbed/tui/widgets.hpp"
@@ -332,4 +333,14 @@ TEST_CASE("whole screen: panels, status, message, help overlay, too small") {
       CHECK(g.rows() == r);
       CHECK(g.cols() == c);
     }
+}
+
+TEST_CASE("colour mode degrades: 256, 8, none (NO_COLOR, forced, too few colours)") {
+  CHECK(detect_colour_mode(true, 256, nullptr, false) == ColourMode::C256);
+  CHECK(detect_colour_mode(true, 8, nullptr, false) == ColourMode::C8);
+  CHECK(detect_colour_mode(true, 2, nullptr, false) == ColourMode::None);
+  CHECK(detect_colour_mode(false, 0, nullptr, false) == ColourMode::None);
+  CHECK(detect_colour_mode(true, 256, "1", false) == ColourMode::None);
+  CHECK(detect_colour_mode(true, 256, "", false) == ColourMode::C256);  // NO_COLOR set but empty: ignored
+  CHECK(detect_colour_mode(true, 256, nullptr, true) == ColourMode::None);
 }
