@@ -224,7 +224,7 @@ TEST_CASE("save: JSON and CSV of the current frame") {
   CHECK(j["pdf_r"]["density"].size() == static_cast<size_t>(f->snap.r_hist.bins()));
   CHECK(j["state"]["z_m"].size() == 10);
   const std::string csv = io::read_file(dir / "t.csv");
-  CHECK(csv.rfind("t_cycles,lambda,lambda_err,zbar,zbar_err,tau_d_f\n", 0) == 0);
+  CHECK(csv.rfind("t_cycles,lambda,lambda_err,zbar,zbar_err,tau_d_f,tau_d_f_err\n", 0) == 0);
   CHECK(std::count(csv.begin(), csv.end(), '\n') == static_cast<long>(f->series.size()) + 1);
   std::filesystem::remove_all(dir);
   CHECK(save_stem(3).rfind("explore-", 0) == 0);

@@ -57,7 +57,7 @@ Frame sample_frame() {
     t.plate_z = kD * std::sin(2 * kPi * t.t_cycles);
     t.z = f.snap.z;
     f.trace.push_back(t);
-    f.series.push_back({k * 0.1, 1.0 + 0.01 * k, 0.05, 0.5, 0.02, 3.0});
+    f.series.push_back({k * 0.1, 1.0 + 0.01 * k, 0.05, 0.5, 0.02, 3.0, 0.25});
   }
   f.snap.samples = 50;
   return f;
@@ -166,11 +166,11 @@ TEST_CASE("observables: labels with value and error, plot range") {
   MESSAGE("\n" << t);
   CHECK(t.find("λ = 1.49 ± 0.05") != std::string::npos);
   CHECK(t.find("Z̄ = 0.5 ± 0.02") != std::string::npos);
-  CHECK(t.find("τ_D f = 3") != std::string::npos);
+  CHECK(t.find("τ_D f = 3 ± 0.25") != std::string::npos);
   CHECK(t.find("1.49") != std::string::npos);  // y max of λ
   CHECK(t.find("t = 0.0 .. 4.9 cyc") != std::string::npos);
   // Tiny values still fit the y gutter.
-  std::vector<SeriesPoint> tiny = {{0, 1e-16, 0, 1, 0, 1}, {1, 3e-16, 0, 1, 0, 1}};
+  std::vector<SeriesPoint> tiny = {{0, 1e-16, 0, 1, 0, 1, 0}, {1, 3e-16, 0, 1, 0, 1, 0}};
   const Grid gt = draw_series(tiny, 0, 6, 40, Style{false, false});
   MESSAGE("\n" << gt.text());
   CHECK(gt.lines()[1].substr(0, 8) == "3.0e-16|");

@@ -49,7 +49,9 @@ std::string frame_json(const Frame& f) {
   j["samples"] = s.samples;
   j["observables"] = {{"lambda", num(s.lambda)}, {"lambda_err", num(s.lambda_err)},
                       {"zbar", num(s.zbar)},     {"zbar_err", num(s.zbar_err)},
-                      {"tau_d_f", num(s.tau_d_f)}, {"mean_energy", num(s.mean_energy)},
+                      {"tau_d_f", num(s.tau_d_f)},
+                      {"tau_d_f_err_from_energy", num(f.series.empty() ? NAN : f.series.back().tau_d_f_err)},
+                      {"mean_energy", num(s.mean_energy)},
                       {"p_diss", num(f.p_diss)}};
   j["counters"] = {{"collisions", s.collisions}, {"tc_elastic", s.tc_elastic},
                    {"tc_fraction", f.tc_fraction}, {"collisions_per_s", s.collisions_per_s}};
@@ -63,12 +65,12 @@ std::string frame_json(const Frame& f) {
 }
 
 std::string series_csv(const Frame& f) {
-  std::string out = "t_cycles,lambda,lambda_err,zbar,zbar_err,tau_d_f\n";
+  std::string out = "t_cycles,lambda,lambda_err,zbar,zbar_err,tau_d_f,tau_d_f_err\n";
   char buf[256];
   auto v = [](double x) { return std::isfinite(x) ? x : NAN; };
   for (const auto& p : f.series) {
-    std::snprintf(buf, sizeof buf, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g\n", p.t_cycles, v(p.lambda), v(p.lambda_err),
-                  v(p.zbar), v(p.zbar_err), v(p.tau_d_f));
+    std::snprintf(buf, sizeof buf, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", p.t_cycles, v(p.lambda),
+                  v(p.lambda_err), v(p.zbar), v(p.zbar_err), v(p.tau_d_f), v(p.tau_d_f_err));
     out += buf;
   }
   return out;

@@ -187,7 +187,7 @@ double value_of(const SeriesPoint& p, int which) {
   return which == 0 ? p.lambda : which == 1 ? p.zbar : p.tau_d_f;
 }
 double error_of(const SeriesPoint& p, int which) {
-  return which == 0 ? p.lambda_err : which == 1 ? p.zbar_err : kNaN;
+  return which == 0 ? p.lambda_err : which == 1 ? p.zbar_err : p.tau_d_f_err;
 }
 std::string name_of(int which, bool utf8) {
   if (which == 0) return utf8 ? "λ" : "lambda";

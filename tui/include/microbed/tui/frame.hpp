@@ -21,6 +21,7 @@ struct TraceSample {
 struct SeriesPoint {
   double t_cycles = 0;
   double lambda = 0, lambda_err = 0, zbar = 0, zbar_err = 0, tau_d_f = 0;
+  double tau_d_f_err = 0;  // from the batch-means error of <E> only (P_diss taken as exact)
 };
 
 struct Frame {
