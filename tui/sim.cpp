@@ -131,7 +131,9 @@ void Simulator::take_sample() {
   std::vector<double> v;
   e_->state(ts.z, v);
   trace_.push_back(std::move(ts));
-  while (trace_.size() > opt_.trace_len) trace_.pop_front();
+  // Keep the copy published 25 times a second small for big columns (~200k heights at most).
+  const std::size_t cap = std::max<std::size_t>(64, std::min<std::size_t>(opt_.trace_len, 200000 / std::max(e_->n(), 1)));
+  while (trace_.size() > cap) trace_.pop_front();
   if (samples_since_reset_ % series_stride_ == 0) {
     SeriesPoint sp;
     sp.t_cycles = e_->time_cycles();

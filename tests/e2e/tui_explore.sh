@@ -106,8 +106,7 @@ tm main send-keys -t main 'f'
 wait_for main "RUNNING max" 3 || fail "f did not switch to flat out"
 sleep 1
 worst=0
-for k in 1 2 3; do
-  g=$(printf '%.2f' "$(echo "11 - 0.1 * $k" | bc -l)")
+for g in 10.90 10.80 10.70; do
   t0=$(now_ms); tm main send-keys -t main '-'
   wait_for main "Γ=$g" 3 || fail "flat out: '-' did not give Γ=$g"
   d=$(( $(now_ms) - t0 )); (( d > worst )) && worst=$d
