@@ -205,7 +205,11 @@ run_in crash "\"$BIN\" explore"
 wait_for crash "PDF of r" 10 || fail "dashboard on vt100 did not appear"
 tm crash capture-pane -e -p -t crash | grep -q $'\e\\[3[1-7]m' && fail "colour escapes on vt100" || ok "no colours on vt100"
 shell_pid=$(tm crash display -p -t crash '#{pane_pid}')
-app_pid=$(pgrep -P "$shell_pid" | head -1)
+# The shell's child, from /proc (no procps needed).
+app_pid=""
+for d in /proc/[0-9]*; do
+  [ "$(cut -d' ' -f4 "$d/stat" 2>/dev/null)" = "$shell_pid" ] && { app_pid=${d#/proc/}; break; }
+done
 if [ -n "$app_pid" ]; then
   kill -SEGV "$app_pid"
   wait_for crash "EXIT=139" 5 && ok "SIGSEGV: exit 139" || fail "SIGSEGV did not end with 139"
