@@ -174,7 +174,19 @@ std::vector<double> parse_number_list(const std::string& spec) {
   return out;
 }
 
+static std::vector<std::string> parse_axis_values_impl(const std::string& name, const std::string& spec);
+
 std::vector<std::string> parse_axis_values(const std::string& name, const std::string& spec) {
+  try {
+    return parse_axis_values_impl(name, spec);
+  } catch (const cli::UsageError& e) {
+    const std::string msg = e.what();
+    if (msg.rfind("--", 0) == 0) throw;
+    throw cli::UsageError(fmt::format("--{} '{}': {}", name, spec, msg));
+  }
+}
+
+static std::vector<std::string> parse_axis_values_impl(const std::string& name, const std::string& spec) {
   std::vector<std::string> out;
   if (name == "law") {
     if (spec == "all") {
