@@ -9,6 +9,7 @@
 #include "microbed/cli.hpp"
 #include "microbed/study.hpp"
 #ifdef MICROBED_HAVE_RENDER
+#include "../study/render_hook.hpp"
 #include "microbed/render/cli.hpp"
 #endif
 #ifdef MICROBED_HAVE_TUI
@@ -38,6 +39,9 @@ const char* kUsage =
 
 int main(int argc, char** argv) {
   using namespace microbed;
+#ifdef MICROBED_HAVE_RENDER
+  study::install_render_plot_hook();  // `figures` writes PNGs through the renderer
+#endif
   if (argc >= 2) {
     const std::string_view cmd = argv[1];
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {
