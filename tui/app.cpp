@@ -114,11 +114,12 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
     const char* no_color = std::getenv("NO_COLOR");
     if (!o.no_colour && !(no_color && *no_color) && has_colors()) {
       start_color();
-      use_default_colors();
+      // The terminal's own background where it allows that, black otherwise.
+      const short bg = use_default_colors() == OK ? -1 : COLOR_BLACK;
       mode = detect_colour_mode(true, COLORS, no_color, o.no_colour);
       const short cols[] = {COLOR_RED, COLOR_GREEN, COLOR_YELLOW, COLOR_BLUE, COLOR_MAGENTA, COLOR_CYAN, COLOR_WHITE};
       if (mode != ColourMode::None)
-        for (int k = 0; k < 7; ++k) init_pair(static_cast<short>(k + 1), cols[k], -1);
+        for (int k = 0; k < 7; ++k) init_pair(static_cast<short>(k + 1), cols[k], bg);
     }
     st.colour = mode != ColourMode::None;
 
