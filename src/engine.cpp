@@ -393,7 +393,8 @@ EventKind Engine::do_base(double t) {
     }
     c_.w_plate_net += e_after - e_before;
     c_.d_plate += 0.5 * (top - b + 1) * u * u;
-    for (int q = b; q <= top && q + 1 < p_.n; ++q) sched_.set(kPair0 + q, kNever);
+    // Pairs inside the body were bonded (never); (top, top+1) is now the base event of rod top+1.
+    if (top + 1 < p_.n) sched_.set(kPair0 + top, kNever);
     if (b == 0) schedule_release();
     schedule_base_from(t);
   } else if (tc && merge_) {
@@ -414,7 +415,9 @@ EventKind Engine::do_base(double t) {
     c_.d_plate += 0.5 * (u * u - u_out * u_out);
     dissolve(b, top, t);
     set_free(b, t, zb, v_new);
-    for (int q = b; q <= top; ++q) schedule_pair(q);
+    // Only (b, b+1) changes: the other rods of the former body keep equal velocities (never), and
+    // (top, top+1) keeps its prediction.
+    schedule_pair(b);
     schedule_base_from(t);
   }
   if (obs_) obs_->on_collision(Collision{kind, b, time_cycles(), u, rest ? 0.0 : r, tc, rest});
@@ -496,11 +499,23 @@ void Engine::do_pair(int k, double t) {
   if (tc) ++c_.tc_elastic;
   touch(i, t);
   touch(j, t);
-  if (lo == n_rest_)
-    schedule_base_from(t);
-  else
-    schedule_pair(lo - 1);
-  for (int q = lo; q <= hi; ++q) schedule_pair(q);
+  if (stick) {
+    // One body lo..hi with a new velocity: only its outer pairs change; (i, j) is now bonded.
+    sched_.set(kPair0 + k, kNever);
+    if (lo == n_rest_)
+      schedule_base_from(t);
+    else
+      schedule_pair(lo - 1);
+    schedule_pair(hi);
+  } else {
+    // Former bodies broken up: only the rods i and j changed velocity.
+    if (i == n_rest_)
+      schedule_base_from(t);
+    else
+      schedule_pair(i - 1);
+    sched_.set(kPair0 + k, kNever);
+    schedule_pair(j);
+  }
   if (obs_) obs_->on_collision(Collision{EventKind::Pair, i, time_cycles(), delta, r, tc, stick});
 }
 
@@ -550,8 +565,15 @@ EventKind Engine::step() {
 
 void Engine::advance_to_cycles(double t_cycles) {
   for (;;) {
-    const double target = (t_cycles - static_cast<double>(epoch_)) * period_;
+    double target = (t_cycles - static_cast<double>(epoch_)) * period_;
     if (sched_.top_time() > target) {
+      // Nothing happens before the target. A long jump (a column at rest, Γ < 1) moves the epoch by
+      // whole cycles first, so the clock never holds a huge time (phase precision at 1e8 cycles).
+      const double whole = std::floor(t_cycles) - static_cast<double>(epoch_);
+      if (whole > 2.0 * kRebaseCycles) {
+        shift_epoch(static_cast<std::int64_t>(whole) - kRebaseCycles);
+        target = (t_cycles - static_cast<double>(epoch_)) * period_;
+      }
       if (target > now_) now_ = target;
       break;
     }
@@ -567,14 +589,19 @@ void Engine::advance_collisions(std::uint64_t count) {
 }
 
 void Engine::rebase() {
-  const double shift = kRebaseCycles * period_;
+  const auto blocks = static_cast<std::int64_t>(std::floor(now_ / (kRebaseCycles * period_)));
+  if (blocks > 0) shift_epoch(blocks * kRebaseCycles);
+}
+
+void Engine::shift_epoch(std::int64_t cycles) {
+  const double shift = static_cast<double>(cycles) * period_;
   for (auto& r : rods_) r.t -= shift;
   for (auto& t : t_last_) t -= shift;
   rest_since_ -= shift;
   now_ -= shift;
   last_event_t_ -= shift;
   sched_.shift(shift);
-  epoch_ += kRebaseCycles;
+  epoch_ += cycles;
 }
 
 // ---- validating mode --------------------------------------------------------------------------

@@ -154,6 +154,7 @@ class Engine {
   int cluster_top(int i) const;      // highest rod of the free body containing rod i
   void dissolve(int lo, int hi, double t);  // break the bodies in [lo, hi] into free rods
   void rebase();
+  void shift_epoch(std::int64_t cycles);  // move the time origin forward by whole cycles
   bool flagged(int i, double t) const;   // the TC guard's test for rod i at time t
   void touch(int i, double t);            // record a collision of rod i at time t
   double restitution(double v_rel, double t, int a, int b, bool& tc);
