@@ -21,7 +21,8 @@ struct Case {
 nlohmann::json run_case(const Case& c, double seconds) {
   Engine e(c.p);
   // Warm up a little so the column is in its steady state, then time the event loop alone.
-  e.advance_collisions(static_cast<std::uint64_t>(c.p.n) * 2000);
+  // (capped so the largest columns start timing within seconds; their cost per event is what is measured)
+  e.advance_collisions(std::min<std::uint64_t>(static_cast<std::uint64_t>(c.p.n) * 2000, 5'000'000));
   e.reset_counters();
   const auto t0 = std::chrono::steady_clock::now();
   double wall = 0;
@@ -44,7 +45,9 @@ nlohmann::json run_case(const Case& c, double seconds) {
   j["plate_fraction"] = k.collisions ? double(k.plate) / k.collisions : 0.0;
   j["search_steps_per_plate_event"] = k.plate + k.stack ? double(k.search_steps) / (k.plate + k.stack) : 0.0;
   j["tc_elastic_fraction"] = k.collisions ? double(k.tc_elastic) / k.collisions : 0.0;
-  j["cycles_per_s"] = (e.time_cycles()) / wall;
+  j["stack_fraction"] = k.collisions ? double(k.stack) / k.collisions : 0.0;
+  j["events_per_collision"] = k.collisions ? double(k.events) / k.collisions : 0.0;
+  j["resting_fraction_of_rods"] = double(e.n_resting()) / c.p.n;
   return j;
 }
 }  // namespace
@@ -65,6 +68,7 @@ int bench_main(int argc, char** argv) {
     crc.law = Law::Crc;
     crc.g_scale = 1;
     cases.push_back({"crc-g", crc});
+    cases.push_back({"hard-regime", scenario::hard_regime()});
     for (int n : {1, 10, 30, 100, 1000, 10000, 100000, 1000000}) {
       Params p = scenario::paper_default();
       p.n = n;
