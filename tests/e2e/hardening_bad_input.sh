@@ -1,0 +1,259 @@
+#!/usr/bin/env bash
+# Bad input, table-driven (issue 7): every option of every command with out-of-range, non-numeric,
+# NaN/inf, empty and huge values must give ONE line on stderr that names the option, and exit status 2.
+#
+# The table: one row per line, fields separated by ' | ':
+#   command | arguments (bash words) | expected substring of the error line | xfail reason (optional)
+# Rows with an xfail reason are known findings (reported in docs/HARDENING.md): they are run, and they
+# must still fail in the recorded way; when one starts passing the test says so (XPASS), so the mark is
+# removed once the owner fixes it. The run options shared by run, sweep, render frames/spacetime and
+# explore are expanded from one list (RUNOPT rows). explore needs a terminal: its rows run under script(1).
+#
+# usage: hardening_bad_input.sh MICROBED_BINARY SOURCE_DIR
+set -uo pipefail
+bin="$1"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+cd "$tmp"
+has_render=0; "$bin" render frames --help >/dev/null 2>&1 && has_render=1
+has_tui=0; "$bin" explore --help >/dev/null 2>&1 && has_tui=1
+
+# Bad values for every run option: option | value kinds... (the out-of-range value is option-specific).
+runopts=(
+  "n|0"  "law|fast"  "r|1.5"  "eps|0"  "vc|-1"  "gamma|0"  "g-scale|0"  "a0|-1"  "cycles|0"  "warmup|-1"
+  "samples-per-cycle|0"  "tc|-1"  "contact|sticky"  "seed|-1"  "r-bins|0"  "v-bins|0"  "v-range|-1"
+)
+table() {
+  # ---- run options, for every command that takes them
+  local cmds=("run" "sweep")
+  [ $has_render = 1 ] && cmds+=("render frames" "render spacetime")
+  [ $has_tui = 1 ] && cmds+=("explore")
+  for c in "${cmds[@]}"; do
+    for o in "${runopts[@]}"; do
+      local name="${o%%|*}" range="${o#*|}"
+      local vals=("$range" abc nan inf -inf "''" 1e999 99999999999999999999999)
+      # render/explore parse run options with the same cli::add_run_options + resolve: fewer values
+      case "$c" in render*|explore) vals=("$range" abc nan "''" 99999999999999999999999) ;; esac
+      for v in "${vals[@]}"; do
+        case "$name:$v" in law:abc|contact:abc) continue ;; esac  # the same as the out-of-range word
+        echo "$c | --$name $v | --$name"
+      done
+    done
+    echo "$c | --preset nosuch | --preset"
+    echo "$c | --preset '' | --preset"
+    echo "$c | --config /nonexistent.toml | /nonexistent.toml"
+    echo "$c | --config '' | --config"
+    echo "$c | --law random | --r-pdf"
+    echo "$c | --law random --r-pdf /nonexistent.csv | /nonexistent.csv"
+    echo "$c | --r-pdf '' | --r-pdf"
+    echo "$c | --no-such-option | --no-such-option"
+  done
+  cat <<'ROWS'
+run | --out '' | --out
+run | --out /proc/microbed-no | /proc/microbed-no
+sweep | --jobs abc | --jobs
+sweep | --jobs -1 | --jobs
+sweep | --jobs nan | --jobs
+sweep | --jobs 1e999 | --jobs
+sweep | --jobs '' | --jobs
+sweep | --jobs 99999999999999999999 | --jobs
+sweep | --shard 0/1 | --shard
+sweep | --shard 2/1 | --shard
+sweep | --shard 1/0 | --shard
+sweep | --shard abc | --shard
+sweep | --shard '' | --shard
+sweep | --shard 1/99999999999999999999 | --shard
+sweep | --out '' | --out
+sweep | --out /proc/microbed-no | /proc/microbed-no
+sweep | --csv '' | --csv
+sweep | --jsonl '' | --jsonl
+sweep | --gamma 1:10:0 | --gamma
+sweep | --gamma 1:10:abc | --gamma
+sweep | --gamma log:0:10:3 | --gamma
+sweep | --gamma 1:10:99999999999 | --gamma
+sweep | --gamma , | --gamma
+sweep | --n 1:10:1e9 | --n
+merge |  | required
+merge | --out x.csv | dirs
+merge | --out x.csv /nonexistent-dir | /nonexistent-dir
+merge | --out x.csv --format xml . | --format
+merge | --out x.csv --format '' . | --format
+figures |  | --out
+figures | --out '' | --out
+figures | --out /proc/microbed-no | /proc/microbed-no
+figures | --out f --jobs abc | --jobs
+figures | --out f --jobs -1 | --jobs
+figures | --out f --jobs nan | --jobs
+figures | --out f --jobs '' | --jobs
+figures | --out f --jobs 1e999 | --jobs
+figures | --out f --jobs 99999999999999999999 | --jobs
+bench | --seconds 0 | --seconds
+bench | --seconds -1 | --seconds
+bench | --seconds abc | --seconds
+bench | --seconds nan | --seconds
+bench | --seconds inf | --seconds
+bench | --seconds '' | --seconds
+bench | --seconds 1e999 | --seconds
+bench | --case no-such-case --seconds 0.01 | --case
+nosuchcommand |  | nosuchcommand
+ROWS
+  if [ $has_render = 1 ]; then
+    cat <<'ROWS'
+render |  | render
+render | nosuch | nosuch
+render frames | --frames 0 | --frames
+render frames | --frames -1 | --frames
+render frames | --frames abc | --frames
+render frames | --frames nan | --frames
+render frames | --frames '' | --frames
+render frames | --frames 1e999 | --frames
+render frames | --frames 99999999999999999999 | --frames
+render frames | --every 0 | --every
+render frames | --every -1 | --every
+render frames | --every abc | --every
+render frames | --every nan | --every
+render frames | --every inf | --every
+render frames | --every '' | --every
+render frames | --every 1e999 | --every
+render frames | --size 0x0 | --size
+render frames | --size abc | --size
+render frames | --size '' | --size
+render frames | --size 99999999999x720 | --size
+render frames | --size nanxnan | --size
+render frames | --size -1280x720 | --size
+render frames | --out '' | --out
+render frames | --out /proc/microbed-no | /proc/microbed-no
+render frames | --fps 0 | --fps
+render frames | --fps abc | --fps
+render frames | --fps nan | --fps
+render frames | --fps 1e999 | --fps
+render frames | --fps '' | --fps
+render frames | --scale nonsense | --scale
+render frames | --scale '' | --scale
+render frames | --msaa 3 | --msaa
+render frames | --msaa abc | --msaa
+render frames | --msaa '' | --msaa
+render frames | --msaa 99999999999999999999 | --msaa
+render frames | --mp4 '' | --mp4
+render spacetime | --size 0x0 | --size
+render spacetime | --size abc | --size
+render spacetime | --size '' | --size
+render spacetime | --size 99999999999x720 | --size
+render spacetime | --out '' | --out
+render spacetime | --out /nonexistent-dir/x.png | /nonexistent-dir
+render spacetime | --per-cycle 1 | --per-cycle
+render spacetime | --per-cycle abc | --per-cycle
+render spacetime | --per-cycle nan | --per-cycle
+render spacetime | --per-cycle '' | --per-cycle
+render spacetime | --per-cycle 1e999 | --per-cycle
+render spacetime | --per-cycle 99999999999999999999 | --per-cycle
+render spacetime | --colour nonsense | --colour
+render spacetime | --colour '' | --colour
+ROWS
+  fi
+  if [ $has_tui = 1 ]; then
+    cat <<'ROWS'
+explore | --speed -1 | --speed
+explore | --speed abc | --speed
+explore | --speed nan | --speed
+explore | --speed inf | --speed
+explore | --speed '' | --speed
+explore | --speed 1e999 | --speed
+explore | --out '' | --out
+explore | --out /proc/microbed-no | /proc/microbed-no
+ROWS
+  fi
+}
+
+# Known findings (docs/HARDENING.md): bash extglob patterns matched against "command arguments", each
+# with its reason, separated by " :: ". Kept next to the table so a fix shows up as XPASS and the mark is then removed.
+shopt -s extglob
+xfail_patterns=(
+  "@(run|sweep|render *|explore) --vc 99999999999999999999999 :: --vc has no upper bound: v_c = 1e23 m/s is accepted (r = 1 at every impact)"
+  "@(run|sweep|render *|explore) --v-range 99999999999999999999999 :: --v-range has no upper bound: 1e23 m/s is accepted"
+  "@(run|sweep|render *|explore) --@(preset|config) '' :: an empty --preset/--config is silently ignored (cli::resolve treats '' as not given)"
+  "sweep --@(n|r|gamma|g-scale) @(0|1.5) :: sweep: an out-of-range value gives a 2-line 'invalid grid points:' message"
+  "sweep --@(r|gamma|g-scale) 99999999999999999999999 :: sweep: an out-of-range value gives a 2-line 'invalid grid points:' message"
+  "sweep --law random :: sweep: a missing --r-pdf gives a 2-line 'invalid grid points:' message"
+  "sweep --@(n|r|gamma|g-scale|seed) @(abc|nan|inf|-inf|''|1e999) :: sweep: a bad list value's message does not name the option (\"'nan': 'nan' is not a finite number\")"
+  "sweep --@(gamma|n) @(*:*|,) :: sweep: a bad list/range's message does not name the option"
+  "sweep --@(jobs|out|csv|jsonl) '' :: sweep: an empty value is accepted (and ignored)"
+  "@(sweep|figures) --out /proc/microbed-no :: an unusable --out folder exits 1 (runtime error), not 2"
+  "figures --out '' :: figures: an empty --out exits 1 ('cannot create folder : Invalid argument'), not 2"
+  "figures --out f --jobs @(-1|'') :: figures: --jobs -1 / empty is accepted and starts the full figure set"
+  "render @(frames|spacetime) --no-such-option :: render: CLI11 errors are printed raw, 2 lines ('Run with --help for more information.')"
+  "render frames --msaa @(abc|99999999999999999999) :: render: CLI11 conversion errors are printed raw, 2 lines"
+  "render frames --@(frames|fps) * :: render: CLI11 validator errors are printed raw, 2 lines ('Run with --help ...')"
+  "render frames --every @(0|-1|abc|inf|''|1e999) :: render: --every errors are 2 lines and print DBL_MAX as 309 digits"
+  "render spacetime --per-cycle * :: render: CLI11 validator errors are printed raw, 2 lines"
+  "render frames --every nan :: render: NaN passes CLI11's PositiveNumber check: --every nan is accepted"
+  "render frames --@(msaa|mp4) '' :: render: an empty --msaa/--mp4 is accepted"
+  "bench --seconds nan :: bench: NaN passes CLI11's PositiveNumber check: --seconds nan runs forever"
+  "bench --case no-such-case* :: bench: a --case that matches nothing exits 0 silently"
+  "explore --speed nan :: explore: NaN passes CLI11's NonNegativeNumber check: --speed nan starts the dashboard"
+  "explore --speed * :: explore: a bad --speed exits 1, not 2 (and prints DBL_MAX as 309 digits)"
+  "explore --no-such-option :: explore: an unknown option exits 1, not 2"
+  "explore --out @(''|/proc/microbed-no) :: explore: an empty or unusable --out is accepted (fails only when saving)"
+  "run --out '' :: run: an empty --out is accepted silently (no output folder written)"
+)
+xfail_reason() {
+  local key="$1" e
+  for e in "${xfail_patterns[@]}"; do
+    # shellcheck disable=SC2053
+    if [[ "$key" == ${e%% :: *} ]]; then echo "${e#* :: }"; return; fi
+  done
+}
+
+check_row() {  # prints one result line: PASS/FAIL/XFAIL/XPASS
+  local cmd="$1" args="$2" want="$3" key="$1 $2"
+  local reason
+  reason=$(xfail_reason "$key")
+  local out err rc
+  if [ "$cmd" = explore ]; then
+    # A terminal (explore refuses to start without one); 2.5 s is far more than an error needs.
+    out=$(TERM=xterm timeout -s KILL 2.5 script -qec "$bin explore $args 2>$PWD/err" /dev/null </dev/null 2>/dev/null)
+    rc=$?
+    err=$(cat "$PWD/err" 2>/dev/null); rm -f "$PWD/err"
+  else
+    eval "set -- $args"
+    err=$(timeout -s KILL 3 "$bin" $cmd "$@" </dev/null 2>&1 >/dev/null)
+    rc=$?
+  fi
+  local lines problem=""
+  lines=$(printf '%s' "$err" | grep -c .)
+  if [ $rc -eq 137 ]; then problem="accepted: still running at the time limit"
+  elif [ $rc -ne 2 ]; then problem="exit $rc, want 2"
+  elif [ "$lines" -ne 1 ]; then problem="$lines lines on stderr, want 1"
+  elif ! printf '%s' "$err" | grep -qiF -- "$want"; then problem="message does not name '$want'"
+  fi
+  local shown
+  shown=$(printf '%s' "$err" | head -c 300 | tr '\n\r' '  ')
+  if [ -z "$problem" ]; then
+    if [ -n "$reason" ]; then echo "XPASS microbed $key  (marked: $reason) -- remove the mark"; else echo "PASS  microbed $key"; fi
+  else
+    if [ -n "$reason" ]; then echo "XFAIL microbed $key: $problem ($reason)"; else echo "FAIL  microbed $key: $problem; stderr: $shown"; fi
+  fi
+}
+
+results="$tmp/results"
+table >"$tmp/rows"
+n=$(grep -c . "$tmp/rows")
+worker() {  # rows k, k+2, k+4, ... each in its own scratch folder
+  local k=$1 i=0 row cmd args want
+  mkdir -p "$tmp/w$k" && cd "$tmp/w$k" || exit 1
+  while IFS= read -r row; do
+    i=$((i + 1))
+    [ $(((i - 1) % 2)) -eq "$k" ] || continue
+    cmd=${row%% | *}; row=${row#* | }
+    args=${row%% | *}; want=${row#* | }
+    check_row "$cmd" "$args" "$want"
+  done <"$tmp/rows" >"$results.$k"
+}
+worker 0 & worker 1 & wait
+cat "$results".0 "$results".1 >"$results"
+pass=$(grep -c '^PASS' "$results"); fail=$(grep -c '^FAIL' "$results")
+xf=$(grep -c '^XFAIL' "$results"); xp=$(grep -c '^XPASS' "$results")
+grep -E '^(FAIL|XPASS)' "$results"
+[ "${VERBOSE:-0}" = 1 ] && grep '^XFAIL' "$results"
+echo "hardening_bad_input: $n rows: $pass pass, $fail FAIL, $xf expected failures (known findings), $xp XPASS"
+[ "$fail" -eq 0 ] && [ "$xp" -eq 0 ]
