@@ -1,6 +1,9 @@
 // Benchmark: column frames of 1280x720 (or --size WxH) drawn with OSMesa and written as PNG, end to end
 // (draw, read-out, encode, atomic write), encoding in parallel with drawing. Prints frames/s.
 //   microbed_render_bench [--frames N] [--size WxH] [--out DIR] [--threads T] [--samples S] [--level L]
+#include <sys/resource.h>
+#include <time.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -52,7 +55,7 @@ Snapshot synthetic(int frame) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int frames = 120, w = 1280, h = 720, samples = 4, level = 1;
+  int frames = 120, w = 1280, h = 720, samples = 0, level = 1;
   unsigned threads = 0;
   std::string out = (std::filesystem::temp_directory_path() / "microbed-render-bench").string();
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -85,9 +88,35 @@ int main(int argc, char** argv) {
     FrameWriter writer(threads, 8, po);
     Image img;
     r.column(synthetic(0), fo, img);  // warm-up: shader JIT, glyph atlas
+    {
+      // Thread CPU time of the pieces, on this thread (independent of other load on the machine).
+      auto tcpu = [] {
+        timespec ts{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+        return ts.tv_sec + 1e-9 * ts.tv_nsec;
+      };
+      const Snapshot s0 = synthetic(1);
+      const int k = 10;
+      double a = tcpu();
+      for (int i = 0; i < k; ++i) r.column(s0, fo, img);
+      const double draw_cpu = (tcpu() - a) / k;
+      a = tcpu();
+      std::size_t sz = 0;
+      for (int i = 0; i < k; ++i) sz = encode_png(img, frame_chunks(s0, fo), PngOptions{level, true}).size();
+      const double enc_cpu = (tcpu() - a) / k;
+      std::printf("pieces (CPU of the calling thread): draw+read-out %.1f ms (llvmpipe's own threads not counted), "
+                  "PNG encode %.1f ms (%zu kB)\n",
+                  1e3 * draw_cpu, 1e3 * enc_cpu, sz / 1024);
+    }
     using clk = std::chrono::steady_clock;
     double draw_s = 0;
     std::size_t bytes = 0;
+    auto cpu_s = [] {
+      rusage ru{};
+      getrusage(RUSAGE_SELF, &ru);
+      return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    };
+    const double cpu0 = cpu_s();
     const auto t0 = clk::now();
     for (int f = 0; f < frames; ++f) {
       const Snapshot s = synthetic(f);
@@ -102,6 +131,7 @@ int main(int argc, char** argv) {
     }
     writer.finish();
     const double total = std::chrono::duration<double>(clk::now() - t0).count();
+    const double cpu = cpu_s() - cpu0;
     std::uintmax_t png_bytes = 0;
     for (int f = 0; f < frames; ++f) {
       char name[64];
@@ -112,6 +142,8 @@ int main(int argc, char** argv) {
                 r.context().version().c_str(), r.context().renderer().c_str());
     std::printf("  end to end %.2f frames/s (%.3f s); drawing+read-out %.1f ms/frame; PNG %.0f kB/frame; out %s\n",
                 frames / total, total, 1e3 * draw_s / frames, png_bytes / 1024.0 / frames, out.c_str());
+    std::printf("  CPU %.1f ms/frame (all threads): %.0f frames per CPU-second (at most %.0f frames/s on 2 free cores)\n",
+                1e3 * cpu / frames, frames / cpu, 2 * frames / cpu);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "microbed_render_bench: %s\n", e.what());
     return 2;

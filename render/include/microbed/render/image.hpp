@@ -25,7 +25,7 @@ struct Image {
 
 struct PngOptions {
   int compression = 1;     // zlib level 0..9 (1: fast, and these pictures are mostly flat)
-  bool fast_filter = true; // only the "sub" filter (cheap); false = libpng's adaptive choice
+  bool fast_filter = true; // no row filter: fastest, and on these flat pictures also smaller than "sub"; false = adaptive
 };
 
 using TextChunks = std::map<std::string, std::string>;
