@@ -261,7 +261,8 @@ void Renderer::column(const Snapshot& s, const FrameOptions& opt, Image& out) {
       line("λ = —   (no samples yet)", th.muted);
     }
     std::snprintf(buf, sizeof buf, "plate z₀ = %+.2f d, V = %+.4f m/s;  rods resting on it: %d",
-                  s.plate_z / kD + 0.0, s.plate_v + 0.0, s.n_resting);
+                  std::fabs(s.plate_z / kD) < 0.005 ? 0.0 : s.plate_z / kD,
+                  std::fabs(s.plate_v) < 5e-5 ? 0.0 : s.plate_v, s.n_resting);
     line(buf, th.muted);
     if (s.collisions > 0) {
       std::snprintf(buf, sizeof buf, "%llu collisions, %.1f%% made elastic by the TC guard",
