@@ -7,16 +7,19 @@
 // events until the point's event budget or its wall-time cap is spent. Half-way a point is reconfigured
 // to a neighbouring Γ with the same N (the path the dashboard uses when Γ is changed live). A
 // ValidationError (or any other exception) is a violation: it is counted, printed with the point, and the
-// point stops there.
+// point stops there. SIGINT/SIGTERM stops the soak early and still prints the summary of what was done
+// (the points in progress are cut short), so a documented fraction of the budget can be reported.
 //
-// usage: microbed_soak [--events TOTAL] [--threads K] [--point-wall S] [--quick] [--out FILE]
+// usage: microbed_soak [--events TOTAL] [--threads K] [--point-wall S] [--quick] [--verbose] [--out FILE]
 #include <atomic>
+#include <csignal>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
+#include <numeric>
 #include <string>
 #include <thread>
 #include <vector>
@@ -26,6 +29,10 @@
 using namespace microbed;
 
 namespace {
+
+// SIGINT/SIGTERM: finish (cut short) the points in progress, then print the summary of what was done.
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
 
 struct Point {
   Params p;
@@ -100,7 +107,7 @@ Result run_point(const Point& pt, std::uint64_t budget, double wall_cap) {
         switched = true;
       }
       if (done >= budget) break;
-      if ((done & 0xfff) == 0 && wall() > wall_cap) {
+      if ((done & 0xfff) == 0 && (wall() > wall_cap || g_stop)) {
         r.capped = true;
         break;
       }
@@ -136,7 +143,7 @@ Result run_point(const Point& pt, std::uint64_t budget, double wall_cap) {
 int main(int argc, char** argv) {
   double total = 1e9, point_wall = 60;
   int threads = 2;
-  bool quick = false;
+  bool quick = false, verbose = false;
   std::string out_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -151,9 +158,10 @@ int main(int argc, char** argv) {
     else if (a == "--threads") threads = std::atoi(next());
     else if (a == "--point-wall") point_wall = std::atof(next());
     else if (a == "--quick") quick = true;
+    else if (a == "--verbose") verbose = true;
     else if (a == "--out") out_path = next();
     else {
-      std::fprintf(stderr, "usage: microbed_soak [--events TOTAL] [--threads K] [--point-wall S] [--quick] [--out FILE]\n");
+      std::fprintf(stderr, "usage: microbed_soak [--events TOTAL] [--threads K] [--point-wall S] [--quick] [--verbose] [--out FILE]\n");
       return 2;
     }
   }
@@ -165,20 +173,31 @@ int main(int argc, char** argv) {
   const auto budget = static_cast<std::uint64_t>(total / static_cast<double>(grid.size()));
   std::fprintf(stderr, "microbed_soak: %zu points, %llu events each (cap %g s), %d threads\n", grid.size(),
                static_cast<unsigned long long>(budget), point_wall, threads);
+  size_t stride = 389;
+  while (std::gcd(stride, grid.size()) != 1) ++stride;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   std::vector<Result> res(grid.size());
   std::atomic<size_t> next{0}, finished{0};
   std::mutex mu;
   const auto t0 = std::chrono::steady_clock::now();
   auto worker = [&] {
     for (;;) {
-      const size_t k = next++;
-      if (k >= grid.size()) return;
+      if (g_stop) return;
+      const size_t j = next++;
+      if (j >= grid.size()) return;
+      // A stride permutation of the grid, so a soak stopped early has covered all of it evenly.
+      const size_t k = (j * stride) % grid.size();
       res[k] = run_point(grid[k], budget, point_wall);
       const size_t f = ++finished;
       std::lock_guard<std::mutex> lock(mu);
       if (res[k].violation)
         std::fprintf(stderr, "VIOLATION at point %zu (%s) after %llu events: %s\n", k, describe(grid[k].p).c_str(),
                      static_cast<unsigned long long>(res[k].events), res[k].what.c_str());
+      if (verbose)
+        std::fprintf(stderr, "point %zu: %llu events, worst ledger %.3e, %.1f s%s%s: %s\n", k,
+                     static_cast<unsigned long long>(res[k].events), res[k].worst_ledger, res[k].wall,
+                     res[k].stalled ? ", quiescent" : "", res[k].capped ? ", capped" : "", describe(grid[k].p).c_str());
       if (f % 25 == 0 || f == grid.size()) {
         const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::fprintf(stderr, "microbed_soak: %zu/%zu points, %.0f s\n", f, grid.size(), w);
@@ -190,6 +209,8 @@ int main(int argc, char** argv) {
   for (auto& t : pool) t.join();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
+  size_t started = 0;
+  for (const auto& r : res) started += (r.events > 0 || r.violation || r.stalled);
   std::uint64_t events = 0, coll = 0, tce = 0, search = 0;
   int violations = 0, stalled = 0, capped = 0;
   double worst = 0;
@@ -219,6 +240,8 @@ int main(int argc, char** argv) {
       (unsigned long long)budget, total);
   add("collisions:           %llu  (TC-elastic %llu, search steps %llu)\n", (unsigned long long)coll,
       (unsigned long long)tce, (unsigned long long)search);
+  add("points run:           %zu of %zu%s\n", started, grid.size(),
+      g_stop ? " (stopped by a signal: the points in progress were cut short and count as capped)" : "");
   add("violations:           %d\n", violations);
   add("worst ledger error:   %.3e (relative) at point %zu: %s\n", worst, worst_k, describe(grid[worst_k].p).c_str());
   add("points stopped early: %d quiescent (nothing left to happen), %d at the wall cap of %g s\n", stalled, capped,

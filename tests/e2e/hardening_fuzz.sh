@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# CI fuzz step (issue 7): a short libFuzzer run of every target (scripts/fuzz --seconds 3) when clang++
+# is available; skipped with a message otherwise. Uses the prebuilt clang folder build/fuzz when present
+# (MICROBED_FUZZ_BUILD overrides), otherwise configures it and builds only the fuzz targets.
+# usage: hardening_fuzz.sh MICROBED_BINARY SOURCE_DIR
+set -uo pipefail
+src="$2"
+if ! command -v clang++ >/dev/null; then echo "skip: clang++ not found, no fuzzing"; exit 0; fi
+build="${MICROBED_FUZZ_BUILD:-$src/build/fuzz}"
+out=$("$src/scripts/fuzz" --seconds "${MICROBED_FUZZ_SECONDS:-3}" --build "$build" 2>&1)
+rc=$?
+echo "$out"
+if [ $rc -ne 0 ]; then echo "FAIL hardening_fuzz: scripts/fuzz exited $rc"; exit 1; fi
