@@ -5,6 +5,10 @@ set -uo pipefail
 BIN=${1:?usage: render_cli.sh MICROBED_BIN SRC_DIR}
 T=$(mktemp -d "${TMPDIR:-/tmp}/microbed-e2e-render.XXXXXX")
 trap 'rm -rf "$T"' EXIT
+# Under the sanitize preset, Mesa/llvmpipe's process-lifetime allocations would make LeakSanitizer fail
+# every command at exit; suppress those libraries only (no effect on a normal build).
+printf 'leak:libLLVM\nleak:libgallium\nleak:libOSMesa\nleak:libglapi\nleak:swrast_dri\nleak:libfreetype\n' >"$T/lsan.supp"
+export LSAN_OPTIONS="suppressions=$T/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 fail=0
 ok()   { echo "ok   $*"; }
 bad()  { echo "FAIL $*"; fail=1; }
