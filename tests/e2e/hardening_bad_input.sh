@@ -175,8 +175,6 @@ xfail_patterns=(
   "sweep --@(n|r|gamma|g-scale) @(0|1.5) :: sweep: an out-of-range value gives a 2-line 'invalid grid points:' message"
   "sweep --@(r|gamma|g-scale) 99999999999999999999999 :: sweep: an out-of-range value gives a 2-line 'invalid grid points:' message"
   "sweep --law random :: sweep: a missing --r-pdf gives a 2-line 'invalid grid points:' message"
-  "sweep --@(n|r|gamma|g-scale|seed) @(abc|nan|inf|-inf|''|1e999) :: sweep: a bad list value's message does not name the option (\"'nan': 'nan' is not a finite number\")"
-  "sweep --@(gamma|n) @(*:*|,) :: sweep: a bad list/range's message does not name the option"
   "sweep --@(jobs|out|csv|jsonl) '' :: sweep: an empty value is accepted (and ignored)"
   "@(sweep|figures) --out /proc/microbed-no :: an unusable --out folder exits 1 (runtime error), not 2"
   "figures --out '' :: figures: an empty --out exits 1 ('cannot create folder : Invalid argument'), not 2"
@@ -190,9 +188,6 @@ xfail_patterns=(
   "render frames --@(msaa|mp4) '' :: render: an empty --msaa/--mp4 is accepted"
   "bench --seconds nan :: bench: NaN passes CLI11's PositiveNumber check: --seconds nan runs forever"
   "bench --case no-such-case* :: bench: a --case that matches nothing exits 0 silently"
-  "explore --speed nan :: explore: NaN passes CLI11's NonNegativeNumber check: --speed nan starts the dashboard"
-  "explore --speed * :: explore: a bad --speed exits 1, not 2 (and prints DBL_MAX as 309 digits)"
-  "explore --no-such-option :: explore: an unknown option exits 1, not 2"
   "explore --out @(''|/proc/microbed-no) :: explore: an empty or unusable --out is accepted (fails only when saving)"
   "run --out '' :: run: an empty --out is accepted silently (no output folder written)"
 )
