@@ -91,10 +91,21 @@ void add_run_options(CLI::App& app, RunArgs& args) {
            "--" + name, [&args, name](const std::string& s) { args.given[name] = s; }, o.help)
         ->type_name(o.type);
   }
-  app.add_option("--preset", args.preset,
-                 "a preset from assets/presets (e.g. paper-default, paper-crc, hard-regime)")
+  app.add_option_function<std::string>(
+         "--preset",
+         [&args](const std::string& s) {
+           args.preset = s;
+           args.preset_given = true;
+         },
+         "a preset from assets/presets (e.g. paper-default, paper-crc, hard-regime)")
       ->type_name("NAME");
-  app.add_option("--config", args.config, "a TOML file setting any run option (command line wins)")
+  app.add_option_function<std::string>(
+         "--config",
+         [&args](const std::string& s) {
+           args.config = s;
+           args.config_given = true;
+         },
+         "a TOML file setting any run option (command line wins)")
       ->type_name("FILE");
   app.add_flag("--validate", args.validate, "check every invariant after every event (slow)");
 }
@@ -200,18 +211,23 @@ void load_r_pdf(Params& p) {
     std::vector<double> row;
     std::stringstream ss(line);
     std::string cell;
-    bool numeric = true;
+    int text_cells = 0, cells = 0;
     while (std::getline(ss, cell, ',')) {
+      ++cells;
+      const char* b = cell.c_str();
       char* end = nullptr;
-      const double x = std::strtod(cell.c_str(), &end);
-      if (end == cell.c_str()) {
-        numeric = false;
-        break;
+      const double x = std::strtod(b, &end);
+      if (end == b) {  // no number at all: a header cell (allowed on the first data line only)
+        ++text_cells;
+        continue;
       }
+      while (*end == ' ' || *end == '\t' || *end == '\r') ++end;
+      if (*end != '\0')
+        throw UsageError(fmt::format("--r-pdf {}:{}: '{}' is not a number", p.r_pdf, lineno, cell));
       row.push_back(x);
     }
-    if (!numeric) {
-      if (rows.empty()) continue;  // a header line
+    if (text_cells > 0) {
+      if (rows.empty() && text_cells == cells) continue;  // the header line
       throw UsageError(fmt::format("--r-pdf {}:{}: not a number in '{}'", p.r_pdf, lineno, line));
     }
     for (double x : row)
@@ -253,6 +269,8 @@ void load_r_pdf(Params& p) {
 
 Params resolve(const RunArgs& args) {
   Params p;
+  if (args.preset_given && args.preset.empty()) throw UsageError("--preset '': needs a preset name");
+  if (args.config_given && args.config.empty()) throw UsageError("--config '': needs a file name");
   if (!args.preset.empty()) apply_toml_file(p, preset_path(args.preset));
   if (!args.config.empty()) apply_toml_file(p, args.config);
   for (const auto& [k, v] : args.given) apply_option(p, k, v);

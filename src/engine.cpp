@@ -319,13 +319,17 @@ void Engine::schedule_release() {
   sched_.set(kRelease, next_phase_time(std::asin(1.0 / p_.gamma)));
 }
 
-// The TC guard's test. Contact model `elastic`: the pure rule, t - t_last < t_c. Contact model `merge`:
-// the same, except that an impact propagating through touching rods at one instant is not a lasting
-// contact: a rod's first two collisions at the same instant (hit from one side, passing the impulse on
-// to the other) are ordinary; a third at that instant is flagged (it would start a collapse in zero time).
-bool Engine::flagged(int i, double t) const {
-  if (!(t - t_last_[i] < tc_)) return false;
-  return !(merge_ && t == t_last_[i] && same_instant_[i] < 2);
+// The TC guard's test. Contact model `elastic`: the pure rule, t - t_last < t_c, and every flagged
+// collision is elastic. Contact model `merge`: a collision within t_c of an earlier one (a lasting
+// contact) merges or rests the bodies; at one instant, an impact propagating through touching rods is not
+// a lasting contact: a rod's first two collisions at that instant (hit from one side, passing the impulse
+// on) are ordinary, a third and later ones are elastic (the TC rule: a finite number of elastic
+// collisions ends the cascade, where inelastic ones could collapse in zero time).
+Engine::Guard Engine::guard(int i, double t) const {
+  if (!(t - t_last_[i] < tc_)) return Guard::None;
+  if (!merge_) return Guard::Instant;  // pure TC: elastic
+  if (t == t_last_[i]) return same_instant_[i] < 2 ? Guard::None : Guard::Instant;
+  return Guard::Lasting;
 }
 
 void Engine::touch(int i, double t) {
@@ -337,8 +341,11 @@ void Engine::touch(int i, double t) {
   }
 }
 
-double Engine::restitution(double v_rel, double t, int a, int b, bool& tc) {
-  tc = flagged(a, t) || (b >= 0 && flagged(b, t));
+double Engine::restitution(double v_rel, double t, int a, int b, bool& tc, bool& lasting) {
+  const Guard ga = guard(a, t), gb = b >= 0 ? guard(b, t) : Guard::None;
+  const Guard gm = ga > gb ? ga : gb;
+  tc = gm != Guard::None;
+  lasting = gm == Guard::Lasting;
   return tc ? 1.0 : law_(v_rel, rng_);
 }
 
@@ -362,12 +369,12 @@ EventKind Engine::do_base(double t) {
   const double V = pr.V;  // the base's velocity
   // A collision with the base (plate for b == 0, the resting stack's top otherwise).
   const double u = std::max(-dF, 0.0);  // approach speed
-  bool tc = false;
-  const double r = restitution(u, t, b, b - 1, tc);
+  bool tc = false, lasting = false;
+  const double r = restitution(u, t, b, b - 1, tc, lasting);
   const double u_out = r * u;
   // Resting contact: the base pushes (F'' < 0) and either the rebound would return within t_c, or the
   // guard flags a lasting contact (contact model `merge`).
-  const bool rest = ddF < 0 && (u_out < v_rest_ || 2 * u_out < -ddF * tc_ || (tc && merge_));
+  const bool rest = ddF < 0 && (u_out < v_rest_ || 2 * u_out < -ddF * tc_ || lasting);
   const EventKind kind = b == 0 ? EventKind::Plate : EventKind::Stack;
   ++c_.collisions;
   ++(b == 0 ? c_.plate : c_.stack);
@@ -397,7 +404,7 @@ EventKind Engine::do_base(double t) {
     if (top + 1 < p_.n) sched_.set(kPair0 + top, kNever);
     if (b == 0) schedule_release();
     schedule_base_from(t);
-  } else if (tc && merge_) {
+  } else if (lasting) {
     // A lasting contact that cannot rest (the base pulls away faster than g): the body rebounds as a
     // whole, elastically (the TC rule), so the contact does not chatter in zero time.
     const double v_new = V + u_out;
@@ -448,10 +455,10 @@ void Engine::do_pair(int k, double t) {
     schedule_pair(k);
     return;
   }
-  bool tc = false;
-  double r = restitution(delta, t, i, j, tc);
+  bool tc = false, lasting = false;
+  double r = restitution(delta, t, i, j, tc, lasting);
   const bool clustered = (i > n_rest_ && bond_[i - 1]) || bond_[j];
-  if (!clustered && !(tc && merge_)) {
+  if (!clustered && !lasting) {
     // The common case: two single rods, an ordinary binary collision.
     const double h = 0.5 * (1 + r) * delta;
     set_free(i, t, zat(i, t), vi - h);
@@ -478,7 +485,7 @@ void Engine::do_pair(int k, double t) {
   // with the model `elastic` it is elastic, the pure TC model. Any other collision breaks the bodies
   // up and is an ordinary binary collision of rods i and j; the impulse then travels through the
   // former cluster by collisions at zero gap.
-  const bool stick = tc && merge_;
+  const bool stick = lasting;
   if (stick) {
     ++c_.sticky;
     const double ma = i - lo + 1, mb = hi - j + 1;

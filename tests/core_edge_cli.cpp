@@ -109,21 +109,16 @@ TEST_CASE("edge cli: good --r-pdf files are read") {
   CHECK_FALSE(rpdf_refused("# comment\nr,density\n0.85,1\n0.9,2\n0.95,4\n"));
 }
 
-// FINDING (issue 7, handed to the core owner, src/cli.cpp load_r_pdf): a cell is read with strtod and
-// trailing text is ignored, so "0.5abc,0.7xyz,1" reads as 0.5,0.7,1 and a typo goes unnoticed.
-// Reproducer: printf 'r_lo,r_hi,density\n0.5abc,0.7xyz,1\n0.7,1.0,2junk\n' > p.csv;
-//   microbed run --law random --r-pdf p.csv   (runs, exit 0). Expected: exit 2, "not a number".
-// Skipped until fixed.
-TEST_CASE("edge cli: --r-pdf cells with trailing text are refused" * doctest::skip()) {
+// Regression (found by the hardening work): a cell was read with strtod and trailing text ignored, so
+// "0.5abc,0.7xyz,1" read as 0.5,0.7,1 and a typo went unnoticed.
+TEST_CASE("edge cli: --r-pdf cells with trailing text are refused") {
   CHECK(rpdf_refused("0.5abc,0.7,1\n0.7,1.0,2\n"));
   CHECK(rpdf_refused("0.5,0.7,1junk\n0.7,1.0,2\n"));
 }
 
-// FINDING (issue 7, src/cli.cpp resolve): an empty --preset '' or --config '' is silently ignored (the
-// empty string means "not given"), so a script whose variable is unset runs the defaults.
-// Reproducer: microbed run --config '' --cycles 10   (exit 0). Expected: exit 2, "--config '': needs a file".
-// Skipped until fixed (RunArgs would need to record that the option was given).
-TEST_CASE("edge cli: an empty --config or --preset is refused" * doctest::skip()) {
+// Regression (found by the hardening work): an empty --preset '' or --config '' was silently ignored, so
+// a script whose variable is unset ran the defaults.
+TEST_CASE("edge cli: an empty --config or --preset is refused") {
   CLI::App app;
   cli::RunArgs args;
   cli::add_run_options(app, args);

@@ -24,6 +24,7 @@ class UsageError : public std::runtime_error {
 // The raw options as typed (strings where parsing must be strict), before presets/config merge.
 struct RunArgs {
   std::string preset, config;
+  bool preset_given = false, config_given = false;  // given, even if empty (an error then)
   // Each option keeps its text so a config file value can be overridden only when given.
   std::map<std::string, std::string> given;  // option name -> value text from the command line
   bool validate = false;

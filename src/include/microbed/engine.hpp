@@ -155,9 +155,10 @@ class Engine {
   void dissolve(int lo, int hi, double t);  // break the bodies in [lo, hi] into free rods
   void rebase();
   void shift_epoch(std::int64_t cycles);  // move the time origin forward by whole cycles
-  bool flagged(int i, double t) const;   // the TC guard's test for rod i at time t
+  enum class Guard : std::uint8_t { None, Instant, Lasting };
+  Guard guard(int i, double t) const;     // the TC guard's test for rod i at time t
   void touch(int i, double t);            // record a collision of rod i at time t
-  double restitution(double v_rel, double t, int a, int b, bool& tc);
+  double restitution(double v_rel, double t, int a, int b, bool& tc, bool& lasting);
   double rod_energy(int i, double t) const;
   void validate_after(double t) const;
 
