@@ -457,56 +457,19 @@ void Engine::do_pair(int k, double t) {
   }
   bool tc = false, lasting = false;
   double r = restitution(delta, t, i, j, tc, lasting);
-  const bool clustered = (i > n_rest_ && bond_[i - 1]) || bond_[j];
-  if (!clustered && !lasting) {
-    // The common case: two single rods, an ordinary binary collision.
-    const double h = 0.5 * (1 + r) * delta;
-    set_free(i, t, zat(i, t), vi - h);
-    set_free(j, t, zat(j, t), vj + h);
-    c_.d_pair += 0.25 * (1 - r * r) * delta * delta;
-    ++c_.collisions;
-    ++c_.pair;
-    if (tc) ++c_.tc_elastic;
-    touch(i, t);
-    touch(j, t);
-    if (i == n_rest_)
-      schedule_base_from(t);
-    else
-      schedule_pair(k - 1);
-    // The pair itself now separates (Δ' = -rΔ), or moves together for r = 0.
-    sched_.set(kPair0 + k, kNever);
-    schedule_pair(k + 1);
-    if (obs_) obs_->on_collision(Collision{EventKind::Pair, i, time_cycles(), delta, r, tc, false});
-    return;
-  }
-  const int lo = cluster_bottom(i), hi = cluster_top(j);
-  // Lasting contact (contact model `merge`): a collision within t_c of the last one (the TC guard's
-  // case) merges the two bodies into one rigid cluster (completely inelastic, momentum conserved);
-  // with the model `elastic` it is elastic, the pure TC model. Any other collision breaks the bodies
-  // up and is an ordinary binary collision of rods i and j; the impulse then travels through the
-  // former cluster by collisions at zero gap.
-  const bool stick = lasting;
-  if (stick) {
+  // Lasting contact (contact model `merge`): a collision within t_c of an earlier one merges the two
+  // bodies into one rigid cluster (completely inelastic, momentum conserved). Any other collision breaks
+  // the bodies up (if they are clusters) and is an ordinary binary collision of rods i and j; the impulse
+  // then travels through the former clusters by collisions at zero gap.
+  if (lasting) {
     ++c_.sticky;
+    const int lo = cluster_bottom(i), hi = cluster_top(j);
     const double ma = i - lo + 1, mb = hi - j + 1;
     const double vm = (ma * vi + mb * vj) / (ma + mb);
     for (int q = lo; q <= hi; ++q) set_free(q, t, zat(q, t), vm);  // exactly equal velocities
     for (int q = lo; q < hi; ++q) bond_[q] = 1;
     c_.d_pair += 0.5 * (ma * mb / (ma + mb)) * delta * delta;
     r = 0;
-  } else {
-    dissolve(lo, hi, t);
-    const double h = 0.5 * (1 + r) * delta;
-    set_free(i, t, zat(i, t), vi - h);
-    set_free(j, t, zat(j, t), vj + h);
-    c_.d_pair += 0.25 * (1 - r * r) * delta * delta;
-  }
-  ++c_.collisions;
-  ++c_.pair;
-  if (tc) ++c_.tc_elastic;
-  touch(i, t);
-  touch(j, t);
-  if (stick) {
     // One body lo..hi with a new velocity: only its outer pairs change; (i, j) is now bonded.
     sched_.set(kPair0 + k, kNever);
     if (lo == n_rest_)
@@ -515,7 +478,13 @@ void Engine::do_pair(int k, double t) {
       schedule_pair(lo - 1);
     schedule_pair(hi);
   } else {
-    // Former bodies broken up: only the rods i and j changed velocity.
+    if ((i > n_rest_ && bond_[i - 1]) || bond_[j]) dissolve(cluster_bottom(i), cluster_top(j), t);
+    const double h = 0.5 * (1 + r) * delta;
+    set_free(i, t, zat(i, t), vi - h);
+    set_free(j, t, zat(j, t), vj + h);
+    c_.d_pair += 0.25 * (1 - r * r) * delta * delta;
+    // Only rods i and j changed velocity; the pair itself now separates (Δ' = -rΔ), or moves together
+    // for r = 0. The other rods of former clusters keep equal velocities (their pairs: never).
     if (i == n_rest_)
       schedule_base_from(t);
     else
@@ -523,7 +492,12 @@ void Engine::do_pair(int k, double t) {
     sched_.set(kPair0 + k, kNever);
     schedule_pair(j);
   }
-  if (obs_) obs_->on_collision(Collision{EventKind::Pair, i, time_cycles(), delta, r, tc, stick});
+  ++c_.collisions;
+  ++c_.pair;
+  if (tc) ++c_.tc_elastic;
+  touch(i, t);
+  touch(j, t);
+  if (obs_) obs_->on_collision(Collision{EventKind::Pair, i, time_cycles(), delta, r, tc, lasting});
 }
 
 void Engine::do_release(double t) {
