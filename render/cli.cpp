@@ -239,11 +239,7 @@ int frames_main(int argc, char** argv) {
   app.add_option("--scale", a.scale, "height axis: follow (camera follows the column), linear, log (default follow)");
   app.add_option("--msaa", a.samples, "multisample anti-aliasing: 0 or 4 (default 0)");
   return render_guard("render frames", [&]() -> int {
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-      return app.exit(e) == 0 ? 0 : 2;
-    }
+    if (auto rc = cli::parse(app, argc, argv, "render frames")) return *rc;
     int w = 0, h = 0;
     try {
       parse_size(a.size, w, h);
@@ -251,6 +247,8 @@ int frames_main(int argc, char** argv) {
       throw UsageError(e.what());
     }
     parse_scale(a.scale);
+    if (!std::isfinite(a.every) || a.every <= 0 || a.every > 1e6)
+      throw UsageError("--every " + std::to_string(a.every) + ": must be a number of plate cycles in (0, 1e6]");
     if (a.samples != 0 && a.samples != 4) throw UsageError("--msaa " + std::to_string(a.samples) + ": allowed: 0, 4");
     if (ra.given.count("cycles"))
       throw UsageError("--cycles has no meaning for render frames: use --frames N and --every CYCLES");
@@ -277,11 +275,7 @@ int spacetime_main(int argc, char** argv) {
   app.add_option("--colour", colour, "rod (one colour per rod) or velocity (default rod)");
   app.add_flag("--log", log, "log height axis: log10(1 + (z + A0)/d)");
   return render_guard("render spacetime", [&]() -> int {
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-      return app.exit(e) == 0 ? 0 : 2;
-    }
+    if (auto rc = cli::parse(app, argc, argv, "render spacetime")) return *rc;
     int w = 0, h = 0;
     try {
       parse_size(size, w, h);

@@ -2,6 +2,7 @@
 #include "microbed/bench.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 #include <fmt/format.h>
@@ -62,6 +63,8 @@ int bench_main(int argc, char** argv) {
   app.add_option("--case", only, "run only the cases whose name contains this text");
   if (auto rc = cli::parse(app, argc, argv, "bench")) return *rc;
   return cli::guarded_main("bench", [&] {
+    if (!std::isfinite(seconds) || seconds <= 0 || seconds > 3600)
+      throw cli::UsageError(fmt::format("--seconds {}: must be a number in (0, 3600]", seconds));
     std::vector<Case> cases;
     cases.push_back({"paper-default", scenario::paper_default()});
     Params crc = scenario::paper_default();
@@ -75,6 +78,13 @@ int bench_main(int argc, char** argv) {
       p.gamma = 50;  // fluidised for every N listed here at 1e-4 g
       cases.push_back({fmt::format("n{}", n), p});
     }
+    std::string names;
+    bool any = false;
+    for (const auto& c : cases) {
+      names += (names.empty() ? "" : ", ") + c.name;
+      any = any || only.empty() || c.name.find(only) != std::string::npos;
+    }
+    if (!any) throw cli::UsageError(fmt::format("--case '{}': matches no case; cases: {}", only, names));
     nlohmann::json out;
     out["cases"] = nlohmann::json::array();
     if (!json) std::printf("%-16s %8s %-6s %6s %8s %12s %8s %14s\n", "case", "N", "law", "Γ", "g/g0", "collisions",

@@ -200,6 +200,11 @@ std::string preset_path(const std::string& name) {
 
 void load_r_pdf(Params& p) {
   if (p.r_pdf.empty() || !p.r_pdf_density.empty()) return;
+  std::error_code ec;
+  if (!fs::is_regular_file(p.r_pdf, ec))
+    throw UsageError(fmt::format("--r-pdf {}: not a regular file (a CSV of r_lo,r_hi,density or r,density)", p.r_pdf));
+  if (fs::file_size(p.r_pdf, ec) > (64u << 20))
+    throw UsageError(fmt::format("--r-pdf {}: larger than 64 MiB; a PDF of r has a few thousand bins at most", p.r_pdf));
   std::ifstream in(p.r_pdf);
   if (!in) throw UsageError(fmt::format("--r-pdf {}: cannot read the file", p.r_pdf));
   std::string line;

@@ -36,7 +36,8 @@ std::vector<std::string> Params::validate_all() const {
   if (n < 1 || n > 10'000'000) e.push_back(fmt::format("--n {}: the number of rods must be an integer in 1..10000000", n));
   if (!fin(r_c) || r_c < 0 || r_c > 1) e.push_back(fmt::format("--r {}: the CRC restitution must be in [0, 1]", r_c));
   if (!fin(eps) || eps <= 0 || eps > 1) e.push_back(fmt::format("--eps {}: ε must be in (0, 1]", eps));
-  if (!fin(v_c) || v_c < 0) e.push_back(fmt::format("--vc {}: v_c must be > 0 m/s (0 = default sqrt(g0 d))", v_c));
+  if (!fin(v_c) || v_c < 0 || v_c > 1e3)
+    e.push_back(fmt::format("--vc {}: v_c must be in (0, 1000] m/s (0 = default sqrt(g0 d))", v_c));
   if (!fin(gamma) || gamma <= 0 || gamma > 1e6) e.push_back(fmt::format("--gamma {}: Γ must be a finite number in (0, 1e6]", gamma));
   if (!fin(g_scale) || g_scale <= 0 || g_scale > 1e3)
     e.push_back(fmt::format("--g-scale {}: g/g0 must be a finite number in (0, 1000]", g_scale));
@@ -49,7 +50,8 @@ std::vector<std::string> Params::validate_all() const {
   if (!fin(tc) || tc < 0 || tc > 1e3) e.push_back(fmt::format("--tc {}: t_c must be in [0, 1000] s", tc));
   if (r_bins < 1 || r_bins > 1000000) e.push_back(fmt::format("--r-bins {}: must be in 1..1000000", r_bins));
   if (v_bins < 1 || v_bins > 1000000) e.push_back(fmt::format("--v-bins {}: must be in 1..1000000", v_bins));
-  if (!fin(v_range) || v_range < 0) e.push_back(fmt::format("--v-range {}: must be >= 0 m/s (0 = automatic)", v_range));
+  if (!fin(v_range) || v_range < 0 || v_range > 1e3)
+    e.push_back(fmt::format("--v-range {}: must be in [0, 1000] m/s (0 = automatic)", v_range));
   if (!fin(max_wall_s) || max_wall_s < 0) e.push_back(fmt::format("max_wall_s {}: must be >= 0", max_wall_s));
   if (law == Law::Random) {
     if (r_pdf_density.empty())

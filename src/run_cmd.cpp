@@ -68,8 +68,11 @@ int run_main(int argc, char** argv) {
   app.add_option("--out", out, "write summary.json, PDFs (CSV), the time series (CSV) and the r sequence (.npy) to DIR")
       ->type_name("DIR");
   app.add_flag("--quiet", quiet, "no progress on stderr");
+  bool out_given = false;
+  app.get_option("--out")->each([&](const std::string&) { out_given = true; });
   if (auto rc = cli::parse(app, argc, argv, "run")) return *rc;
   return cli::guarded_main("run", [&] {
+    if (out_given && out.empty()) throw cli::UsageError("--out '': needs a folder name");
     const Params p = cli::resolve(args);
     if (!out.empty()) {
       try {

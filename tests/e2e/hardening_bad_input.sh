@@ -169,9 +169,6 @@ ROWS
 # with its reason, separated by " :: ". Kept next to the table so a fix shows up as XPASS and the mark is then removed.
 shopt -s extglob
 xfail_patterns=(
-  "@(run|sweep|render *|explore) --vc 99999999999999999999999 :: --vc has no upper bound: v_c = 1e23 m/s is accepted (r = 1 at every impact)"
-  "@(run|sweep|render *|explore) --v-range 99999999999999999999999 :: --v-range has no upper bound: 1e23 m/s is accepted"
-  "@(run|sweep|render *|explore) --@(preset|config) '' :: an empty --preset/--config is silently ignored (cli::resolve treats '' as not given)"
   "sweep --@(n|r|gamma|g-scale) @(0|1.5) :: sweep: an out-of-range value gives a 2-line 'invalid grid points:' message"
   "sweep --@(r|gamma|g-scale) 99999999999999999999999 :: sweep: an out-of-range value gives a 2-line 'invalid grid points:' message"
   "sweep --law random :: sweep: a missing --r-pdf gives a 2-line 'invalid grid points:' message"
@@ -179,17 +176,8 @@ xfail_patterns=(
   "@(sweep|figures) --out /proc/microbed-no :: an unusable --out folder exits 1 (runtime error), not 2"
   "figures --out '' :: figures: an empty --out exits 1 ('cannot create folder : Invalid argument'), not 2"
   "figures --out f --jobs @(-1|'') :: figures: --jobs -1 / empty is accepted and starts the full figure set"
-  "render @(frames|spacetime) --no-such-option :: render: CLI11 errors are printed raw, 2 lines ('Run with --help for more information.')"
-  "render frames --msaa @(abc|99999999999999999999) :: render: CLI11 conversion errors are printed raw, 2 lines"
-  "render frames --@(frames|fps) * :: render: CLI11 validator errors are printed raw, 2 lines ('Run with --help ...')"
-  "render frames --every @(0|-1|abc|inf|''|1e999) :: render: --every errors are 2 lines and print DBL_MAX as 309 digits"
-  "render spacetime --per-cycle * :: render: CLI11 validator errors are printed raw, 2 lines"
-  "render frames --every nan :: render: NaN passes CLI11's PositiveNumber check: --every nan is accepted"
   "render frames --@(msaa|mp4) '' :: render: an empty --msaa/--mp4 is accepted"
-  "bench --seconds nan :: bench: NaN passes CLI11's PositiveNumber check: --seconds nan runs forever"
-  "bench --case no-such-case* :: bench: a --case that matches nothing exits 0 silently"
   "explore --out @(''|/proc/microbed-no) :: explore: an empty or unusable --out is accepted (fails only when saving)"
-  "run --out '' :: run: an empty --out is accepted silently (no output folder written)"
 )
 xfail_reason() {
   local key="$1" e
