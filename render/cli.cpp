@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <atomic>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -112,6 +114,25 @@ struct FramesArgs {
   int samples = 0, fps = 30;
 };
 
+// SIGINT/SIGTERM during `render frames`: stop after the current frame, let the encoders finish their
+// (atomic) writes, write the manifest of what was written, exit 130. No temporary file is left behind.
+std::atomic<int> g_stop_signal{0};
+extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig); }
+struct StopSignals {
+  struct sigaction old_int {}, old_term {};
+  StopSignals() {
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+  }
+};
+
 // Render a frame sequence into `dir`; returns the manifest.
 nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h, const fs::path& dir, bool quiet) {
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> pipe(nullptr, &pclose);
@@ -140,7 +161,12 @@ nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h,
   nlohmann::json frames = nlohmann::json::array();
   double cam_top = 0;  // the follow camera's smoothed top (d)
   const auto wall0 = std::chrono::steady_clock::now();
+  StopSignals stop_signals;
+  g_stop_signal.store(0);
+  int written = 0;
   for (int f = 0; f < a.frames; ++f) {
+    if (g_stop_signal.load() != 0) break;
+    written = f + 1;
     const double t = col.t0 + f * a.every;
     col.advance(t);
     const Snapshot s = make_snapshot(col.e, &col.m);
@@ -178,7 +204,8 @@ nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h,
   }
   nlohmann::json man = {{"kind", "microbed frame sequence"},
                         {"frames", frames},
-                        {"count", a.frames},
+                        {"count", written},
+                        {"interrupted", written < a.frames},
                         {"every_cycles", a.every},
                         {"size", {w, h}},
                         {"camera", a.scale},
@@ -186,6 +213,11 @@ nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h,
                         {"wall_s", wall}};
   if (!a.mp4.empty()) man["mp4"] = video ? nlohmann::json(a.mp4) : nlohmann::json(nullptr);
   io::write_atomic(dir / "manifest.json", man.dump(2) + "\n");
+  if (const int sig = g_stop_signal.load()) {
+    std::fprintf(stderr, "microbed render frames: interrupted after %d of %d frames; those frames and manifest.json are complete\n",
+                 written, a.frames);
+    std::exit(128 + sig);
+  }
   return man;
 }
 
