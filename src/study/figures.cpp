@@ -49,7 +49,7 @@ Config make_config(bool quick) {
   c.quick = quick;
   if (!quick) {
     c.gammas = {1.5, 2, 3, 5, 7, 10, 15, 20, 30, 50};
-    c.gammas7 = {1.5, 2, 3, 5, 7, 10, 15, 20, 30, 50};
+    c.gammas7 = {2, 3, 5, 7, 10, 15, 20, 30, 50};
     c.g_scales = {1, 1e-2, 1e-3, 1e-4};
     c.g_bizon = {1, 1e-2, 1e-4};
     c.seeds = {1, 2, 3, 4};
@@ -379,7 +379,7 @@ int figures_main(int argc, char** argv) {
   app.add_flag("--quiet,-q", quiet, "no progress on stderr");
   app.footer(R"(
 Full statistics: the paper's protocol (30000 collisions per rod warm-up, T = 5000 cycles, 10 samples per
-cycle), seeds 1-4 per point, Γ = 1.5 2 3 5 7 10 15 20 30 50 (figs 5, 6), Γ = 1.5 ... 50 (fig 7), CRC r grid
+cycle), seeds 1-4 per point, Γ = 1.5 2 3 5 7 10 15 20 30 50 (figs 5, 6), Γ = 2 ... 50 (fig 7), CRC r grid
 1 - r = log:0.01:0.08:16,0.005,0.002,0.001 (docs/STUDY.md). --quick: 500 cycles, 3000 collisions per rod, seeds 1-2, Γ = 3 10 30.
 Every run is cached by its parameters in DIR/cache: a rerun or an interrupted run recomputes only what is
 missing. PNGs are written only when the executable has the renderer (see plots.json otherwise).)");
