@@ -45,8 +45,11 @@ new_shell() {  # NAME TERM [extra env...]
   local name=$1 term=$2
   shift 2
   SESSIONS+=("$name")
+  # The sanitizer settings of scripts/test (leak suppressions for ncurses/Mesa) pass through env -i.
+  local keep=()
+  for v in ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS; do [ -n "${!v:-}" ] && keep+=("$v=${!v}"); done
   tm "$name" -f /dev/null new-session -d -s "$name" -x 120 -y 40 \
-    env -i PATH="$PATH" HOME="$WORK" TERM="$term" LANG=C.UTF-8 "$@" PS1='$ ' bash --norc --noprofile -i
+    env -i PATH="$PATH" HOME="$WORK" TERM="$term" LANG=C.UTF-8 "${keep[@]}" "$@" PS1='$ ' bash --norc --noprofile -i
   wait_for "$name" '$' 5 || fail "shell did not start in $name"
 }
 run_in() { tm "$1" send-keys -t "$1" "cd $WORK && $2; echo EXIT=\$?" Enter; }
