@@ -266,10 +266,12 @@ int frames_main(int argc, char** argv) {
   app.add_option("--every", a.every, "plate cycles between frames (default 0.1)")->check(CLI::PositiveNumber);
   app.add_option("--size", a.size, "frame size WxH in pixels (default 1280x720)");
   app.add_option("--out", a.out, "output folder, created if needed (default microbed-frames)");
-  app.add_option("--mp4", a.mp4, "also pipe the frames to ffmpeg to make this video (when ffmpeg is installed)");
+  app.add_option("--mp4", a.mp4, "also pipe the frames to ffmpeg to make this video (when ffmpeg is installed)")
+      ->check(cli::non_empty("a file name, e.g. column.mp4"));
   app.add_option("--fps", a.fps, "frame rate of the video (default 30)")->check(CLI::Range(1, 240));
   app.add_option("--scale", a.scale, "height axis: follow (camera follows the column), linear, log (default follow)");
-  app.add_option("--msaa", a.samples, "multisample anti-aliasing: 0 or 4 (default 0)");
+  app.add_option("--msaa", a.samples, "multisample anti-aliasing: 0 or 4 (default 0)")
+      ->check(cli::non_empty("0 or 4"));
   return render_guard("render frames", [&]() -> int {
     if (auto rc = cli::parse(app, argc, argv, "render frames")) return *rc;
     int w = 0, h = 0;

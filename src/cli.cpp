@@ -1,12 +1,17 @@
 #include "microbed/cli.hpp"
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
+
+#include <unistd.h>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -179,6 +184,64 @@ void apply_toml_file(Params& p, const std::string& path) {
       throw UsageError(fmt::format("{}: {}", path, e.what()));
     }
   }
+}
+
+CLI::Validator non_empty(const std::string& what) {
+  return CLI::Validator(
+      [what](std::string& s) -> std::string { return s.empty() ? "'' is empty; needs " + what : std::string(); },
+      "");
+}
+
+namespace {
+// Prove `dir` writable by creating a file in it (root passes access(2) almost everywhere). "" when it is.
+std::string probe_writable(const fs::path& dir) {
+  const fs::path probe = dir / (".microbed-probe-" + std::to_string(::getpid()));
+  std::FILE* f = std::fopen(probe.c_str(), "wb");
+  if (!f) return std::string("folder is not writable: ") + std::strerror(errno);
+  std::fclose(f);
+  std::error_code ec;
+  fs::remove(probe, ec);
+  return {};
+}
+}  // namespace
+
+void usable_out_dir(const std::string& option, const std::string& dir, bool keep) {
+  if (dir.empty()) throw UsageError(fmt::format("{} '': needs a folder name", option));
+  const fs::path d(dir);
+  // The folders that do not exist yet, innermost first, so that what this call makes can be undone.
+  std::vector<fs::path> made;
+  std::error_code ec;
+  for (fs::path p = d; !p.empty();) {
+    if (!p.has_filename()) {  // "a/b/": the same folder as "a/b"
+      if (p == p.root_path()) break;
+      p = p.parent_path();
+      continue;
+    }
+    if (fs::exists(fs::symlink_status(p, ec))) break;
+    made.push_back(p);
+    p = p.parent_path();
+  }
+  std::string why;
+  fs::create_directories(d, ec);
+  if (ec) why = "cannot create folder: " + ec.message();
+  else if (!fs::is_directory(d, ec)) why = "not a folder";
+  else why = probe_writable(d);
+  if (!why.empty() || !keep)
+    for (const auto& p : made) fs::remove(p, ec);  // only empty folders, innermost first
+  if (!why.empty()) throw UsageError(fmt::format("{} '{}': {}", option, dir, why));
+}
+
+void usable_out_file(const std::string& option, const std::string& file) {
+  const fs::path f(file);
+  if (file.empty() || !f.has_filename())
+    throw UsageError(fmt::format("{} '{}': needs a file name", option, file));
+  const fs::path dir = f.has_parent_path() ? f.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (fs::is_directory(f, ec)) throw UsageError(fmt::format("{} '{}': is a folder; needs a file name", option, file));
+  if (!fs::is_directory(dir, ec))
+    throw UsageError(fmt::format("{} '{}': folder '{}' does not exist", option, file, dir.string()));
+  if (const std::string why = probe_writable(dir); !why.empty())
+    throw UsageError(fmt::format("{} '{}': {}", option, file, why));
 }
 
 std::string assets_dir() {

@@ -49,6 +49,9 @@ int explore_main(int argc, char** argv) {
       throw cli::UsageError(e.what());  // one line, exit 2, like every command
     }
     const Params p = cli::resolve(args);
+    // A folder given for saving must be usable now, not only when p/w is pressed. It is checked
+    // without being left behind (save creates it when it first writes).
+    if (app.count("--out") > 0) cli::usable_out_dir("--out", o.out_dir, /*keep=*/false);
     if (!isatty(STDIN_FILENO) || !isatty(STDOUT_FILENO)) {
       std::fputs("microbed explore: needs a terminal (stdin and stdout must be a TTY); "
                  "use 'microbed run' for a headless run\n",

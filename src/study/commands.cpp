@@ -58,13 +58,20 @@ int sweep_main(int argc, char** argv) {
   int jobs = 0;
   bool point_dirs = false, quiet = false, dry_run = false, keep_going = true;
   app.add_option("--out", out, "sweep folder: per-point files, results.csv/.jsonl; resumes when it exists")
-      ->type_name("DIR");
-  app.add_option("--jobs,-j", jobs, "points run at once (default 0 = all cores)")->type_name("INT");
+      ->type_name("DIR")
+      ->check(cli::non_empty("a folder name"));
+  app.add_option("--jobs,-j", jobs, "points run at once (default 0 = all cores)")
+      ->type_name("INT")
+      ->check(cli::non_empty("an integer >= 0 (0 = all cores)"));
   app.add_option("--shard", shard_text, "run only the K-th of M disjoint parts of the grid (default 1/1)")
       ->type_name("K/M");
   app.add_flag("--point-dirs", point_dirs, "also write DIR/point-<index>/ (result.json, r_pdf.csv, v_pdf.csv)");
-  app.add_option("--csv", csv_file, "also write the table as CSV to FILE")->type_name("FILE");
-  app.add_option("--jsonl", jsonl_file, "also write the table as JSON lines to FILE")->type_name("FILE");
+  app.add_option("--csv", csv_file, "also write the table as CSV to FILE")
+      ->type_name("FILE")
+      ->check(cli::non_empty("a file name"));
+  app.add_option("--jsonl", jsonl_file, "also write the table as JSON lines to FILE")
+      ->type_name("FILE")
+      ->check(cli::non_empty("a file name"));
   app.add_flag("--quiet,-q", quiet, "no progress on stderr");
   app.add_flag("--dry-run", dry_run, "list the points of this shard (index, hash, label) and stop");
   (void)keep_going;
@@ -87,7 +94,7 @@ int sweep_main(int argc, char** argv) {
     const Params base = cli::resolve(args);
     const Shard shard = parse_shard(shard_text);
     if (point_dirs && out.empty()) throw cli::UsageError("--point-dirs needs --out DIR");
-    if (jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0", jobs));
+    if (jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0 (0 = all cores)", jobs));
     const auto all = expand_grid(base, axes);
     std::vector<SweepPoint> mine;
     for (const auto& p : all)
@@ -96,8 +103,17 @@ int sweep_main(int argc, char** argv) {
       for (const auto& p : mine) std::printf("%zu %s %s\n", p.index, p.hash.c_str(), p.label().c_str());
       return 0;
     }
+    // Every output is checked before anything is made or run: a bad one must not cost the sweep.
+    // A table file inside the --out folder is checked once that folder exists.
+    auto in_out = [&](const std::string& f) {
+      return !out.empty() && (fs::path(f).parent_path() / "").lexically_normal() == (fs::path(out) / "").lexically_normal();
+    };
+    if (!csv_file.empty() && !in_out(csv_file)) cli::usable_out_file("--csv", csv_file);
+    if (!jsonl_file.empty() && !in_out(jsonl_file)) cli::usable_out_file("--jsonl", jsonl_file);
+    if (!out.empty()) cli::usable_out_dir("--out", out);
+    if (!csv_file.empty() && in_out(csv_file)) cli::usable_out_file("--csv", csv_file);
+    if (!jsonl_file.empty() && in_out(jsonl_file)) cli::usable_out_file("--jsonl", jsonl_file);
     if (!out.empty()) {
-      io::ensure_writable_dir(out);
       json m;
       m["command"] = "microbed " + join_args(argc, argv);
       m["version"] = MICROBED_VERSION;
@@ -161,12 +177,16 @@ int merge_main(int argc, char** argv) {
   std::string out, format;
   bool allow_partial = false;
   app.add_option("dirs", dirs, "sweep folders (--out of each shard)")->required()->type_name("DIR...");
-  app.add_option("--out,-o", out, "the merged table")->required()->type_name("FILE");
+  app.add_option("--out,-o", out, "the merged table")
+      ->required()
+      ->type_name("FILE")
+      ->check(cli::non_empty("a file name"));
   app.add_option("--format", format, "csv or jsonl (default: from the extension of --out, else csv)")
       ->check(CLI::IsMember({"csv", "jsonl"}));
   app.add_flag("--allow-partial", allow_partial, "write the table even when points of the grid are missing");
   if (auto rc = cli::parse(app, argc, argv, "merge")) return *rc;
   return cli::guarded_main("merge", [&]() -> int {
+    cli::usable_out_file("--out", out);  // before reading the folders, not after
     if (format.empty()) format = fs::path(out).extension() == ".jsonl" ? "jsonl" : "csv";
     json ref;
     std::map<std::size_t, json> by_index;

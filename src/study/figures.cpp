@@ -373,9 +373,12 @@ int figures_main(int argc, char** argv) {
   std::vector<std::string> only;
   app.add_option("--out", out, "output folder (figure folders, plots.json, summary.json, cache/)")
       ->required()
-      ->type_name("DIR");
+      ->type_name("DIR")
+      ->check(cli::non_empty("a folder name"));
   app.add_flag("--quick", quick, "small statistics for CI (about a minute on 2 cores)");
-  app.add_option("--jobs,-j", jobs, "runs at once (default 0 = all cores)")->type_name("INT");
+  app.add_option("--jobs,-j", jobs, "runs at once (default 0 = all cores)")
+      ->type_name("INT")
+      ->check(cli::non_empty("an integer >= 0 (0 = all cores)"));
   app.add_flag("--quiet,-q", quiet, "no progress on stderr");
   app.footer(R"(
 Full statistics: the paper's protocol (30000 collisions per rod warm-up, T = 5000 cycles, 10 samples per
@@ -389,10 +392,11 @@ missing. PNGs are written only when the executable has the renderer (see plots.j
     try {
     using clock = std::chrono::steady_clock;
     const auto t0 = clock::now();
+    if (jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0 (0 = all cores)", jobs));
     const Config c = make_config(quick);
     Output o;
     o.dir = out;
-    io::ensure_writable_dir(o.dir);
+    cli::usable_out_dir("--out", out);
     o.common = {{"quick", quick}, {"cycles", c.cycles}, {"warmup_collisions_per_rod", c.warmup},
                 {"samples_per_cycle", 10}, {"seeds", c.seeds}, {"r_bins", c.r_bins},
                 {"spectrum_cycles", c.spectrum_cycles}, {"max_wall_s_per_run", c.max_wall_s},

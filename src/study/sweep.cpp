@@ -240,7 +240,11 @@ std::vector<SweepPoint> expand_grid(const Params& base, const std::vector<GridAx
   }
   std::vector<SweepPoint> pts;
   pts.reserve(total);
-  std::vector<std::string> problems;
+  // Bad points are reported on ONE line: each distinct problem once (up to 3) with the first point
+  // that has it, and how many points are bad.
+  std::vector<std::string> problems, seen;  // seen: the raw messages of `problems`
+  std::size_t bad_points = 0;
+  bool more = false;
   for (std::size_t idx = 0; idx < total; ++idx) {
     SweepPoint pt;
     pt.index = idx;
@@ -258,14 +262,25 @@ std::vector<SweepPoint> expand_grid(const Params& base, const std::vector<GridAx
     }
     if (pt.params.law == Law::Random && pt.params.r_pdf_density.empty() && !pt.params.r_pdf.empty())
       cli::load_r_pdf(pt.params);
-    for (const auto& e : pt.params.validate_all())
-      if (problems.size() < 10) problems.push_back(fmt::format("point {} ({}): {}", idx, pt.label(), e));
+    const auto errs = pt.params.validate_all();
+    if (!errs.empty()) ++bad_points;
+    for (const auto& e : errs) {
+      if (std::find(seen.begin(), seen.end(), e) != seen.end()) continue;
+      if (seen.size() == 3) {
+        more = true;
+        continue;
+      }
+      seen.push_back(e);
+      problems.push_back(fmt::format("{} (grid point {}: {})", e, idx, pt.label()));
+    }
     pt.hash = point_hash(pt.params);
     pts.push_back(std::move(pt));
   }
   if (!problems.empty()) {
-    std::string msg = "invalid grid points:";
-    for (const auto& p : problems) msg += "\n  " + p;
+    std::string msg;
+    for (const auto& p : problems) msg += (msg.empty() ? "" : "; ") + p;
+    if (more) msg += "; and other problems";
+    if (total > 1) msg += fmt::format("; {} of {} grid points invalid", bad_points, total);
     throw cli::UsageError(msg);
   }
   return pts;

@@ -169,15 +169,7 @@ ROWS
 # with its reason, separated by " :: ". Kept next to the table so a fix shows up as XPASS and the mark is then removed.
 shopt -s extglob
 xfail_patterns=(
-  "sweep --@(n|r|gamma|g-scale) @(0|1.5) :: sweep: an out-of-range value gives a 2-line 'invalid grid points:' message"
-  "sweep --@(r|gamma|g-scale) 99999999999999999999999 :: sweep: an out-of-range value gives a 2-line 'invalid grid points:' message"
-  "sweep --law random :: sweep: a missing --r-pdf gives a 2-line 'invalid grid points:' message"
-  "sweep --@(jobs|out|csv|jsonl) '' :: sweep: an empty value is accepted (and ignored)"
-  "@(sweep|figures) --out /proc/microbed-no :: an unusable --out folder exits 1 (runtime error), not 2"
-  "figures --out '' :: figures: an empty --out exits 1 ('cannot create folder : Invalid argument'), not 2"
-  "figures --out f --jobs @(-1|'') :: figures: --jobs -1 / empty is accepted and starts the full figure set"
-  "render frames --@(msaa|mp4) '' :: render: an empty --msaa/--mp4 is accepted"
-  "explore --out @(''|/proc/microbed-no) :: explore: an empty or unusable --out is accepted (fails only when saving)"
+  # none open; the form is:  "sweep --@(n|gamma) 0 :: sweep: what is wrong"
 )
 xfail_reason() {
   local key="$1" e

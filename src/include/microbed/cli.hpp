@@ -5,6 +5,7 @@
 // Errors: a bad value throws UsageError with one line naming the value and what is allowed; the
 // command's main prints "microbed: <message>" on stderr and exits with status 2.
 #include <stdexcept>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <optional>
@@ -49,6 +50,17 @@ void load_r_pdf(Params& p);
 std::optional<int> parse(CLI::App& app, int argc, char** argv, const char* cmd);
 // Run `body` and map exceptions to exit codes: UsageError/CLI11 errors -> 2 with one line.
 int guarded_main(const char* command, const std::function<int()>& body);
+// A CLI11 check that refuses an empty value (`--out ''`), whose message names what is needed, e.g.
+// non_empty("a folder name"). Through cli::parse it is one line, exit status 2.
+CLI::Validator non_empty(const std::string& what);
+// The output folder given with `option` (e.g. "--out"): created with its missing parents and proved
+// writable by creating (and removing) a file in it. Bad: UsageError "<option> '<dir>': <reason>", and
+// every folder this call created is removed again (bad input leaves nothing behind). keep = false
+// removes the folders it created on success too (a check only; the command creates it when it writes).
+void usable_out_dir(const std::string& option, const std::string& dir, bool keep = true);
+// The output file given with `option`: a file name (not empty, not a folder) whose folder exists and is
+// writable (the folder is not created: a typo would silently make folders); UsageError otherwise.
+void usable_out_file(const std::string& option, const std::string& file);
 // The assets folder (presets, colour maps, shaders).
 std::string assets_dir();
 
