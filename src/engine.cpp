@@ -86,9 +86,8 @@ void Engine::reconfigure(const Params& p) {
   const double t_rel_cycles = tcyc - std::floor(tcyc);
   epoch_ = static_cast<std::int64_t>(std::floor(tcyc));
   now_ = t_rel_cycles * period_;
-  for (int i = 0; i < p_.n; ++i) rods_[i] = {z[i], v[i], now_};
-  std::fill(t_last_.begin(), t_last_.end(), -kNever);
-  std::fill(bond_.begin(), bond_.end(), 0);
+  for (int i = 0; i < p_.n; ++i) set_free(i, now_, z[i], v[i]);
+  clear_contacts();
   n_rest_ = 0;
   rest_since_ = now_;
   // A rod pushed below the new plate position is lifted onto it (reported as a reconfiguration, not a
@@ -109,18 +108,15 @@ void Engine::reconfigure(const Params& p) {
 void Engine::reset(std::uint64_t seed) {
   rng_.reseed(seed);
   const int n = p_.n;
-  rods_.assign(n, Rod{0, 0, 0});
-  t_last_.assign(n, -kNever);
-  same_instant_.assign(n, 0);
+  rods_.assign(n, Rod{});
   e_join_.assign(n, 0.0);
-  bond_.assign(std::max(n, 1), 0);
   // A stacked column with small random gaps (up to 0.1 d each) and small random velocities
   // (up to ±0.1 A0ω, or ±0.1 sqrt(g d) for a still plate), at t = 0 with the plate at z0 = 0.
   const double vs = 0.1 * (aw_ > 0 ? aw_ : std::sqrt(g_ * kD));
   double z = 0.5 * kD;
   for (int i = 0; i < n; ++i) {
     z += 0.1 * kD * rng_.uniform();
-    rods_[i] = {z, vs * (2 * rng_.uniform() - 1), 0.0};
+    set_free(i, 0.0, z, vs * (2 * rng_.uniform() - 1));
     z += kD;
   }
   n_rest_ = 0;
@@ -146,10 +142,9 @@ void Engine::set_state(double t_cycles, const std::vector<double>& z, const std:
     const double floor_z = i == 0 ? plate_z_at(now_) + 0.5 * kD : z[i - 1] + kD;
     if (z[i] < floor_z - 1e-12)
       throw std::invalid_argument(fmt::format("set_state: rod {} at z = {} m overlaps (lowest allowed {} m)", i, z[i], floor_z));
-    rods_[i] = {z[i], v[i], now_};
+    set_free(i, now_, z[i], v[i]);
   }
-  std::fill(t_last_.begin(), t_last_.end(), -kNever);
-  std::fill(bond_.begin(), bond_.end(), 0);
+  clear_contacts();
   n_rest_ = 0;
   for (int k = 0; k + 1 < p_.n; ++k) schedule_pair(k);
   schedule_base_from(now_);
@@ -168,9 +163,11 @@ void Engine::reset_counters() {
 
 // ---- kinematics -------------------------------------------------------------------------------
 
-double Engine::plate_z_at(double t) const { return a0_ * std::sin(omega_ * t); }
-double Engine::plate_v_at(double t) const { return aw_ * std::cos(omega_ * t); }
-double Engine::plate_a_at(double t) const { return -aw2_ * std::sin(omega_ * t); }
+// The plate's phase functions use fastmath::sincos everywhere (the search, the collisions, the resting
+// stack and the validating mode see the same plate to the last bit).
+double Engine::plate_z_at(double t) const { return a0_ * fastmath::sincos(omega_ * t).s; }
+double Engine::plate_v_at(double t) const { return aw_ * fastmath::sincos(omega_ * t).c; }
+double Engine::plate_a_at(double t) const { return -aw2_ * fastmath::sincos(omega_ * t).s; }
 
 double Engine::zat(int i, double t) const {
   if (i < n_rest_) return plate_z_at(t) + 0.5 * kD + i * kD;
@@ -185,7 +182,7 @@ double Engine::vat(int i, double t) const {
   return r.v - g_ * (t - r.t);
 }
 
-void Engine::set_free(int i, double t, double z, double v) { rods_[i] = {z, v, t}; }
+
 
 double Engine::rod_energy(int i, double t) const {
   const double v = vat(i, t);
@@ -227,12 +224,21 @@ double Engine::rest_time_rods() const { return c_.rest_time_rods + n_rest_ * (no
 // ---- prediction -------------------------------------------------------------------------------
 
 double Engine::pair_time(int k) const {
-  if (k < n_rest_ || bond_[k]) return kNever;  // inside the stack, or the stack top (the base event handles it)
-  const double t = now_;
-  const double dv = vat(k, t) - vat(k + 1, t);
-  if (!(dv > 0)) return kNever;
-  const double gap = zat(k + 1, t) - zat(k, t) - kD;
-  return t + std::max(gap, 0.0) / dv;
+  if (k < n_rest_ || rods_[k].bond) return kNever;  // inside the stack, or the stack top (the base event handles it)
+  return pair_time_free(k, now_);
+}
+
+// Both rods free (k >= n_rest_) and not bonded. Their relative motion is uniform (same g), so the contact
+// time is gap / closing speed. Written without a branch on the data (the sign of dv is a coin toss).
+double Engine::pair_time_free(int k, double t) const {
+  const Rod& a = rods_[k];
+  const Rod& b = rods_[k + 1];
+  const double dta = t - a.t, dtb = t - b.t;
+  const double va = a.v - g_ * dta, vb = b.v - g_ * dtb;
+  const double dv = va - vb;
+  const double gap = (b.z + dtb * (b.v - 0.5 * g_ * dtb)) - (a.z + dta * (a.v - 0.5 * g_ * dta)) - kD;
+  const double tt = t + std::max(gap, 0.0) / dv;
+  return dv > 0 ? tt : kNever;
 }
 
 void Engine::schedule_pair(int k) {
@@ -279,7 +285,8 @@ bool Engine::base_probe(double t, BaseProbe* pr) const {
   const int b = n_rest_;
   const double zb = zat(b, t);
   const double ph = omega_ * t;
-  const double sphi = std::sin(ph), cphi = std::cos(ph);
+  const auto sc = fastmath::sincos(ph);
+  const double sphi = sc.s, cphi = sc.c;
   pr->zb = zb;
   pr->vb = vat(b, t);
   const double F = pr->F = zb - (0.5 * kD + b * kD) - a0_ * sphi;
@@ -326,22 +333,27 @@ void Engine::schedule_release() {
 // on) are ordinary, a third and later ones are elastic (the TC rule: a finite number of elastic
 // collisions ends the cascade, where inelastic ones could collapse in zero time).
 Engine::Guard Engine::guard(int i, double t) const {
-  if (!(t - t_last_[i] < tc_)) return Guard::None;
+  if (!(t - rods_[i].t_last < tc_)) return Guard::None;
   if (!merge_) return Guard::Instant;  // pure TC: elastic
-  if (t == t_last_[i]) return same_instant_[i] < 2 ? Guard::None : Guard::Instant;
+  if (t == rods_[i].t_last) return rods_[i].same < 2 ? Guard::None : Guard::Instant;
   return Guard::Lasting;
 }
 
-void Engine::touch(int i, double t) {
-  if (t == t_last_[i]) {
-    if (same_instant_[i] < 255) ++same_instant_[i];
+inline void Engine::touch(int i, double t) {
+  if (t == rods_[i].t_last) {
+    if (rods_[i].same < 255) ++rods_[i].same;
   } else {
-    t_last_[i] = t;
-    same_instant_[i] = 1;
+    rods_[i].t_last = t;
+    rods_[i].same = 1;
   }
 }
 
-double Engine::restitution(double v_rel, double t, int a, int b, bool& tc, bool& lasting) {
+inline double Engine::restitution(double v_rel, double t, int a, int b, bool& tc, bool& lasting) {
+  // Fast path: neither rod collided within t_c (the guard's tests below all start with this one).
+  if (!(t - rods_[a].t_last < tc_) && !(b >= 0 && t - rods_[b].t_last < tc_)) [[likely]] {
+    tc = lasting = false;
+    return law_(v_rel, rng_);
+  }
   const Guard ga = guard(a, t), gb = b >= 0 ? guard(b, t) : Guard::None;
   const Guard gm = ga > gb ? ga : gb;
   tc = gm != Guard::None;
@@ -354,16 +366,24 @@ double Engine::restitution(double v_rel, double t, int a, int b, bool& tc, bool&
 EventKind Engine::do_base(double t) {
   const int b = n_rest_;
   BaseProbe pr;
-  if (!base_probe(t, &pr)) {
-    // No collision here: refine the lower bound.
+  // Refine the lower bound step by step while it stays the earliest event (ties go to the base slot, as
+  // in the queue): each step is exactly the queue's search event, without the round trip. The loop
+  // stops before the epoch would need a rebase, so the arithmetic is the same as one step per event.
+  const double t_other = std::min({sched_.rest_min(), kRebaseCycles * period_, horizon_});
+  while (!base_probe(t, &pr)) {
     if (++search_steps_since_hit_ > kMaxSearchSteps)
       throw ValidationError(fmt::format(
           "plate root search did not converge after {} steps at t = {} cycles (rod {}, F = {:.3e} m, "
           "F' = {:.3e} m/s)",
           kMaxSearchSteps, time_cycles(), b, pr.F, pr.dF));
     ++c_.search_steps;
-    sched_.set(kBase, pr.next);
-    return EventKind::Search;
+    if (!(pr.next <= t_other) || p_.validate) {
+      sched_.set(kBase, pr.next);
+      return EventKind::Search;
+    }
+    t = pr.next;
+    now_ = last_event_t_ = t;
+    ++c_.events;
   }
   const double zb = pr.zb, vb = pr.vb, dF = pr.dF, ddF = pr.ddF;
   const double V = pr.V;  // the base's velocity
@@ -390,7 +410,7 @@ EventKind Engine::do_base(double t) {
     for (int q = b; q <= top; ++q) e_before += rod_energy(q, t);
     c_.rest_time_rods += n_rest_ * (t - rest_since_);
     rest_since_ = t;
-    for (int q = b; q < top; ++q) bond_[q] = 0;
+    for (int q = b; q < top; ++q) rods_[q].bond = 0;
     n_rest_ = top + 1;
     double e_after = 0;
     for (int q = b; q <= top; ++q) {
@@ -432,24 +452,25 @@ EventKind Engine::do_base(double t) {
 }
 
 int Engine::cluster_bottom(int i) const {
-  while (i > n_rest_ && bond_[i - 1]) --i;
+  while (i > n_rest_ && rods_[i - 1].bond) --i;
   return i;
 }
 int Engine::cluster_top(int i) const {
-  while (i + 1 < p_.n && bond_[i]) ++i;
+  while (i + 1 < p_.n && rods_[i].bond) ++i;
   return i;
 }
 
 void Engine::dissolve(int lo, int hi, double t) {
   for (int q = lo; q <= hi; ++q) {
-    if (q < hi) bond_[q] = 0;
+    if (q < hi) rods_[q].bond = 0;
     set_free(q, t, zat(q, t), vat(q, t));
   }
 }
 
 void Engine::do_pair(int k, double t) {
   const int i = k, j = k + 1;
-  const double vi = vat(i, t), vj = vat(j, t);
+  // A pair event implies both rods free (pairs in or at the top of the resting stack are never keyed).
+  const double vi = vfree(i, t), vj = vfree(j, t);
   const double delta = vi - vj;
   if (!(delta > 0)) {  // round-off made it non-approaching: re-predict
     schedule_pair(k);
@@ -467,7 +488,7 @@ void Engine::do_pair(int k, double t) {
     const double ma = i - lo + 1, mb = hi - j + 1;
     const double vm = (ma * vi + mb * vj) / (ma + mb);
     for (int q = lo; q <= hi; ++q) set_free(q, t, zat(q, t), vm);  // exactly equal velocities
-    for (int q = lo; q < hi; ++q) bond_[q] = 1;
+    for (int q = lo; q < hi; ++q) rods_[q].bond = 1;
     c_.d_pair += 0.5 * (ma * mb / (ma + mb)) * delta * delta;
     r = 0;
     // One body lo..hi with a new velocity: only its outer pairs change; (i, j) is now bonded.
@@ -478,19 +499,20 @@ void Engine::do_pair(int k, double t) {
       schedule_pair(lo - 1);
     schedule_pair(hi);
   } else {
-    if ((i > n_rest_ && bond_[i - 1]) || bond_[j]) dissolve(cluster_bottom(i), cluster_top(j), t);
+    if ((i > n_rest_ && rods_[i - 1].bond) || rods_[j].bond) dissolve(cluster_bottom(i), cluster_top(j), t);
     const double h = 0.5 * (1 + r) * delta;
-    set_free(i, t, zat(i, t), vi - h);
-    set_free(j, t, zat(j, t), vj + h);
+    set_free(i, t, zfree(i, t), vi - h);
+    set_free(j, t, zfree(j, t), vj + h);
     c_.d_pair += 0.25 * (1 - r * r) * delta * delta;
     // Only rods i and j changed velocity; the pair itself now separates (Δ' = -rΔ), or moves together
-    // for r = 0. The other rods of former clusters keep equal velocities (their pairs: never).
+    // for r = 0. The other rods of former clusters keep equal velocities (their pairs: never). Rods
+    // i-1 (if free) and j+1 are free and no longer bonded to i, j (dissolved above).
     if (i == n_rest_)
       schedule_base_from(t);
     else
-      schedule_pair(i - 1);
+      sched_.set(kPair0 + i - 1, pair_time_free(i - 1, t));
     sched_.set(kPair0 + k, kNever);
-    schedule_pair(j);
+    if (j + 1 < p_.n) sched_.set(kPair0 + j, pair_time_free(j, t));
   }
   ++c_.collisions;
   ++c_.pair;
@@ -558,7 +580,14 @@ void Engine::advance_to_cycles(double t_cycles) {
       if (target > now_) now_ = target;
       break;
     }
-    step();
+    horizon_ = target;
+    try {
+      step();
+    } catch (...) {
+      horizon_ = kNever;
+      throw;
+    }
+    horizon_ = kNever;
   }
   if (now_ > kRebaseCycles * period_) rebase();
 }
@@ -577,7 +606,7 @@ void Engine::rebase() {
 void Engine::shift_epoch(std::int64_t cycles) {
   const double shift = static_cast<double>(cycles) * period_;
   for (auto& r : rods_) r.t -= shift;
-  for (auto& t : t_last_) t -= shift;
+  for (auto& r : rods_) r.t_last -= shift;
   rest_since_ -= shift;
   now_ -= shift;
   last_event_t_ -= shift;

@@ -43,26 +43,47 @@ TEST_CASE("same seed, same run; different seed, different run") {
 TEST_CASE("determinism hash of the reference run") {
   // Reference: paper default, seed 1, 1e5 collisions, this machine (x86-64, g++ 12, -O2/-O3 without
   // -ffast-math; the sanitizer build computes the same bits).
-  constexpr std::uint64_t kReferenceHash = 16747004445815995342ULL;
+  constexpr std::uint64_t kReferenceHash = 5784938945735030380ULL;
   const std::uint64_t h = run_hash(1);
   MESSAGE("determinism hash: " << h);
   CHECK(h == kReferenceHash);
 }
 
-TEST_CASE("scheduler: the top is the minimum, ties go to the lower slot") {
-  Scheduler s;
-  s.resize(37);
-  Rng rng(3);
-  std::vector<double> t(37, Scheduler::kNever);
-  for (int k = 0; k < 20000; ++k) {
-    const int slot = static_cast<int>(rng.next() % 37);
-    const double x = (rng.next() % 4 == 0) ? Scheduler::kNever : static_cast<double>(rng.next() % 50);
-    s.set(slot, x);
-    t[slot] = x;
-    int best = 0;
-    for (int i = 1; i < 37; ++i)
-      if (t[i] < t[best]) best = i;
-    REQUIRE(s.top_time() == t[best]);
-    if (t[best] != Scheduler::kNever) REQUIRE(s.top() == best);
-  }
+TEST_CASE("scheduler: the top is the minimum, ties go to the lower slot, in both structures") {
+  for (const bool linear : {true, false})
+    for (const int n : {1, 2, 3, 11, 37, 100}) {
+      CAPTURE(linear);
+      CAPTURE(n);
+      Scheduler s;
+      s.resize(n, linear);
+      REQUIRE(s.linear() == linear);
+      Rng rng(3);
+      std::vector<double> t(n, Scheduler::kNever);
+      for (int k = 0; k < 20000; ++k) {
+        const int slot = static_cast<int>(rng.next() % n);
+        // Few distinct values, so ties are frequent; slot 0 (the base) often re-keyed upward, as the
+        // engine's search does.
+        const double x = (rng.next() % 4 == 0) ? Scheduler::kNever : static_cast<double>(rng.next() % 50);
+        s.set(slot, x);
+        t[slot] = x;
+        if (k % 3 == 0) continue;  // sets without reads in between, as in one event
+        int best = 0;
+        for (int i = 1; i < n; ++i)
+          if (t[i] < t[best]) best = i;
+        double rest = Scheduler::kNever;
+        for (int i = 1; i < n; ++i) rest = std::min(rest, t[i]);
+        REQUIRE(s.rest_min() == rest);
+        REQUIRE(s.top_time() == t[best]);
+        if (t[best] != Scheduler::kNever) REQUIRE(s.top() == best);
+      }
+      // shift keeps the order and moves every finite key.
+      s.shift(1.0);
+      int best = 0;
+      for (int i = 1; i < n; ++i)
+        if (t[i] < t[best]) best = i;
+      if (t[best] != Scheduler::kNever) {
+        CHECK(s.top() == best);
+        CHECK(s.top_time() == t[best] - 1.0);
+      }
+    }
 }

@@ -74,3 +74,36 @@ TEST_CASE("fast fifth root matches std::pow to 1e-12 relative") {
   CHECK(fastmath::root5(0.0) == 0.0);
   CHECK(fastmath::root5(1.0) == 1.0);
 }
+
+TEST_CASE("fast sincos matches std::sin and std::cos to 2 ulp over the plate's phase range") {
+  // The engine evaluates the plate at phases ωt below ~2π·200 (the epoch moves by whole cycles every 64);
+  // the fast path covers |x| <= 2^19 π/2, beyond which libm is used.
+  Rng rng(11);
+  auto ulps = [](double a, double ref) {
+    // Error in units of the last place of the reference; near a zero of sin or cos, in units of the last
+    // place of 2^-10 (absolute 2e-19: the Cody-Waite tail of π/2 is good to 7e-27 per multiple, so the
+    // absolute error there is k·7e-27 < 4e-21, far below anything the plate position can resolve).
+    const double scale = std::max(std::fabs(ref), 0x1p-10);
+    return std::fabs(a - ref) / (std::nextafter(scale, 2 * scale) - scale);
+  };
+  double worst_s = 0, worst_c = 0;
+  auto check = [&](double x) {
+    const auto sc = fastmath::sincos(x);
+    worst_s = std::max(worst_s, ulps(sc.s, std::sin(x)));
+    worst_c = std::max(worst_c, ulps(sc.c, std::cos(x)));
+  };
+  for (int k = 0; k < 2'000'000; ++k) check(-2000 + 4000 * rng.uniform());
+  for (int k = 0; k < 200'000; ++k) check(-823549.0 + 2 * 823549.0 * rng.uniform());
+  for (int k = -5000; k <= 5000; ++k) {  // near the multiples of π/4, where the quadrant changes
+    const double x = k * (kPi / 4);
+    for (double y : {x, std::nextafter(x, -1e9), std::nextafter(x, 1e9)}) check(y);
+  }
+  MESSAGE("worst error of fast sincos: sin " << worst_s << " ulp, cos " << worst_c << " ulp");
+  CHECK(worst_s <= 2.0);
+  CHECK(worst_c <= 2.0);
+  // Exact values and the libm fallback.
+  CHECK(fastmath::sincos(0.0).s == 0.0);
+  CHECK(fastmath::sincos(0.0).c == 1.0);
+  CHECK(fastmath::sincos(1e7).s == std::sin(1e7));
+  CHECK(std::isnan(fastmath::sincos(std::nan("")).s));
+}

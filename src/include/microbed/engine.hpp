@@ -9,6 +9,7 @@
 // Time is stored relative to an epoch that is a whole number of plate cycles; the epoch is moved
 // forward every kRebaseCycles cycles, so the plate phase ωt is never evaluated at a huge argument.
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -120,8 +121,13 @@ class Engine {
   double worst_ledger_error() const { return worst_ledger_; }
 
  private:
+  // Everything the hot path reads about a rod in one record (a collision touches rods i-1..j+1: one or
+  // two cache lines at any N).
   struct Rod {
-    double z, v, t;  // reference state: position (m), velocity (m/s) at time t (s since epoch)
+    double z = 0, v = 0, t = 0;  // reference state: position (m), velocity (m/s) at time t (s since epoch)
+    double t_last = -std::numeric_limits<double>::infinity();  // time of its last collision (TC guard)
+    std::uint8_t same = 0;  // collisions of the rod at the instant t_last
+    std::uint8_t bond = 0;  // rods k and k+1 move as one rigid cluster (stored on rod k)
   };
   // Slots of the scheduler: 0 = base event of the lowest free rod (plate or stack top),
   // 1 = release of the resting stack, 2 + k = pair (k, k+1).
@@ -129,11 +135,31 @@ class Engine {
 
   double zat(int i, double t) const;
   double vat(int i, double t) const;
+  // Free flight only (the rod is not in the resting stack): no branch.
+  double zfree(int i, double t) const {
+    const Rod& r = rods_[i];
+    const double dt = t - r.t;
+    return r.z + dt * (r.v - 0.5 * g_ * dt);
+  }
+  double vfree(int i, double t) const { return rods_[i].v - g_ * (t - rods_[i].t); }
+  void set_free(int i, double t, double z, double v) {
+    Rod& r = rods_[i];
+    r.z = z;
+    r.v = v;
+    r.t = t;
+  }
+  void clear_contacts() {
+    for (auto& r : rods_) {
+      r.t_last = -std::numeric_limits<double>::infinity();
+      r.same = 0;
+      r.bond = 0;
+    }
+  }
   double plate_z_at(double t) const;
   double plate_v_at(double t) const;
   double plate_a_at(double t) const;
-  void set_free(int i, double t, double z, double v);
   double pair_time(int k) const;       // predicted time of pair (k, k+1), or +inf
+  double pair_time_free(int k, double t) const;  // the same for two free, unbonded rods at time t
   void schedule_pair(int k);
   void schedule_base_from(double t_from);  // start a base search at t_from (a time with F > 0)
   void schedule_release();
@@ -168,9 +194,6 @@ class Engine {
   RestitutionLaw law_;
   Rng rng_;
   std::vector<Rod> rods_;
-  std::vector<double> t_last_;
-  std::vector<std::uint8_t> same_instant_;  // collisions of each rod at the instant t_last_
-  std::vector<std::uint8_t> bond_;    // bond_[k]: rods k and k+1 move as one rigid cluster
   std::vector<double> e_join_;        // energy of each resting rod when it came to rest
   int n_rest_ = 0;
   double rest_since_ = 0;             // when n_rest_ last changed (s since epoch)
@@ -182,6 +205,9 @@ class Engine {
   double e_start_ = 0;                // energy when the counters were last reset
   mutable double worst_ledger_ = 0;
   mutable double last_event_t_ = 0;
+  // advance_to_cycles' target (s since epoch) while it steps: the base search's fused steps never go past
+  // it, so the clock is never moved beyond the time a caller asked for.
+  double horizon_ = std::numeric_limits<double>::infinity();
   CollisionObserver* obs_ = nullptr;
 };
 

@@ -5,6 +5,12 @@
 // an exact power of two) and m^(1/5) for m in [1,2): a 256-entry table at m_k = 1 + k/256 times
 // (m/m_k)^(1/5) = (1+δ)^(1/5), δ < 1/256, by its binomial series to δ⁵ (truncation < 1e-16).
 // Matches std::pow(x, 0.2) to a few ulp (tests check 1e-12 relative); about 4x cheaper than libm's pow.
+//
+// sincos(x) for the plate phase: Cody–Waite reduction by π/2 (π/2 split in a 33-bit head, exact for
+// |k| < 2^20, and a 53-bit tail) and fdlibm's minimax kernels on [-π/4, π/4] (error < 1 ulp of the
+// kernel). For |x| <= 2^19 π/2 the result is within 2 ulp of the correctly rounded value (test
+// core_laws.cpp against std::sin/std::cos); larger or non-finite arguments go to libm. No branches on
+// the data but the range check: the quadrant is selected arithmetically.
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -22,14 +28,13 @@ struct Root5Tables {
     for (int r = 0; r < 5; ++r) pow2_fifth[r] = std::pow(2.0, r / 5.0);
   }
 };
-inline const Root5Tables& root5_tables() {
-  static const Root5Tables t;
-  return t;
-}
+// Built once at start-up (namespace scope: no guard on the hot path).
+inline const Root5Tables kRoot5Tables{};
+inline const Root5Tables& root5_tables() { return kRoot5Tables; }
 
 inline double root5(double x) {
   if (!(x >= 0x1p-1000) || !(x <= 0x1p1000)) return x == 0 ? 0.0 : std::pow(x, 0.2);
-  const Root5Tables& T = root5_tables();
+  const Root5Tables& T = kRoot5Tables;
   std::uint64_t bits;
   std::memcpy(&bits, &x, sizeof bits);
   const int e = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
@@ -48,6 +53,54 @@ inline double root5(double x) {
   ybits += static_cast<std::uint64_t>(static_cast<std::int64_t>(q)) << 52;  // y · 2^q, no overflow here
   std::memcpy(&y, &ybits, sizeof y);
   return y;
+}
+
+struct SinCos {
+  double s, c;
+};
+
+inline SinCos sincos(double x) {
+  constexpr double kTwoOverPi = 6.36619772367581382433e-01;
+  constexpr double kPio2Hi = 1.57079632673412561417e+00;  // first 33 bits of π/2
+  constexpr double kPio2Lo = 6.07710050650619224932e-11;  // π/2 - kPio2Hi
+  constexpr double kLimit = 823549.6;                     // 2^19 π/2
+  if (!(std::fabs(x) <= kLimit)) return {std::sin(x), std::cos(x)};
+  // Round x·2/π to the nearest integer by the 1.5·2^52 shift (exact for |x·2/π| < 2^51, no SSE4.1
+  // needed); the low bits of the shifted sum are the quadrant.
+  constexpr double kShift = 0x1.8p52;
+  const double shifted = x * kTwoOverPi + kShift;
+  const double kf = shifted - kShift;
+  std::uint64_t qbits;
+  std::memcpy(&qbits, &shifted, sizeof qbits);
+  const double r = (x - kf * kPio2Hi) - kf * kPio2Lo;  // x - kf·kPio2Hi is exact
+  const double z = r * r;
+  constexpr double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
+                   S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
+                   S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
+  constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
+                   C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
+                   C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
+  const double sr = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
+  // cos r = 1 - z/2 + z²·P(z), with the 1 - z/2 part computed as fdlibm's kernel does (w = 1 - hz plus
+  // the rounding error of w), so that the result is good to < 1 ulp for |r| up to π/4.
+  const double hz = 0.5 * z;
+  const double w = 1.0 - hz;
+  const double cr = w + (((1.0 - w) - hz) + z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6))))));
+  // Quadrant q = k mod 4 -> (sin, cos) = q 0: (s, c); 1: (c, -s); 2: (-s, -c); 3: (-c, s). Selected by
+  // bit masks: the quadrant is unpredictable, a branch on it would mispredict half the time.
+  const std::uint64_t q = qbits & 3u;
+  const std::uint64_t swap = 0 - (q & 1u);           // all ones for odd quadrants
+  const std::uint64_t neg_s = (q & 2u) << 62;        // sign of sin: quadrants 2, 3
+  const std::uint64_t neg_c = ((q + 1u) & 2u) << 62;  // sign of cos: quadrants 1, 2
+  std::uint64_t sb, cb;
+  std::memcpy(&sb, &sr, sizeof sb);
+  std::memcpy(&cb, &cr, sizeof cb);
+  const std::uint64_t ob = ((sb & ~swap) | (cb & swap)) ^ neg_s;
+  const std::uint64_t pb = ((cb & ~swap) | (sb & swap)) ^ neg_c;
+  SinCos out;
+  std::memcpy(&out.s, &ob, sizeof ob);
+  std::memcpy(&out.c, &pb, sizeof pb);
+  return out;
 }
 
 }  // namespace microbed::fastmath
