@@ -47,8 +47,8 @@ const OptSpec kOpts[] = {
     {"seed", "INT", "random seed: initial state and law random (default 1)"},
     {"r-pdf", "FILE", "CSV PDF of r for law random (columns r_lo,r_hi,density or r,density)"},
     {"r-bins", "INT", "bins of the PDFs of r over [0,1] (default 200)"},
-    {"v-bins", "INT", "bins of the PDF of v (default 200)"},
-    {"v-range", "M/S", "PDF of v over ±v-range m/s; 0 = automatic ±4 A0ω (default 0)"},
+    {"v-bins", "INT", "bins of the PDF of v (default 500: 0.04 A0ω each over the automatic range)"},
+    {"v-range", "M/S", "PDF of v over ±v-range m/s; 0 = automatic ±10 A0ω (±10 sqrt(g d) if A0 = 0) (default 0)"},
 };
 
 bool known_option(const std::string& name) {

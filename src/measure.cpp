@@ -58,13 +58,59 @@ double BatchMean::error() const {
   return std::sqrt(s2 / static_cast<double>(nb));
 }
 
+namespace {
+// Paired batch means of two series added in lockstep, or false when they do not share their batches.
+bool paired(const BatchMean& a, const BatchMean& b) {
+  return a.count() == b.count() && a.batch_size() == b.batch_size() && a.batches().size() == b.batches().size() &&
+         a.batches().size() >= 2;
+}
+double mean_of(const std::vector<double>& x) {
+  double m = 0;
+  for (double v : x) m += v;
+  return m / static_cast<double>(x.size());
+}
+}  // namespace
+
+double ratio_rel_error(const BatchMean& num, const BatchMean& den) {
+  if (!paired(num, den)) return std::nan("");
+  const auto& a = num.batches();
+  const auto& d = den.batches();
+  const double ma = mean_of(a), md = mean_of(d);
+  if (ma == 0 || md == 0) return std::nan("");
+  const double R = ma / md;
+  const std::size_t nb = a.size();
+  double s2 = 0;  // the residuals u_b = a_b − R d_b have mean 0 exactly
+  for (std::size_t b = 0; b < nb; ++b) s2 += (a[b] - R * d[b]) * (a[b] - R * d[b]);
+  s2 /= static_cast<double>(nb - 1);
+  return std::sqrt(s2 / static_cast<double>(nb)) / std::fabs(ma);
+}
+
+double batch_correlation(const BatchMean& x, const BatchMean& y) {
+  if (!paired(x, y)) return std::nan("");
+  const auto& a = x.batches();
+  const auto& b = y.batches();
+  const double ma = mean_of(a), mb = mean_of(b);
+  double saa = 0, sbb = 0, sab = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+    sab += (a[i] - ma) * (b[i] - mb);
+  }
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : std::nan("");
+}
+
+double v_pdf_range(const Params& p) {
+  if (p.v_range > 0) return p.v_range;
+  const double aw = p.a0_m() * p.omega();
+  return kVPdfAutoRange * (aw > 0 ? aw : std::sqrt(p.g() * kD));
+}
+
 Measurement::Measurement(const Params& p, bool keep_sequence, bool keep_series)
     : p_(p), keep_sequence_(keep_sequence), keep_series_(keep_series) {
   r_all = Histogram(0, 1, p.r_bins);
   r_pair = Histogram(0, 1, p.r_bins);
   r_plate = Histogram(0, 1, p.r_bins);
-  const double aw = p.a0_m() * p.omega();
-  const double vr = p.v_range > 0 ? p.v_range : 4 * (aw > 0 ? aw : std::sqrt(p.g() * kD));
+  const double vr = v_pdf_range(p);
   v_hist = Histogram(-vr, vr, p.v_bins);
 }
 
@@ -103,6 +149,8 @@ void Measurement::sample(const Engine& e) {
     sum_star += z_[i] - i * kD - 0.5 * kD;
     sum_z += z_[i];
     v_hist.add(v_[i]);
+    v_min = std::min(v_min, v_[i]);
+    v_max = std::max(v_max, v_[i]);
   }
   const double lam = (z_[n - 1] - (n - 1) * kD) - z_[0];  // z_N* - z_1*
   const double zbar = sum_star / n;
@@ -111,6 +159,20 @@ void Measurement::sample(const Engine& e) {
   zbar_.add(zbar / scale);
   zcm_.add(sum_z / n / kD);
   energy_.add(en);
+  // Dissipation rate over the interval since the previous sample, from the engine's cumulative counters
+  // (the same D as run_protocol's P_diss, J/kg per unit rod mass for the whole column, like E). The first
+  // sample after construction or clear() only opens an interval. Callers reset the engine's counters
+  // before the first sample or together with clear(); a drop of D is taken as such a reset and only
+  // opens a new interval.
+  const Counters& c = e.counters();
+  const double d = c.d_pair + c.d_plate, t = e.time_s();
+  if (have_prev_ && d >= prev_d_ && t > prev_t_) {
+    diss_.add((d - prev_d_) / (t - prev_t_));
+    energy_paired_.add(en);
+  }
+  have_prev_ = true;
+  prev_d_ = d;
+  prev_t_ = t;
   if (keep_series_)
     series.push_back({e.time_cycles(), lam / scale, zbar / scale, sum_z / n / kD, en,
                       static_cast<double>(e.n_resting())});
@@ -130,6 +192,16 @@ void Measurement::clear() {
   zbar_.clear();
   zcm_.clear();
   energy_.clear();
+  diss_.clear();
+  energy_paired_.clear();
+  v_min = std::numeric_limits<double>::infinity();
+  v_max = -std::numeric_limits<double>::infinity();
+  have_prev_ = false;
+}
+
+double Measurement::v_out_of_range_fraction() const {
+  const double all = static_cast<double>(v_hist.total + v_hist.below + v_hist.above);
+  return all > 0 ? static_cast<double>(v_hist.below + v_hist.above) / all : 0.0;
 }
 
 double Measurement::lambda() const { return lambda_.mean(); }

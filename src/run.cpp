@@ -40,6 +40,7 @@ nlohmann::json params_to_json(const Params& p) {
   j["v_c"] = p.vc();
   j["a0_omega"] = p.a0_m() * p.omega();
   j["a0_gamma_m"] = p.a0_gamma();
+  j["v_pdf_range"] = v_pdf_range(p);  // ± half-width of the velocity PDF actually used, m/s
   return j;
 }
 
@@ -74,6 +75,18 @@ nlohmann::json RunResult::to_json() const {
   j["wall_s"] = num(wall_s);
   j["collisions_per_s"] = num(collisions_per_s);
   j["worst_ledger_error"] = num(worst_ledger_error);
+  if (measurement) {
+    const Measurement& m = *measurement;
+    j["mean_energy_err"] = num(m.energy_err());
+    j["power_diss_err"] = num(m.power_diss_err());
+    // The error τ_D f had before P_diss's error was included (⟨E⟩'s error alone), for comparison.
+    j["tau_d_f_err_energy_only"] =
+        num(mean_energy != 0 ? std::fabs(tau_d_f) * m.energy_err() / std::fabs(mean_energy) : std::nan(""));
+    j["energy_diss_batch_correlation"] = num(m.energy_diss_correlation());
+    j["v_out_of_range_fraction"] = num(m.v_out_of_range_fraction());
+    j["v_min"] = num(m.v_min);
+    j["v_max"] = num(m.v_max);
+  }
   j["warnings"] = warnings;
   j["params"] = params_to_json(params);
   j["version"] = MICROBED_VERSION;
@@ -136,9 +149,13 @@ RunResult run_protocol(const Params& p, const RunOptions& opt) {
   res.power_in = (e.plate_work_net() + c.d_plate) / t_meas;
   const double tau = res.power_diss > 0 ? res.mean_energy / res.power_diss : std::nan("");
   res.tau_d_f = tau * p.freq();
-  // Error of τ_D f from the batch-means error of ⟨E⟩ (the dissipated power over the whole window is
-  // far better determined than ⟨E⟩ for these runs).
-  res.tau_d_f_err = res.mean_energy != 0 ? std::fabs(res.tau_d_f) * m->energy_err() / std::fabs(res.mean_energy) : 0;
+  // Error of τ_D f = ⟨E⟩/P_diss f from the batch means of E and of the dissipation rate per sample
+  // interval, taken together per batch (ratio_rel_error: their correlation is kept). Fallback when
+  // there are too few batches: the error of ⟨E⟩ alone.
+  const double rel = m->tau_rel_err();
+  res.tau_d_f_err = std::isfinite(rel) ? std::fabs(res.tau_d_f) * rel
+                    : res.mean_energy != 0 ? std::fabs(res.tau_d_f) * m->energy_err() / std::fabs(res.mean_energy)
+                                           : 0;
   const double nb = static_cast<double>(m->r_all.total);
   res.mean_r = nb > 0 ? m->sum_r / nb : std::nan("");
   res.mean_r_pair = m->n_pair ? m->sum_r_pair / m->n_pair : std::nan("");

@@ -58,12 +58,15 @@ import json, sys, os, struct
 txt = open(sys.argv[1]).read()
 j = json.loads(txt)
 assert txt.strip().count('\n') == 0, "more than one line of JSON"
-keys = "lambda zbar zcm_d tau_d_f mean_energy power_in power_diss mean_r mean_r_pair mean_r_plate collisions pair_collisions plate_collisions tc_elastic resting_events samples sim_time_s wall_s collisions_per_s".split()
+keys = "lambda zbar zcm_d tau_d_f tau_d_f_err mean_energy mean_energy_err power_in power_diss power_diss_err tau_d_f_err_energy_only energy_diss_batch_correlation v_out_of_range_fraction v_min v_max mean_r mean_r_pair mean_r_plate collisions pair_collisions plate_collisions tc_elastic resting_events samples sim_time_s wall_s collisions_per_s".split()
 missing = [k for k in keys if k not in j]
 assert not missing, f"missing keys {missing}"
 p = j["params"]
 assert p["n"] == 4 and p["gamma"] == 11 and p["law"] == "bizon", p
 for k in ("omega", "f", "v_c"): assert k in p, k
+assert abs(p["v_pdf_range"] - 10 * p["a0_omega"]) < 1e-12 * p["v_pdf_range"], p["v_pdf_range"]  # automatic ±10 A0ω
+assert j["v_min"] >= -p["v_pdf_range"] and j["v_max"] <= p["v_pdf_range"] and j["v_out_of_range_fraction"] == 0, j
+for k in ("tau_d_f_err", "mean_energy_err", "power_diss_err"): assert j[k] > 0, (k, j[k])
 assert j["samples"] == 200, j["samples"]
 d = sys.argv[2]
 for f in ("summary.json", "pdf_r.csv", "pdf_v.csv", "series.csv", "r_sequence.npy"):

@@ -3,6 +3,7 @@
 // Measurement accumulates everything PHYSICS.md §3 defines over a measurement window, with error bars
 // from batch means (samples are correlated, so the naive standard error would be too small).
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "microbed/engine.hpp"
@@ -32,6 +33,9 @@ class BatchMean {
   double mean() const { return n_ ? sum_ / static_cast<double>(n_) : 0.0; }
   double error() const;  // standard error of the mean from batch means
   void clear() { *this = BatchMean{}; }
+  // The completed batches (their means) and their common size; a partial last batch is not included.
+  const std::vector<double>& batches() const { return batches_; }
+  std::uint64_t batch_size() const { return batch_size_; }
 
  private:
   static constexpr int kBatches = 32;
@@ -41,6 +45,30 @@ class BatchMean {
   double batch_sum_ = 0;
   std::vector<double> batches_;
 };
+
+// Relative standard error of the ratio mean(num) / mean(den) of two series added in lockstep (same
+// count, hence the same batches), from the batch means of the linearised residual u_b = num_b − R den_b
+// (R = mean of num_b / mean of den_b): var(R)/R² = var(u_b) / (n_b · mean(num_b)²). This keeps the
+// correlation of numerator and denominator between batches (adding the two relative errors in quadrature
+// would ignore it: too large when they move together, too small when they move oppositely). First order
+// in the relative errors (good while they are ≲ 0.1; for a denominator known to ±50 % it is only a rough
+// size). NaN when the two do not share their batches, there are fewer than 2 batches or a mean is 0.
+// Checked against the scatter over synthetic replicas and over seeds in tests/core_measure_ratio.cpp; for
+// τ_D it is slightly conservative (the batches' dissipation rates hold ΔE/L terms that cancel in the
+// window: 1.07× the seed scatter at the paper's 5000 cycles, 1.23× at 1000; docs/REPRODUCTION.md).
+double ratio_rel_error(const BatchMean& num, const BatchMean& den);
+// Correlation coefficient of the batch means of two series added in lockstep (NaN as above).
+double batch_correlation(const BatchMean& a, const BatchMean& b);
+
+// Velocity PDF: the automatic range (Params::v_range = 0) is ±kVPdfAutoRange A0ω (±kVPdfAutoRange
+// sqrt(g d) on a still plate). The old ±4 A0ω cut the VDRC tail at 1e-4 g (0.2–0.3 % of the default run's
+// velocities are above +4 A0ω). Measured extremes over whole runs (paper protocol, seeds 1–4, Γ = 1.5 …
+// 50; N = 10 at g, 1e-2, 1e-3, 1e-4 g and N = 30 at g and 1e-4 g): CRC and VDRC −4.8 … +5.2 A0ω, the
+// Bizon law −8.4 … +9.45 A0ω (1e-4 g, Γ = 2, N = 10); nothing fell outside ±10 A0ω. Not a guarantee
+// elsewhere: Measurement::v_out_of_range_fraction (JSON v_out_of_range_fraction, v_min, v_max) says.
+inline constexpr double kVPdfAutoRange = 10.0;
+// Half-width of the velocity PDF's range actually used, m/s.
+double v_pdf_range(const Params& p);
 
 struct SampleRow {
   double t_cycles, lambda_inst, zbar_inst, zcm_d, energy, n_resting;
@@ -64,6 +92,16 @@ class Measurement : public CollisionObserver {
   double mean_energy() const { return energy_.mean(); }
   double energy_err() const { return energy_.error(); }
   std::uint64_t samples() const { return energy_.count(); }
+  // Dissipated power from the sample intervals (W/kg; each interval between two samples is one value of
+  // the rate D/Δt, paired with the energy at the interval's end) and its batch-means error.
+  double power_diss() const { return diss_.mean(); }
+  double power_diss_err() const { return diss_.error(); }
+  // Relative error of τ_D = ⟨E⟩ / P_diss from the paired batches (ratio_rel_error), and the correlation
+  // of ⟨E⟩ and P_diss between batches.
+  double tau_rel_err() const { return ratio_rel_error(energy_paired_, diss_); }
+  double energy_diss_correlation() const { return batch_correlation(energy_paired_, diss_); }
+  // Fraction of the velocity samples outside the PDF's range (the extremes seen are v_min, v_max, m/s).
+  double v_out_of_range_fraction() const;
 
   Histogram r_all, r_pair, r_plate, v_hist;
   std::vector<double> r_sequence;   // r in collision order (when kept)
@@ -72,11 +110,16 @@ class Measurement : public CollisionObserver {
   std::uint64_t n_coll = 0, n_pair = 0, n_plate = 0, n_tc = 0, n_rest = 0;
   double sum_r = 0, sum_r_pair = 0, sum_r_plate = 0;
   BatchMean lambda_, zbar_, zcm_, energy_;
+  BatchMean diss_, energy_paired_;  // rate D/Δt per sample interval, and E at the interval's end
+  // Lowest and highest velocity sampled (m/s; ±infinity before the first sample).
+  double v_min = std::numeric_limits<double>::infinity(), v_max = -std::numeric_limits<double>::infinity();
 
  private:
   Params p_;
   bool keep_sequence_, keep_series_;
   std::vector<double> z_, v_;
+  bool have_prev_ = false;       // a previous sample exists (for the dissipation of the interval)
+  double prev_d_ = 0, prev_t_ = 0;  // engine's cumulative dissipation (J/kg) and time (s) at it
 };
 
 }  // namespace microbed

@@ -43,8 +43,8 @@ struct Params {
   Contact contact = Contact::Merge;  // contact model for TC-flagged collisions (see Contact)
   bool validate = false;         // check invariants after every event
   int r_bins = 200;              // bins of the r PDFs over [0,1]
-  int v_bins = 200;              // bins of the velocity PDF
-  double v_range = 0.0;          // velocity PDF range ±v_range in m/s; 0 = automatic (4 A0 ω)
+  int v_bins = 500;              // bins of the velocity PDF (0.04 A0 ω each over the automatic range)
+  double v_range = 0.0;          // velocity PDF range ±v_range in m/s; 0 = automatic (10 A0 ω, v_pdf_range)
   std::uint64_t max_r_sequence = 20'000'000;  // cap on the stored r sequence (values)
   double max_wall_s = 0.0;       // abort a run after this wall time, s (0 = no limit)
 
