@@ -19,6 +19,8 @@ if(MICROBED_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
+# sqrt without the errno check (inlined as one instruction); no result changes, errno is never read.
+add_compile_options(-fno-math-errno)
 
 find_package(PkgConfig REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -16,6 +16,16 @@
 // approach: if F'' < 0 there (the base pushes) it is a landing at zero speed and the rod comes to rest;
 // otherwise the gap opens.
 //
+// Two further lower bounds of the same root make the sequence short (docs/PERFORMANCE.md), and the step
+// taken is the largest valid one:
+//   - ceiling: the base never rises above c_b = d/2 + b d + A0. While z_b > c_b, F > 0 at least until the
+//     rod's own parabola reaches c_b, a time known exactly and without trigonometry. A rod higher than
+//     A0 above the ceiling is stepped with this bound alone (no sin/cos evaluated).
+//   - final jump: with the plate to second order, F(t+s) = F + F's + F''s²/2 + R(s), |R(s)| <= A0ω³s³/6.
+//     Let s_j be the first root of F + F's + F''s²/2 = c with c = ftol/2 (the model stays above c on
+//     [0, s_j)). If A0ω³s_j³/6 <= c/2, then F >= c/2 > 0 on [t, t+s_j] and F(t+s_j) <= 3c/2 < ftol:
+//     the next probe is the root itself, where the plain bound would need a few more steps.
+//
 // The take-off after resting contact is the one point where F = F' = F'' = 0 and s* = 0. There we know
 // more: F'' > 0 while sin(ωt) > 1/Γ, so F > 0 until the phase π - asin(1/Γ); the search restarts there.
 //
@@ -72,6 +82,7 @@ void Engine::reconfigure(const Params& p) {
   aw_ = a0_ * omega_;
   aw2_ = a0_ * omega_ * omega_;
   m_bound_ = g_ + aw2_;
+  k3_ = aw2_ * omega_ / 6;
   vc_ = p.vc();
   tc_ = p.tc;
   v_rest_ = 1e-9 * std::sqrt(g_ * kD);
@@ -228,19 +239,6 @@ double Engine::pair_time(int k) const {
   return pair_time_free(k, now_);
 }
 
-// Both rods free (k >= n_rest_) and not bonded. Their relative motion is uniform (same g), so the contact
-// time is gap / closing speed. Written without a branch on the data (the sign of dv is a coin toss).
-double Engine::pair_time_free(int k, double t) const {
-  const Rod& a = rods_[k];
-  const Rod& b = rods_[k + 1];
-  const double dta = t - a.t, dtb = t - b.t;
-  const double va = a.v - g_ * dta, vb = b.v - g_ * dtb;
-  const double dv = va - vb;
-  const double gap = (b.z + dtb * (b.v - 0.5 * g_ * dtb)) - (a.z + dta * (a.v - 0.5 * g_ * dta)) - kD;
-  const double tt = t + std::max(gap, 0.0) / dv;
-  return dv > 0 ? tt : kNever;
-}
-
 void Engine::schedule_pair(int k) {
   if (k < 0 || k + 1 >= p_.n) return;
   sched_.set(kPair0 + k, pair_time(k));
@@ -258,37 +256,39 @@ void Engine::schedule_base_from(double t_from) {
   sched_.set(kBase, base_probe(t_from, &pr) ? t_from : pr.next);
 }
 
-double Engine::safe_step(double F, double dF, double sphi, double cphi) const {
-  // The largest s with F + F's - M s²/2 > 0 for a bound M >= max(-F'') over [t, t + s].
+double Engine::safe_step(double F, double dF) const {
+  // The largest s with F + F's - M s²/2 > 0 for M = g + A0ω² >= max(-F''): (F' + sqrt(F'² + 2MF)) / M,
+  // in the form without cancellation for F' < 0, (2F) / (sqrt(F'² + 2MF) - F'). One division, its
+  // operands selected without a branch (the sign of F' is a coin toss). A window-dependent tighter M
+  // (a second sqrt and division) was tried: fewer steps, but slower, as each step waits for both.
   F = std::max(F, 0.0);
-  // (F' + sqrt(F'² + 2MF)) / M, in the form without cancellation for F' < 0.
-  auto s_of = [&](double M) {
-    const double root = std::sqrt(dF * dF + 2 * M * F);
-    return dF >= 0 ? (dF + root) / M : 2 * F / (root - dF);
-  };
-  // Over a window of phase width a, sin(φ + τ) >= sin φ + τ cos φ - τ²/2 (|sin''| <= 1), so
-  // -F'' = g - A0ω² sin <= g - A0ω² L(a) with L(a) = min(sin φ, sin φ + a cos φ - a²/2).
-  auto m_of = [&](double s) {
-    const double a = omega_ * s;
-    const double L = std::max(std::min(sphi, sphi + a * cphi - 0.5 * a * a), -1.0);
-    return std::max(g_ - aw2_ * L, 1e-3 * g_);
-  };
-  const double s0 = s_of(m_bound_);  // the loose bound M = g + A0ω² is always valid
-  if (aw2_ <= 0) return s0;
-  const double m1 = m_of(s0);
-  const double s1 = s_of(m1);
-  // s1 is valid if the bound over its own (longer) window is no larger than the M it was made with.
-  return m_of(s1) <= m1 ? s1 : s0;
+  const double root = std::sqrt(dF * dF + 2 * m_bound_ * F);
+  const bool up = dF >= 0;
+  const double num = up ? dF + root : 2 * F;
+  const double den = up ? m_bound_ : root - dF;
+  return num / den;
 }
 
 bool Engine::base_probe(double t, BaseProbe* pr) const {
   const int b = n_rest_;
-  const double zb = zat(b, t);
+  const double zb = zfree(b, t), vb = vfree(b, t);  // rod b is the lowest free rod
+  // Height above the ceiling c_b (the highest point the base ever reaches).
+  const double H = zb - (0.5 * kD + b * kD) - a0_;
+  if (H > a0_ && H > 1e-6 * kD) {
+    // Far above: F >= H > 0 until the rod itself descends to c_b (exact, no trigonometry). (The second
+    // test is for a still plate, A0 = 0: the last approach goes through the root test below.)
+    pr->zb = zb;
+    pr->vb = vb;
+    pr->F = H;
+    pr->dF = vb;
+    pr->next = t + ceiling_step(H, vb);
+    return false;
+  }
   const double ph = omega_ * t;
   const auto sc = fastmath::sincos(ph);
   const double sphi = sc.s, cphi = sc.c;
   pr->zb = zb;
-  pr->vb = vat(b, t);
+  pr->vb = vb;
   const double F = pr->F = zb - (0.5 * kD + b * kD) - a0_ * sphi;
   pr->V = aw_ * cphi;
   const double dF = pr->dF = pr->vb - pr->V;
@@ -303,8 +303,27 @@ bool Engine::base_probe(double t, BaseProbe* pr) const {
       return false;
     }
   }
-  pr->next = t + safe_step(F, dF, sphi, cphi);
+  double s = safe_step(F, dF);
+  if (H > 0) s = std::max(s, ceiling_step(H, vb));
+  if (F > ftol) {
+    // Final jump (top of the file): the first root of the quadratic model at the level c = ftol/2.
+    const double c = 0.5 * ftol, fc = F - c;
+    const double disc = dF * dF - 2 * ddF * fc;
+    const double den = std::sqrt(std::max(disc, 0.0)) - dF;
+    if (disc >= 0 && den > 0) {
+      const double sj = 2 * fc / den;
+      if (k3_ * sj * sj * sj <= 0.5 * c) s = std::max(s, sj);
+    }
+  }
+  pr->next = t + s;
   return false;
+}
+
+// The time for a free rod at height H > 0 above the ceiling, moving at v, to descend to it (the first
+// positive root of H + v s - g s²/2), in the form without cancellation.
+double Engine::ceiling_step(double H, double v) const {
+  const double root = std::sqrt(v * v + 2 * g_ * H);
+  return v > 0 ? (v + root) / g_ : 2 * H / (root - v);
 }
 
 double Engine::next_phase_time(double phase) const { return next_phase_time_from(now_, phase); }
@@ -440,7 +459,7 @@ EventKind Engine::do_base(double t) {
     const double v_new = V + u_out;
     c_.w_plate_net += 0.5 * (v_new * v_new - vb * vb);
     c_.d_plate += 0.5 * (u * u - u_out * u_out);
-    dissolve(b, top, t);
+    if (top > b) dissolve(b, top, t);
     set_free(b, t, zb, v_new);
     // Only (b, b+1) changes: the other rods of the former body keep equal velocities (never), and
     // (top, top+1) keeps its prediction.
@@ -501,8 +520,9 @@ void Engine::do_pair(int k, double t) {
   } else {
     if ((i > n_rest_ && rods_[i - 1].bond) || rods_[j].bond) dissolve(cluster_bottom(i), cluster_top(j), t);
     const double h = 0.5 * (1 + r) * delta;
-    set_free(i, t, zfree(i, t), vi - h);
-    set_free(j, t, zfree(j, t), vj + h);
+    const double zi = zfree(i, t), zj = zfree(j, t), vi2 = vi - h, vj2 = vj + h;
+    set_free(i, t, zi, vi2);
+    set_free(j, t, zj, vj2);
     c_.d_pair += 0.25 * (1 - r * r) * delta * delta;
     // Only rods i and j changed velocity; the pair itself now separates (Δ' = -rΔ), or moves together
     // for r = 0. The other rods of former clusters keep equal velocities (their pairs: never). Rods
@@ -510,9 +530,9 @@ void Engine::do_pair(int k, double t) {
     if (i == n_rest_)
       schedule_base_from(t);
     else
-      sched_.set(kPair0 + i - 1, pair_time_free(i - 1, t));
+      sched_.set(kPair0 + i - 1, contact_time(t, zfree(i - 1, t), vfree(i - 1, t), zi, vi2));
     sched_.set(kPair0 + k, kNever);
-    if (j + 1 < p_.n) sched_.set(kPair0 + j, pair_time_free(j, t));
+    if (j + 1 < p_.n) sched_.set(kPair0 + j, contact_time(t, zj, vj2, zfree(j + 1, t), vfree(j + 1, t)));
   }
   ++c_.collisions;
   ++c_.pair;
@@ -542,8 +562,7 @@ void Engine::do_release(double t) {
 }
 
 EventKind Engine::step() {
-  const int slot = sched_.top();
-  const double t = sched_.top_time();
+  const auto [slot, t] = sched_.top_event();
   if (t == kNever) return EventKind::None;
   if (p_.validate && t < last_event_t_ - 1e-12 * std::max(1.0, std::fabs(t)))
     throw ValidationError(fmt::format("event order violated: t = {:.17g} s after {:.17g} s (slot {})", t,

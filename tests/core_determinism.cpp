@@ -43,7 +43,7 @@ TEST_CASE("same seed, same run; different seed, different run") {
 TEST_CASE("determinism hash of the reference run") {
   // Reference: paper default, seed 1, 1e5 collisions, this machine (x86-64, g++ 12, -O2/-O3 without
   // -ffast-math; the sanitizer build computes the same bits).
-  constexpr std::uint64_t kReferenceHash = 5784938945735030380ULL;
+  constexpr std::uint64_t kReferenceHash = 15654476617525502021ULL;
   const std::uint64_t h = run_hash(1);
   MESSAGE("determinism hash: " << h);
   CHECK(h == kReferenceHash);

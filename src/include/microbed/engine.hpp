@@ -8,6 +8,7 @@
 //
 // Time is stored relative to an epoch that is a whole number of plate cycles; the epoch is moved
 // forward every kRebaseCycles cycles, so the plate phase ωt is never evaluated at a huge argument.
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -159,7 +160,16 @@ class Engine {
   double plate_v_at(double t) const;
   double plate_a_at(double t) const;
   double pair_time(int k) const;       // predicted time of pair (k, k+1), or +inf
-  double pair_time_free(int k, double t) const;  // the same for two free, unbonded rods at time t
+  // The same for two free, unbonded rods at time t (no branch on the data: the sign of the closing
+  // speed is a coin toss), and from the rods' positions and velocities at t.
+  double pair_time_free(int k, double t) const {
+    return contact_time(t, zfree(k, t), vfree(k, t), zfree(k + 1, t), vfree(k + 1, t));
+  }
+  static double contact_time(double t, double z_lo, double v_lo, double z_hi, double v_hi) {
+    const double dv = v_lo - v_hi;
+    const double tt = t + std::max(z_hi - z_lo - kD, 0.0) / dv;
+    return dv > 0 ? tt : std::numeric_limits<double>::infinity();
+  }
   void schedule_pair(int k);
   void schedule_base_from(double t_from);  // start a base search at t_from (a time with F > 0)
   void schedule_release();
@@ -172,7 +182,8 @@ class Engine {
     double next;                // when no collision is due: lower bound of the next root
   };
   bool base_probe(double t, BaseProbe* pr) const;
-  double safe_step(double F, double dF, double sin_phase, double cos_phase) const;
+  double safe_step(double F, double dF) const;
+  double ceiling_step(double H, double v) const;
   EventKind do_base(double t);
   void do_pair(int k, double t);
   void do_release(double t);
@@ -190,6 +201,7 @@ class Engine {
 
   Params p_;
   double g_, a0_, omega_, period_, aw_, aw2_, m_bound_, vc_, tc_, v_rest_;
+  double k3_;  // A0ω³/6: bound of the plate's Taylor remainder after the s² term, per s³
   bool merge_ = true;
   RestitutionLaw law_;
   Rng rng_;

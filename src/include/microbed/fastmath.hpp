@@ -44,7 +44,9 @@ inline double root5(double x) {
   const int k = static_cast<int>((mbits >> 44) & 0xff);
   const double d = m * T.inv[k] - 1.0;
   constexpr double a1 = 0.2, a2 = -0.08, a3 = 0.048, a4 = -0.0336, a5 = 0.025536;
-  const double p = 1.0 + d * (a1 + d * (a2 + d * (a3 + d * (a4 + d * a5))));
+  // Estrin's scheme (independent pairs, then powers of d): half the dependent latency of Horner's.
+  const double d2 = d * d;
+  const double p = (1.0 + d * a1) + d2 * ((a2 + d * a3) + d2 * (a4 + d * a5));
   const int q = (e >= 0) ? e / 5 : -((-e + 4) / 5);  // floor(e / 5)
   const int rem = e - 5 * q;
   double y = T.root[k] * T.pow2_fifth[rem] * p;
@@ -80,12 +82,17 @@ inline SinCos sincos(double x) {
   constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
                    C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
                    C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
-  const double sr = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
+  // The kernels' polynomials by Estrin's scheme (the evaluation is latency-bound: the plate search
+  // waits for every sin/cos); same coefficients, same error bound to within rounding of the small terms.
+  const double z2 = z * z, z4 = z2 * z2;
+  const double ps = (S1 + z * S2) + z2 * (S3 + z * S4) + z4 * (S5 + z * S6);
+  const double pc = (C1 + z * C2) + z2 * (C3 + z * C4) + z4 * (C5 + z * C6);
+  const double sr = r + r * z * ps;
   // cos r = 1 - z/2 + z²·P(z), with the 1 - z/2 part computed as fdlibm's kernel does (w = 1 - hz plus
   // the rounding error of w), so that the result is good to < 1 ulp for |r| up to π/4.
   const double hz = 0.5 * z;
   const double w = 1.0 - hz;
-  const double cr = w + (((1.0 - w) - hz) + z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6))))));
+  const double cr = w + (((1.0 - w) - hz) + z2 * pc);
   // Quadrant q = k mod 4 -> (sin, cos) = q 0: (s, c); 1: (c, -s); 2: (-s, -c); 3: (-c, s). Selected by
   // bit masks: the quadrant is unpredictable, a branch on it would mispredict half the time.
   const std::uint64_t q = qbits & 3u;

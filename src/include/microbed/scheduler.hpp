@@ -13,7 +13,11 @@
 //   - few slots (a short column): the keys of slots 1.. are scanned linearly, without branches on the
 //     data, when their minimum is needed after it was invalidated (the top slot re-keyed later). A set
 //     costs a store and a compare; the scan costs ~2 instructions per slot and no mispredictions,
-//     which beats the tree's data-dependent early exits for up to a few dozen slots (docs/PERFORMANCE.md);
+//     which beats the tree's data-dependent early exits for up to a few dozen slots (docs/PERFORMANCE.md).
+//     Tried and slower at N = 10 (wall time, same run): a scan on every read without the cached minimum
+//     (fewer instructions, but the scan's dependent chain is then on every event's critical path: +9 %),
+//     an SSE2 scan two keys at a time (+10 %), two interleaved scan chains and a branch-free set (no
+//     change);
 //   - many slots: a tournament tree over slots 1.., O(log N) per set with an early exit.
 // Both give the same top for the same keys (ties to the lower slot), so the choice never changes a run.
 #include <cmath>
@@ -77,6 +81,15 @@ class Scheduler {
   double rest_min() {
     refresh();
     return rest_min_;
+  }
+  struct Top {
+    int slot;
+    double t;
+  };
+  // The earliest event: its slot (the lowest one on ties) and key.
+  Top top_event() {
+    refresh();
+    return time_[0] <= rest_min_ ? Top{0, time_[0]} : Top{rest_idx_, rest_min_};
   }
   int top() {
     refresh();
