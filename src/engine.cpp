@@ -292,7 +292,15 @@ bool Engine::base_probe(double t, BaseProbe* pr) const {
   const double F = pr->F = zb - (0.5 * kD + b * kD) - a0_ * sphi;
   pr->V = aw_ * cphi;
   const double dF = pr->dF = pr->vb - pr->V;
-  const double ddF = pr->ddF = -g_ + aw2_ * sphi;
+  pr->ddF = -g_ + aw2_ * sphi;
+  return base_decide(t, H, pr);
+}
+
+// The part of the probe after the evaluation: is a collision due, else the next lower bound. Also used
+// right after a collision with the base, whose evaluation (same time, same position, same phase) only
+// needs the new velocity: bit for bit what a fresh probe would compute, without a second sincos.
+bool Engine::base_decide(double t, double H, BaseProbe* pr) const {
+  const double zb = pr->zb, vb = pr->vb, F = pr->F, dF = pr->dF, ddF = pr->ddF;
   const double ftol = 1e-13 + 1e-15 * std::fabs(zb);
   if (!(F > ftol || (dF >= 0 && !(ddF < 0 && dF < v_rest_)))) return true;  // a collision is due
   if (F <= ftol && ddF > 0 && p_.gamma > 1) {
@@ -464,7 +472,11 @@ EventKind Engine::do_base(double t) {
     // Only (b, b+1) changes: the other rods of the former body keep equal velocities (never), and
     // (top, top+1) keeps its prediction.
     schedule_pair(b);
-    schedule_base_from(t);
+    // The search restarts here: the probe at t with the new velocity (base_decide).
+    search_steps_since_hit_ = 0;
+    pr.vb = v_new;
+    pr.dF = v_new - pr.V;
+    sched_.set(kBase, base_decide(t, zb - (0.5 * kD + b * kD) - a0_, &pr) ? t : pr.next);
   }
   if (obs_) obs_->on_collision(Collision{kind, b, time_cycles(), u, rest ? 0.0 : r, tc, rest});
   return kind;

@@ -182,6 +182,7 @@ class Engine {
     double next;                // when no collision is due: lower bound of the next root
   };
   bool base_probe(double t, BaseProbe* pr) const;
+  bool base_decide(double t, double H, BaseProbe* pr) const;
   double safe_step(double F, double dF) const;
   double ceiling_step(double H, double v) const;
   EventKind do_base(double t);
