@@ -186,6 +186,31 @@ TEST_CASE("observables: labels with value and error, plot range") {
   CHECK(draw_series({}, 0, 6, 40, Style{false, false}).text().find("lambda = n/a") != std::string::npos);
 }
 
+TEST_CASE("histogram: the v view range is symmetric, out to the farthest occupied bin, in twentieths") {
+  Histogram h(-1.0, 1.0, 200);  // twentieths of the range: 0.1
+  double lo = 0, hi = 0;
+  v_view_range(h, lo, hi);  // empty: the whole range
+  CHECK(lo == -1.0);
+  CHECK(hi == 1.0);
+  h.add(-0.23);
+  h.add(0.05);
+  v_view_range(h, lo, hi);  // farthest occupied edge |-0.23| -> 0.3
+  CHECK(lo == doctest::Approx(-0.3));
+  CHECK(hi == doctest::Approx(0.3));
+  h.add(0.31);  // bin [0.31, 0.32): edge 0.32 -> 0.4
+  v_view_range(h, lo, hi);
+  CHECK(hi == doctest::Approx(0.4));
+  CHECK(lo == doctest::Approx(-0.4));
+  h.add(0.999);  // the last bin: the whole range, not wider
+  v_view_range(h, lo, hi);
+  CHECK(lo == doctest::Approx(-1.0));
+  CHECK(hi == doctest::Approx(1.0));
+  Histogram tiny(-1.0, 1.0, 200);
+  tiny.add(0.001);  // never narrower than one twentieth
+  v_view_range(tiny, lo, hi);
+  CHECK(hi == doctest::Approx(0.1));
+}
+
 TEST_CASE("histogram: bars, the CRC mark, the range, no data") {
   Frame f = sample_frame();
   double lo = 0, hi = 0;

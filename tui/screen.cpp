@@ -74,8 +74,10 @@ Grid compose_screen(const Frame& f, int rows, int cols, const ScreenState& s, co
   {
     const Rect& r = L.hist_v;
     draw_box(g, r.y, r.x, r.h, r.w, "PDF of v (m/s)", st.utf8);
+    double vlo = 0, vhi = 0;
+    v_view_range(f.snap.v_hist, vlo, vhi);
     g.blit(r.y + 1, r.x + 1,
-           draw_histogram(f.snap.v_hist, r.h - 2, r.w - 2, st, 0.0, NAN, NAN, ""));
+           draw_histogram(f.snap.v_hist, r.h - 2, r.w - 2, st, 0.0, vlo, vhi, ""));
   }
   {
     const Rect& r = L.hist_r;

@@ -315,6 +315,23 @@ void r_view_range(const Histogram& hgm, double& lo, double& hi) {
   if (hi <= lo) hi = lo + 0.05;
 }
 
+void v_view_range(const Histogram& hgm, double& lo, double& hi) {
+  lo = hgm.lo;
+  hi = hgm.hi;
+  int first = -1, last = -1;
+  for (int b = 0; b < hgm.bins(); ++b)
+    if (hgm.counts[static_cast<size_t>(b)] > 0) {
+      if (first < 0) first = b;
+      last = b;
+    }
+  if (first < 0 || !(hgm.hi > hgm.lo)) return;
+  const double a = std::max(std::fabs(hgm.lo + first * hgm.width()), std::fabs(hgm.lo + (last + 1) * hgm.width()));
+  const double step = (hgm.hi - hgm.lo) / 20;
+  const double m = std::max(step, std::ceil(a / step - 1e-9) * step);
+  lo = std::max(hgm.lo, -m);
+  hi = std::min(hgm.hi, m);
+}
+
 Grid draw_histogram(const Histogram& hgm, int h, int w, const Style& st, double mark, double x_lo,
                     double x_hi, const std::string& label) {
   Grid g(std::max(h, 0), std::max(w, 0));
