@@ -193,8 +193,6 @@ double Engine::vat(int i, double t) const {
   return r.v - g_ * (t - r.t);
 }
 
-
-
 double Engine::rod_energy(int i, double t) const {
   const double v = vat(i, t);
   return 0.5 * v * v + g_ * (zat(i, t) - i * kD - 0.5 * kD);
@@ -273,7 +271,7 @@ bool Engine::base_probe(double t, BaseProbe* pr) const {
   const int b = n_rest_;
   const double zb = zfree(b, t), vb = vfree(b, t);  // rod b is the lowest free rod
   // Height above the ceiling c_b (the highest point the base ever reaches).
-  const double H = zb - (0.5 * kD + b * kD) - a0_;
+  const double H = ceiling_height(b, zb);
   if (H > a0_ && H > 1e-6 * kD) {
     // Far above: F >= H > 0 until the rod itself descends to c_b (exact, no trigonometry). (The second
     // test is for a still plate, A0 = 0: the last approach goes through the root test below.)
@@ -476,7 +474,7 @@ EventKind Engine::do_base(double t) {
     search_steps_since_hit_ = 0;
     pr.vb = v_new;
     pr.dF = v_new - pr.V;
-    sched_.set(kBase, base_decide(t, zb - (0.5 * kD + b * kD) - a0_, &pr) ? t : pr.next);
+    sched_.set(kBase, base_decide(t, ceiling_height(b, zb), &pr) ? t : pr.next);
   }
   if (obs_) obs_->on_collision(Collision{kind, b, time_cycles(), u, rest ? 0.0 : r, tc, rest});
   return kind;

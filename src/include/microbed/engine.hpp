@@ -181,6 +181,8 @@ class Engine {
     double zb, vb, V, F, dF, ddF;  // rod position, velocity, base velocity; gap and its derivatives
     double next;                // when no collision is due: lower bound of the next root
   };
+  // Height of rod b (the lowest free rod, at zb) above the highest point its base ever reaches.
+  double ceiling_height(int b, double zb) const { return zb - (0.5 * kD + b * kD) - a0_; }
   bool base_probe(double t, BaseProbe* pr) const;
   bool base_decide(double t, double H, BaseProbe* pr) const;
   double safe_step(double F, double dF) const;
