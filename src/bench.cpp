@@ -47,6 +47,7 @@ nlohmann::json run_case(const Case& c, double seconds) {
   j["search_steps_per_plate_event"] = k.plate + k.stack ? double(k.search_steps) / (k.plate + k.stack) : 0.0;
   j["tc_elastic_fraction"] = k.collisions ? double(k.tc_elastic) / k.collisions : 0.0;
   j["stack_fraction"] = k.collisions ? double(k.stack) / k.collisions : 0.0;
+  j["lookahead_fraction_of_pairs"] = k.pair ? double(k.lookahead) / k.pair : 0.0;
   j["events_per_collision"] = k.collisions ? double(k.events) / k.collisions : 0.0;
   j["resting_fraction_of_rods"] = double(e.n_resting()) / c.p.n;
   return j;

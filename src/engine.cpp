@@ -108,12 +108,20 @@ void Engine::reconfigure(const Params& p) {
     const double prev = i > 0 ? rods_[i - 1].z + kD : floor_z;
     rods_[i].z = std::max({rods_[i].z, floor_z, prev});
   }
-  sched_.resize(kPair0 + std::max(0, p_.n - 1));
+  resize_scheduler();
   for (int k = 0; k + 1 < p_.n; ++k) schedule_pair(k);
   schedule_base_from(now_);
   sched_.set(kRelease, kNever);
   reset_counters();
   last_event_t_ = now_;
+}
+
+void Engine::resize_scheduler() {
+  sched_.resize(kPair0 + std::max(0, p_.n - 1));
+  // Pair slot 2 + k reads rods k-1 .. k+2 (the pair and the neighbours it re-predicts).
+  sched_.set_prefetch(rods_.data(), sizeof(Rod), rods_.size(), -kPair0 - 1, -kPair0 + 2);
+  lookahead_ = allow_lookahead_ && !sched_.linear() && sched_.slots() >= kLookaheadMinSlots;
+  la_score_ = 0;
 }
 
 void Engine::reset(std::uint64_t seed) {
@@ -135,7 +143,7 @@ void Engine::reset(std::uint64_t seed) {
   now_ = 0;
   rest_since_ = 0;
   search_steps_since_hit_ = 0;
-  sched_.resize(kPair0 + std::max(0, n - 1));
+  resize_scheduler();
   for (int k = 0; k + 1 < n; ++k) schedule_pair(k);
   schedule_base_from(0.0);
   sched_.set(kRelease, kNever);
@@ -498,6 +506,18 @@ void Engine::dissolve(int lo, int hi, double t) {
 
 void Engine::do_pair(int k, double t) {
   const int i = k, j = k + 1;
+  // Lookahead (long columns, see lookahead_): every path below re-keys this pair, so drop it now and find
+  // the next event, the runner-up unless this event's new keys come earlier; its rods are then fetched
+  // while this event is computed, and the two events' cache misses overlap. Whether it pays is measured
+  // as the run goes: it is wasted where the next event is usually a neighbour's new key (a cascade in a
+  // dense cluster, when the scheduler's cached minimum answers without a search).
+  const bool ahead = lookahead_ && la_score_ >= kLookaheadOn;
+  int predicted = -1;
+  if (ahead) {
+    sched_.set(kPair0 + k, kNever);
+    predicted = sched_.warm();
+    ++c_.lookahead;
+  }
   // A pair event implies both rods free (pairs in or at the top of the resting stack are never keyed).
   const double vi = vfree(i, t), vj = vfree(j, t);
   const double delta = vi - vj;
@@ -543,6 +563,12 @@ void Engine::do_pair(int k, double t) {
       sched_.set(kPair0 + i - 1, contact_time(t, zfree(i - 1, t), vfree(i - 1, t), zi, vi2));
     sched_.set(kPair0 + k, kNever);
     if (j + 1 < p_.n) sched_.set(kPair0 + j, contact_time(t, zj, vj2, zfree(j + 1, t), vfree(j + 1, t)));
+  }
+  if (lookahead_) {
+    // Useful when the next event is found by a search: with lookahead, the one it made; without, the
+    // one the next read will make.
+    const bool useful = ahead ? !sched_.stale() && sched_.cached_rest_slot() == predicted : sched_.stale();
+    la_score_ = useful ? std::min(la_score_ + 1, kLookaheadMax) : std::max(la_score_ - 1, 0);
   }
   ++c_.collisions;
   ++c_.pair;

@@ -51,7 +51,7 @@ TEST_CASE("determinism hash of the reference run") {
 
 TEST_CASE("scheduler: the top is the minimum, ties go to the lower slot, in both structures") {
   for (const bool linear : {true, false})
-    for (const int n : {1, 2, 3, 11, 37, 100}) {
+    for (const int n : {1, 2, 3, 9, 11, 37, 65, 100, 600, 4100}) {
       CAPTURE(linear);
       CAPTURE(n);
       Scheduler s;
@@ -86,4 +86,66 @@ TEST_CASE("scheduler: the top is the minimum, ties go to the lower slot, in both
         CHECK(s.top_time() == t[best] - 1.0);
       }
     }
+}
+
+TEST_CASE("scheduler: the engine's pattern (re-key the top and its neighbours) over several tree levels") {
+  // As a pair event does: the top slot gets a later key or none, its neighbours new keys, then the top
+  // is read. Checked against a brute-force minimum; sizes give 1, 2 and 4 levels of the tree.
+  for (const bool linear : {true, false})
+    for (const int n : {40, 1000, 70000}) {
+      if (linear && n > 1000) continue;
+      CAPTURE(linear);
+      CAPTURE(n);
+      Scheduler s;
+      s.resize(n, linear);
+      Rng rng(11);
+      std::vector<double> t(n);
+      for (int i = 0; i < n; ++i) {
+        t[i] = static_cast<double>(rng.next() % 1000);
+        s.set(i, t[i]);
+      }
+      for (int ev = 0; ev < 3000; ++ev) {
+        int best = 0;
+        for (int i = 1; i < n; ++i)
+          if (t[i] < t[best]) best = i;
+        const auto top = s.top_event();
+        REQUIRE(top.t == t[best]);
+        REQUIRE(top.slot == best);
+        const double now = t[best];
+        auto rekey = [&](int slot, double x) {
+          if (slot < 0 || slot >= n) return;
+          t[slot] = x;
+          s.set(slot, x);
+        };
+        // Integer steps keep ties frequent.
+        const auto later = [&] { return rng.next() % 5 == 0 ? Scheduler::kNever : now + static_cast<double>(rng.next() % 40); };
+        if (rng.next() % 2) rekey(best, Scheduler::kNever);  // sometimes first, as the lookahead does
+        rekey(best - 1, later());
+        rekey(best, later());
+        rekey(best + 1, later());
+        if (rng.next() % 4 == 0) rekey(static_cast<int>(rng.next() % n), later());
+      }
+    }
+}
+
+TEST_CASE("scheduler: a shift that rounds two keys together gives the tie to the lower slot") {
+  // 1 and the next double after it differ by 2^-52; shifted by 1024 both round to -1023.
+  const double b = 1.0, a = std::nextafter(1.0, 2.0), dt = 1024.0;
+  REQUIRE(a - dt == b - dt);
+  for (const bool linear : {true, false})
+    for (const int n : {10, 100, 5000})
+      for (const int gap : {1, 7, 40, 3000}) {
+        if (1 + gap >= n) continue;
+        CAPTURE(linear);
+        CAPTURE(n);
+        CAPTURE(gap);
+        Scheduler s;
+        s.resize(n, linear);
+        s.set(1, a);        // later key, lower slot
+        s.set(1 + gap, b);  // earlier key, higher slot
+        REQUIRE(s.top() == 1 + gap);
+        s.shift(dt);
+        CHECK(s.top() == 1);
+        CHECK(s.top_time() == b - dt);
+      }
 }

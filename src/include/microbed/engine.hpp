@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "microbed/laws.hpp"
+#include "microbed/memory.hpp"
 #include "microbed/params.hpp"
 #include "microbed/scheduler.hpp"
 
@@ -58,6 +59,7 @@ struct Counters {
   std::uint64_t sticky = 0;          // free pairs merged in lasting contact (TC and slow)
   std::uint64_t releases = 0;        // release events of the resting stack
   std::uint64_t search_steps = 0;    // conservative-advancement steps of the plate search
+  std::uint64_t lookahead = 0;       // pair events that found the next event ahead (long columns only)
   double w_plate_net = 0;            // net work of the plate (incl. on resting rods), J/kg
   double d_pair = 0;                 // dissipated in rod-rod collisions (free pairs), J/kg
   double d_plate = 0;                // dissipated against the plate and the resting stack, J/kg
@@ -116,6 +118,12 @@ class Engine {
 
   void set_observer(CollisionObserver* o) { obs_ = o; }
   void set_validate(bool on) { p_.validate = on; }
+  // Allow the lookahead of long columns (the default). A speed setting only: a run is the same bit for
+  // bit either way (tests/core_scheduler_large.cpp).
+  void set_lookahead(bool on) {
+    allow_lookahead_ = on;
+    lookahead_ = on && !sched_.linear() && sched_.slots() >= kLookaheadMinSlots;
+  }
   // Run every invariant check now; throws ValidationError with a description.
   void check_invariants() const;
   // Largest relative energy-ledger error seen by the validating mode.
@@ -194,6 +202,7 @@ class Engine {
   int cluster_top(int i) const;      // highest rod of the free body containing rod i
   void dissolve(int lo, int hi, double t);  // break the bodies in [lo, hi] into free rods
   void rebase();
+  void resize_scheduler();  // one slot per event of the current N (all kNever)
   void shift_epoch(std::int64_t cycles);  // move the time origin forward by whole cycles
   enum class Guard : std::uint8_t { None, Instant, Lasting };
   Guard guard(int i, double t) const;     // the TC guard's test for rod i at time t
@@ -208,7 +217,7 @@ class Engine {
   bool merge_ = true;
   RestitutionLaw law_;
   Rng rng_;
-  std::vector<Rod> rods_;
+  std::vector<Rod, BigAllocator<Rod>> rods_;
   std::vector<double> e_join_;        // energy of each resting rod when it came to rest
   int n_rest_ = 0;
   double rest_since_ = 0;             // when n_rest_ last changed (s since epoch)
@@ -224,6 +233,12 @@ class Engine {
   // it, so the clock is never moved beyond the time a caller asked for.
   double horizon_ = std::numeric_limits<double>::infinity();
   CollisionObserver* obs_ = nullptr;
+  // Lookahead in do_pair: only for columns whose rods and keys outgrow the core's caches (below that a
+  // cache miss is cheaper than the extra search), and only while it has been paying (la_score_, a
+  // saturating count of the recent events for which it was useful minus those for which it was not).
+  static constexpr int kLookaheadMinSlots = 1 << 16, kLookaheadOn = 32, kLookaheadMax = 63;
+  bool allow_lookahead_ = true, lookahead_ = false;
+  int la_score_ = 0;
 };
 
 // Scenario builders shared by tests, benchmarks, the TUI and the renderer.

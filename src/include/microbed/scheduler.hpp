@@ -18,12 +18,29 @@
 //     (fewer instructions, but the scan's dependent chain is then on every event's critical path: +9 %),
 //     an SSE2 scan two keys at a time (+10 %), two interleaved scan chains and a branch-free set (no
 //     change);
-//   - many slots: a tournament tree over slots 1.., O(log N) per set with an early exit.
+//   - many slots: a hierarchy of block minima over slots 1.. (docs/PERFORMANCE.md, "Long columns").
+//     Level 0 holds the keys in blocks of 32 (four cache lines); level 1 the minimum of every block and,
+//     beside it, the position of that minimum in its block; level 2 the minimum of every 8 entries of
+//     level 1 (one cache line), and so on up to a top level of one block. A set rewrites its key and
+//     climbs only while the minimum of its block changes (a rescan of the block when its minimum grew).
+//     The earliest slot is found by descending from the top, in each block to the first entry equal to
+//     the minimum (ties to the lower slot), down to level 1, whose stored position names the slot without
+//     reading the keys. At N = 10^6 the events are scattered over 8 MB of keys and 40 MB of rods: the
+//     binary tournament tree of slot indices this replaces read one random key per level (a cache miss
+//     each); here the levels above the keys (250 KB at N = 10^6) stay in the core's L2, and the descent
+//     ends with prefetches of the keys and rods the event will touch (set_prefetch).
 // Both give the same top for the same keys (ties to the lower slot), so the choice never changes a run.
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <vector>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+#include "microbed/memory.hpp"
 
 namespace microbed {
 
@@ -31,50 +48,87 @@ class Scheduler {
  public:
   static constexpr double kNever = std::numeric_limits<double>::infinity();
   static constexpr int kLinearMaxSlots = 48;
+  static constexpr int kB0 = 32;  // keys per block of level 0: four 64-byte cache lines
+  static constexpr int kB = 8;    // entries per block above: one cache line
 
   void resize(int slots) { resize(slots, slots <= kLinearMaxSlots); }
   // Force a structure (tests compare them).
   void resize(int slots, bool linear) {
     n_ = slots < 1 ? 1 : slots;
     linear_ = linear;
-    time_.assign(n_, kNever);
-    m_ = n_ - 1;  // slots 1..n_-1 are "the rest"
-    p_ = 1;
-    while (p_ < m_) p_ <<= 1;
-    tree_.assign(2 * p_, 0);
-    pad_.assign(p_, kNever);
-    for (int i = 0; i < p_; ++i) tree_[p_ + i] = i;
-    for (int node = p_ - 1; node >= 1; --node) tree_[node] = win(tree_[2 * node], tree_[2 * node + 1]);
+    time_.assign(linear_ ? n_ : 1, kNever);
+    levels_.clear();
+    lv_.clear();
+    if (!linear_) {
+      // Level sizes: whole blocks (kB0 keys at level 0, kB entries above), each level holding one entry per
+      // block of the level below, until a level is a single block.
+      std::size_t m = static_cast<std::size_t>(n_ - 1);
+      for (int bs = kB0;; bs = kB) {
+        const std::size_t blocks = m == 0 ? 1 : (m + bs - 1) / bs;
+        levels_.push_back(blocks * bs);
+        if (blocks == 1) break;
+        m = blocks;
+      }
+      std::size_t total = 0;
+      for (const auto sz : levels_) total += sz;
+      store_.assign(total, kNever);
+      arg1_.assign(levels_.size() > 1 ? levels_[1] : 0, 0);
+      std::size_t off = 0;
+      for (const auto sz : levels_) {
+        lv_.push_back(off);
+        off += sz;
+      }
+    } else {
+      store_.clear();
+    }
     dirty_ = true;
     rest_idx_ = 1;
     rest_min_ = kNever;
   }
+  // Memory the caller will read for the event in slot s >= 1: elements s + lo .. s + hi of an array of
+  // `count` elements of `stride` bytes at `base`. The tree fetches it ahead (prefetch) for the block the
+  // earliest key lies in while it reads that block's keys, so the two cache misses of an event overlap.
+  // A hint only: nothing is read through it.
+  void set_prefetch(const void* base, std::size_t stride, std::size_t count, int lo, int hi) {
+    pf_base_ = static_cast<const char*>(base);
+    pf_stride_ = stride;
+    pf_count_ = count;
+    pf_lo_ = lo;
+    pf_hi_ = hi;
+  }
+  // Find the earliest slot of the rest now (kept until a set changes it), and so start fetching its
+  // memory; returns it.
+  int warm() {
+    refresh();
+    return rest_idx_;
+  }
+  // Whether the next read must search the structure (the cached earliest slot is out of date), and the
+  // cached slot when it is not.
+  bool stale() const { return dirty_; }
+  int cached_rest_slot() const { return rest_idx_; }
   int slots() const { return n_; }
   bool linear() const { return linear_; }
 
   void set(int slot, double t) {
-    const double old = time_[slot];
-    time_[slot] = t;
-    if (slot == 0) return;
-    if (linear_) {
-      if (dirty_) return;
-      if (slot == rest_idx_) {
-        if (t <= old) rest_min_ = t;  // still the minimum (and still the lowest slot holding it)
-        else dirty_ = true;
-      } else if (t < rest_min_ || (t == rest_min_ && slot < rest_idx_)) {
-        rest_min_ = t;
-        rest_idx_ = slot;
-      }
+    if (slot == 0) {
+      time_[0] = t;
       return;
     }
-    const int leaf = slot - 1;
-    pad_[leaf] = t;
-    int node = (leaf + p_) >> 1;
-    while (node >= 1) {
-      const int w = win(tree_[2 * node], tree_[2 * node + 1]);
-      if (tree_[node] == w && w != leaf) break;  // the winner of this subtree did not change
-      tree_[node] = w;
-      node >>= 1;
+    double old;
+    if (linear_) {
+      old = time_[slot];
+      time_[slot] = t;
+    } else {
+      old = set_tree(slot - 1, t);
+    }
+    // The cached minimum of the rest (both structures): exact unless the minimum itself grew.
+    if (dirty_) return;
+    if (slot == rest_idx_) {
+      if (t <= old) rest_min_ = t;  // still the minimum (and still the lowest slot holding it)
+      else dirty_ = true;
+    } else if (t < rest_min_ || (t == rest_min_ && slot < rest_idx_)) {
+      rest_min_ = t;
+      rest_idx_ = slot;
     }
   }
   // The earliest key among slots 1.. and its slot (the lowest one on ties).
@@ -99,25 +153,156 @@ class Scheduler {
     refresh();
     return time_[0] <= rest_min_ ? time_[0] : rest_min_;
   }
-  double time(int slot) const { return time_[slot]; }
-  // Subtract dt from every finite key (order is unchanged, so the structures stay valid).
+  double time(int slot) const { return linear_ || slot == 0 ? time_[slot] : store_[slot - 1]; }
+  // Subtract dt from every finite key. Rounding is monotonic, so the order is kept, and a block minimum
+  // shifted is the minimum of the shifted block: the structures stay exact.
   void shift(double dt) {
     for (auto& t : time_)
       if (t != kNever) t -= dt;
-    for (auto& t : pad_)
+    for (auto& t : store_)
       if (t != kNever) t -= dt;
+    // The first position of each block's minimum, recomputed: the shift may have made keys equal.
+    if (lv_.size() > 1)
+      for (std::size_t b = 0; b < arg1_.size(); ++b)
+        arg1_[b] = static_cast<std::uint8_t>(first_equal<kB0>(store_.data() + b * kB0, store_[lv_[1] + b]));
     if (rest_min_ != kNever) rest_min_ -= dt;
+    dirty_ = true;  // a shift can make two keys equal: the lowest slot of the minimum may change
   }
 
  private:
+  // Minimum of a block and the first position holding a value, without branches on the data (the
+  // position of the minimum is unpredictable). SSE2 is part of x86-64: two keys per instruction.
+  template <int B>
+  static double block_min(const double* b) {
+#if defined(__SSE2__)
+    __m128d m[B / 2];
+    for (int k = 0; k < B / 2; ++k) m[k] = _mm_load_pd(b + 2 * k);
+    for (int w = B / 4; w >= 1; w /= 2)
+      for (int k = 0; k < w; ++k) m[k] = _mm_min_pd(m[k], m[k + w]);
+    return _mm_cvtsd_f64(_mm_min_sd(m[0], _mm_unpackhi_pd(m[0], m[0])));
+#else
+    double m = b[0];
+    for (int k = 1; k < B; ++k) m = b[k] < m ? b[k] : m;
+    return m;
+#endif
+  }
+  template <int B>
+  static int first_equal(const double* b, double m) {
+#if defined(__SSE2__)
+    const __m128d mm = _mm_set1_pd(m);
+    std::uint64_t mask = 0;
+    for (int k = 0; k < B / 2; ++k)
+      mask |= static_cast<std::uint64_t>(_mm_movemask_pd(_mm_cmpeq_pd(_mm_load_pd(b + 2 * k), mm))) << (2 * k);
+    return __builtin_ctzll(mask);
+#else
+    std::uint64_t mask = 0;
+    for (int k = 0; k < B; ++k) mask |= static_cast<std::uint64_t>(b[k] == m) << k;
+    return __builtin_ctzll(mask);
+#endif
+  }
+  // Store key t at position i of level 0 and climb while a block minimum changes; returns the old key.
+  // Level 1 also keeps, for every block of keys, the position of its minimum (the first one on ties),
+  // so the descent to the earliest slot ends there and never waits for a line of keys.
+  double set_tree(std::size_t i, double t) {
+    double* const base = store_.data();
+    const double old0 = base[i];
+    base[i] = t;
+    const std::size_t top = lv_.size() - 1;
+    if (top == 0) return old0;
+    std::size_t b = i / kB0;
+    const auto pos = static_cast<std::uint8_t>(i % kB0);
+    double& pm = base[lv_[1] + b];
+    std::uint8_t& pa = arg1_[b];
+    const double m = pm;
+    double nm;
+    if (t < m) {
+      nm = t;
+      pa = pos;
+    } else if (t == m) {
+      if (pos < pa) pa = pos;  // a tie: the minimum is unchanged, its first position may move down
+      return old0;
+    } else if (pos != pa) {
+      return old0;  // the minimum is held at another position
+    } else {
+      nm = block_min<kB0>(base + b * kB0);  // the minimum grew: rescan its block
+      pa = static_cast<std::uint8_t>(first_equal<kB0>(base + b * kB0, nm));
+      if (nm == m) return old0;
+    }
+    pm = nm;
+    double old = m;
+    t = nm;
+    i = b;
+    for (std::size_t l = 1; l < top; ++l) {
+      b = i / kB;
+      double* const k = base + lv_[l];
+      double& qm = base[lv_[l + 1] + b];
+      const double mm = qm;
+      if (t < mm) {
+        nm = t;
+      } else if (old != mm || t == mm) {
+        break;  // the block minimum did not change
+      } else {
+        nm = block_min<kB>(k + b * kB);
+        if (nm == mm) break;
+      }
+      qm = nm;
+      old = mm;
+      t = nm;
+      i = b;
+    }
+    return old0;
+  }
+  static void prefetch(const char* p) {
+#if defined(__x86_64__) || defined(__i386__)
+    // GCC 12 drops __builtin_prefetch in this loop (seen in the generated code); the instruction itself
+    // cannot be dropped. A prefetch never faults.
+    asm volatile("prefetcht0 %0" : : "m"(*p));
+#else
+    __builtin_prefetch(p);
+#endif
+  }
+  // Fetch ahead what the event in slot s will read (its part of the caller's array) and its line of keys.
+  void prefetch_slot(std::size_t s) const {
+    const double* const keys = store_.data() + (s - 1) / kB0 * kB0;  // its block of keys (a rescan reads it)
+    for (int k = 0; k < kB0; k += 8) prefetch(reinterpret_cast<const char*>(keys + k));
+    if (!pf_base_ || pf_count_ == 0) return;
+    const long first = static_cast<long>(s) + pf_lo_, last = static_cast<long>(s) + pf_hi_;
+    const std::size_t lo = first < 0 ? 0 : static_cast<std::size_t>(first);
+    const std::size_t hi = std::min(static_cast<std::size_t>(last < 0 ? 0 : last), pf_count_ - 1);
+    if (lo > hi) return;
+    const char* p = pf_base_ + lo * pf_stride_;
+    const char* const end = pf_base_ + (hi + 1) * pf_stride_;
+    for (p -= reinterpret_cast<std::uintptr_t>(p) & 63; p < end; p += 64) prefetch(p);
+  }
+  // The tree's search for the earliest slot (out of line: it keeps the linear path's code tight).
+  [[gnu::noinline]] void descend() {
+    const std::size_t top = lv_.size() - 1;
+    const double* const base = store_.data();
+    const double m = top == 0 ? block_min<kB0>(base) : block_min<kB>(base + lv_[top]);
+    rest_min_ = m;
+    if (m == kNever) {
+      rest_idx_ = 1;
+    } else {
+      std::size_t i = 0;
+      if (top == 0) {
+        i = first_equal<kB0>(base, m);
+      } else {
+        for (std::size_t l = top; l >= 2; --l) i = i * kB + first_equal<kB>(base + lv_[l] + i * kB, m);
+        prefetch(reinterpret_cast<const char*>(arg1_.data() + i * kB));
+        const std::size_t j = i * kB + first_equal<kB>(base + lv_[1] + i * kB, m);  // the block of keys
+        i = j * kB0 + arg1_[j];
+      }
+      prefetch_slot(i + 1);
+      rest_idx_ = static_cast<int>(i) + 1;
+    }
+    dirty_ = false;
+  }
   void refresh() {
+    if (!dirty_) return;
     if (!linear_) {
-      const int w = tree_[1];
-      rest_idx_ = w + 1;
-      rest_min_ = pad_[w];  // kNever when there are no other slots (pad_ has one kNever entry)
+      descend();
       return;
     }
-    if (!dirty_) return;
     // Branch-free scan: the position of the minimum is unpredictable.
     double best = kNever;
     int bi = 1;
@@ -132,13 +317,19 @@ class Scheduler {
     rest_idx_ = bi;
     dirty_ = false;
   }
-  int win(int a, int b) const { return pad_[b] < pad_[a] ? b : a; }
 
-  int n_ = 1, m_ = 0, p_ = 1;
+  int n_ = 1;
   bool linear_ = true;
-  std::vector<double> time_;  // key of every slot
-  std::vector<double> pad_;   // tree mode: keys of slots 1.. at leaves 0.., padded with kNever
-  std::vector<int> tree_;
+  std::vector<double> time_;  // linear: key of every slot; tree: slot 0 only
+  // Tree: level l has levels_[l] entries from store_[lv_[l]] (one allocation, level 0 at offset 0); level 0 holds the keys of
+  // slots 1.. at positions 0.., padded with kNever.
+  std::vector<double, BigAllocator<double>> store_;
+  std::vector<std::size_t> levels_;
+  std::vector<std::uint8_t, BigAllocator<std::uint8_t>> arg1_;  // tree: position of each block's minimum
+  std::vector<std::size_t> lv_;  // offset of every level in store_ (copies stay valid)
+  const char* pf_base_ = nullptr;
+  std::size_t pf_stride_ = 0, pf_count_ = 0;
+  int pf_lo_ = 0, pf_hi_ = 0;
   bool dirty_ = true;
   int rest_idx_ = 1;
   double rest_min_ = kNever;
