@@ -13,6 +13,19 @@ option(MICROBED_SANITIZE "Build with ASan+UBSan" OFF)
 option(MICROBED_FUZZ "Build libFuzzer targets (clang only)" OFF)
 option(MICROBED_WITH_RENDER "Build the OSMesa renderer" ON)
 option(MICROBED_WITH_TUI "Build the ncurses dashboard" ON)
+# Profile-guided optimisation of the event loop (src/engine.cpp only; docs/PERFORMANCE.md): GENERATE
+# builds it instrumented, a training run writes profiles to MICROBED_PGO_DIR, USE rebuilds with them.
+# scripts/build does all three for the release preset. Layout and branch decisions only: the same bits.
+set(MICROBED_PGO "OFF" CACHE STRING "Profile-guided optimisation of the engine: OFF, GENERATE or USE")
+set_property(CACHE MICROBED_PGO PROPERTY STRINGS OFF GENERATE USE)
+set(MICROBED_PGO_DIR "${CMAKE_BINARY_DIR}/pgo" CACHE PATH "Where the engine's profiles are written and read")
+if(NOT MICROBED_PGO MATCHES "^(OFF|GENERATE|USE)$")
+  message(FATAL_ERROR "MICROBED_PGO=${MICROBED_PGO}: must be OFF, GENERATE or USE")
+endif()
+if(NOT MICROBED_PGO STREQUAL "OFF" AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  message(WARNING "MICROBED_PGO=${MICROBED_PGO} is for GCC; ignored for ${CMAKE_CXX_COMPILER_ID}")
+  set(MICROBED_PGO "OFF")
+endif()
 
 if(MICROBED_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

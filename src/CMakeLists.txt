@@ -10,3 +10,15 @@ target_compile_definitions(microbed_core PUBLIC
 target_link_libraries(microbed_core
   PUBLIC nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
   PRIVATE fmt::fmt PkgConfig::TOMLPP PkgConfig::FFTW Eigen3::Eigen)
+
+# Profile-guided optimisation of the event loop (see the top-level CMakeLists.txt).
+if(MICROBED_PGO STREQUAL "GENERATE")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/engine.cpp PROPERTIES COMPILE_OPTIONS
+    "-fprofile-generate;-fprofile-update=single;-fprofile-dir=${MICROBED_PGO_DIR}")
+  target_link_options(microbed_core INTERFACE -fprofile-generate)
+elseif(MICROBED_PGO STREQUAL "USE")
+  # A profile older than an edit of engine.cpp is ignored for the functions that changed (no error);
+  # scripts/build always trains afresh.
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/engine.cpp PROPERTIES COMPILE_OPTIONS
+    "-fprofile-use;-fprofile-dir=${MICROBED_PGO_DIR};-fprofile-partial-training;-Wno-missing-profile;-Wno-coverage-mismatch")
+endif()

@@ -83,6 +83,8 @@ void Engine::reconfigure(const Params& p) {
   aw2_ = a0_ * omega_ * omega_;
   m_bound_ = g_ + aw2_;
   k3_ = aw2_ * omega_ / 6;
+  release_phase_ = p.gamma > 1 ? std::asin(1.0 / p.gamma) : kPi / 2;  // used only for Γ > 1
+  landing_phase_ = kPi - release_phase_;
   vc_ = p.vc();
   tc_ = p.tc;
   v_rest_ = 1e-9 * std::sqrt(g_ * kD);
@@ -311,7 +313,7 @@ bool Engine::base_decide(double t, double H, BaseProbe* pr) const {
   if (!(F > ftol || (dF >= 0 && !(ddF < 0 && dF < v_rest_)))) return true;  // a collision is due
   if (F <= ftol && ddF > 0 && p_.gamma > 1) {
     // Gap opening from contact (take-off): F stays > 0 while sin(ωt) > 1/Γ.
-    const double turn = next_phase_time_from(t, kPi - std::asin(1.0 / p_.gamma));
+    const double turn = next_phase_time_from(t, landing_phase_);
     if (turn > t) {
       pr->next = turn;
       return false;
@@ -356,7 +358,7 @@ void Engine::schedule_release() {
     sched_.set(kRelease, kNever);
     return;
   }
-  sched_.set(kRelease, next_phase_time(std::asin(1.0 / p_.gamma)));
+  sched_.set(kRelease, next_phase_time(release_phase_));
 }
 
 // The TC guard's test. Contact model `elastic`: the pure rule, t - t_last < t_c, and every flagged
@@ -594,7 +596,7 @@ void Engine::do_release(double t) {
   sched_.set(kRelease, kNever);
   for (int k = 0; k < nr; ++k) schedule_pair(k);
   // Rod 0 leaves with F = F' = F'' = 0: no root before the phase π - asin(1/Γ) (see the top of the file).
-  schedule_base_from(next_phase_time(kPi - std::asin(1.0 / p_.gamma)));
+  schedule_base_from(next_phase_time(landing_phase_));
 }
 
 EventKind Engine::step() {

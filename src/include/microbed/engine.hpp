@@ -213,6 +213,7 @@ class Engine {
 
   Params p_;
   double g_, a0_, omega_, period_, aw_, aw2_, m_bound_, vc_, tc_, v_rest_;
+  double release_phase_, landing_phase_;  // asin(1/Γ) and π - asin(1/Γ) (Γ > 1), rad
   double k3_;  // A0ω³/6: bound of the plate's Taylor remainder after the s² term, per s³
   bool merge_ = true;
   RestitutionLaw law_;
