@@ -163,7 +163,7 @@ class Scheduler {
       if (t != kNever) t -= dt;
     // The first position of each block's minimum, recomputed: the shift may have made keys equal.
     if (lv_.size() > 1)
-      for (std::size_t b = 0; b < arg1_.size(); ++b)
+      for (std::size_t b = 0; b < levels_[0] / kB0; ++b)  // the blocks of keys (level 1 has padding)
         arg1_[b] = static_cast<std::uint8_t>(first_equal<kB0>(store_.data() + b * kB0, store_[lv_[1] + b]));
     if (rest_min_ != kNever) rest_min_ -= dt;
     dirty_ = true;  // a shift can make two keys equal: the lowest slot of the minimum may change
