@@ -3,7 +3,7 @@
 //
 // State is kept lazily: each free rod stores a reference (z, v, t) and is evaluated at any time by
 // free flight; a collision touches only the rods involved and re-predicts at most four event slots
-// (O(log N) each in the tournament-tree scheduler). Rods resting on the plate (the "resting stack",
+// (O(log N) each in the block-minimum scheduler of long columns). Rods resting on the plate (the "resting stack",
 // rods 0..n_rest-1) ride the plate rigidly: see docs/MODEL.md and PHYSICS.md §1.
 //
 // Time is stored relative to an epoch that is a whole number of plate cycles; the epoch is moved
