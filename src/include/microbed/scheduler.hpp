@@ -86,9 +86,10 @@ class Scheduler {
     rest_min_ = kNever;
   }
   // Memory the caller will read for the event in slot s >= 1: elements s + lo .. s + hi of an array of
-  // `count` elements of `stride` bytes at `base`. The tree fetches it ahead (prefetch) for the block the
-  // earliest key lies in while it reads that block's keys, so the two cache misses of an event overlap.
-  // A hint only: nothing is read through it.
+  // `count` elements of `stride` bytes at `base`. The tree's search fetches it ahead (prefetch), with the
+  // slot's block of keys, as soon as it has found the earliest slot, so the event's cache misses overlap
+  // each other (and, with the engine's lookahead, the previous event's work). A hint only: nothing is
+  // read through it.
   void set_prefetch(const void* base, std::size_t stride, std::size_t count, int lo, int hi) {
     pf_base_ = static_cast<const char*>(base);
     pf_stride_ = stride;
