@@ -350,8 +350,12 @@ PlotSeries series(const std::string& name, const std::vector<double>& x, const s
                   const std::vector<double>& e = {}, const std::string& style = "linemarkers") {
   PlotSeries s;
   s.name = name;
+  // A histogram ("steps") keeps its empty bins (NaN, null in plots.json): the renderer takes each bin's
+  // width from its neighbours' centres, so dropping them would widen the bins around a gap (a delta peak
+  // of the CRC r PDF was drawn as a plateau 0.08 wide). Other styles drop points without a value.
+  const bool keep_gaps = style == "steps";
   for (std::size_t i = 0; i < x.size(); ++i)
-    if (std::isfinite(y[i])) {
+    if (keep_gaps || std::isfinite(y[i])) {
       s.x.push_back(x[i]);
       s.y.push_back(y[i]);
       if (!e.empty()) s.yerr.push_back(std::isfinite(e[i]) ? e[i] : 0.0);
