@@ -37,6 +37,18 @@ for f in figs:
                 if h in ("law", "curve") or v == "": continue
                 assert math.isfinite(float(v)), (f, name, h, v)
 # Content checks that hold for any statistics.
+# Fig. 3's histograms are drawn on the CSV's bin grid: every bin is in the plot, empty ones as null (dropping
+# them widened the bins around each gap into plateaus).
+f3rows = list(csv.DictReader(open(os.path.join(d, "fig3_r_pdf", "data.csv"))))
+p3 = [p for p in plots if p["png"].endswith(os.path.join("fig3_r_pdf", "plot.png"))]
+assert len(p3) == 1, [p["png"] for p in plots]
+for se in p3[0]["series"]:
+    assert se["style"] == "steps", se["style"]
+    assert len(se["x"]) == len(f3rows), (se["name"], len(se["x"]), len(f3rows))
+    col = "pdf_" + se["name"]
+    for y, r in zip(se["y"], f3rows):
+        v = float(r[col])
+        assert (y is None) == (v == 0), (se["name"], y, v)
 f5 = list(csv.DictReader(open(os.path.join(d, "fig5_6_vs_gamma", "data.csv"))))
 assert {r["law"] for r in f5} == {"vdrc", "crc"}
 assert all(float(r["lambda"]) > -1e-9 for r in f5 if r["lambda"])
