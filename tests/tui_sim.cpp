@@ -221,6 +221,15 @@ TEST_CASE("save: JSON and CSV of the current frame") {
   CHECK(j["params"]["gamma"] == 10.0);
   CHECK(j["params"]["law"] == "vdrc");
   CHECK(j["observables"]["lambda"].get<double>() == doctest::Approx(f->snap.lambda));
+  // τ_D f's error: the paired estimate and <E>'s alone, both saved; they are different estimates.
+  REQUIRE(!f->series.empty());
+  const double e_pair = j["observables"]["tau_d_f_err"].get<double>();
+  const double e_energy = j["observables"]["tau_d_f_err_from_energy"].get<double>();
+  CHECK(e_pair == doctest::Approx(f->series.back().tau_d_f_err));
+  CHECK(e_energy == doctest::Approx(f->series.back().tau_d_f_err_energy));
+  CHECK(e_pair > 0);
+  CHECK(e_energy > 0);
+  CHECK(e_pair != e_energy);
   CHECK(j["pdf_r"]["density"].size() == static_cast<size_t>(f->snap.r_hist.bins()));
   CHECK(j["state"]["z_m"].size() == 10);
   const std::string csv = io::read_file(dir / "t.csv");

@@ -50,7 +50,8 @@ std::string frame_json(const Frame& f) {
   j["observables"] = {{"lambda", num(s.lambda)}, {"lambda_err", num(s.lambda_err)},
                       {"zbar", num(s.zbar)},     {"zbar_err", num(s.zbar_err)},
                       {"tau_d_f", num(s.tau_d_f)},
-                      {"tau_d_f_err_from_energy", num(f.series.empty() ? NAN : f.series.back().tau_d_f_err)},
+                      {"tau_d_f_err", num(f.series.empty() ? NAN : f.series.back().tau_d_f_err)},
+                      {"tau_d_f_err_from_energy", num(f.series.empty() ? NAN : f.series.back().tau_d_f_err_energy)},
                       {"mean_energy", num(s.mean_energy)},
                       {"p_diss", num(f.p_diss)}};
   j["counters"] = {{"collisions", s.collisions}, {"tc_elastic", s.tc_elastic},

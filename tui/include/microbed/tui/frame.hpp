@@ -21,7 +21,9 @@ struct TraceSample {
 struct SeriesPoint {
   double t_cycles = 0;
   double lambda = 0, lambda_err = 0, zbar = 0, zbar_err = 0, tau_d_f = 0;
-  double tau_d_f_err = 0;  // from the batch-means error of <E> only (P_diss taken as exact)
+  // τ_D f's error from the paired batch means of <E> and P_diss (Measurement::tau_rel_err, as `microbed run`),
+  // falling back to <E>'s error alone while there are too few batches; and <E>'s error alone (P_diss exact).
+  double tau_d_f_err = 0, tau_d_f_err_energy = 0;
 };
 
 struct Frame {
