@@ -122,7 +122,7 @@ void Engine::resize_scheduler() {
   sched_.resize(kPair0 + std::max(0, p_.n - 1));
   // Pair slot 2 + k reads rods k-1 .. k+2 (the pair and the neighbours it re-predicts).
   sched_.set_prefetch(rods_.data(), sizeof(Rod), rods_.size(), -kPair0 - 1, -kPair0 + 2);
-  lookahead_ = allow_lookahead_ && !sched_.linear() && sched_.slots() >= kLookaheadMinSlots;
+  update_lookahead();
   la_score_ = 0;
 }
 

@@ -80,8 +80,7 @@ nlohmann::json RunResult::to_json() const {
     j["mean_energy_err"] = num(m.energy_err());
     j["power_diss_err"] = num(m.power_diss_err());
     // The error τ_D f had before P_diss's error was included (⟨E⟩'s error alone), for comparison.
-    j["tau_d_f_err_energy_only"] =
-        num(mean_energy != 0 ? std::fabs(tau_d_f) * m.energy_err() / std::fabs(mean_energy) : std::nan(""));
+    j["tau_d_f_err_energy_only"] = num(std::fabs(tau_d_f) * m.energy_rel_err());
     j["energy_diss_batch_correlation"] = num(m.energy_diss_correlation());
     j["v_out_of_range_fraction"] = num(m.v_out_of_range_fraction());
     j["v_min"] = num(m.v_min);
@@ -152,10 +151,9 @@ RunResult run_protocol(const Params& p, const RunOptions& opt) {
   // Error of τ_D f = ⟨E⟩/P_diss f from the batch means of E and of the dissipation rate per sample
   // interval, taken together per batch (ratio_rel_error: their correlation is kept). Fallback when
   // there are too few batches: the error of ⟨E⟩ alone.
-  const double rel = m->tau_rel_err();
-  res.tau_d_f_err = std::isfinite(rel) ? std::fabs(res.tau_d_f) * rel
-                    : res.mean_energy != 0 ? std::fabs(res.tau_d_f) * m->energy_err() / std::fabs(res.mean_energy)
-                                           : 0;
+  res.tau_d_f_err = std::isfinite(m->tau_rel_err()) || res.mean_energy != 0
+                        ? std::fabs(res.tau_d_f) * m->tau_rel_err_or_energy()
+                        : 0;
   const double nb = static_cast<double>(m->r_all.total);
   res.mean_r = nb > 0 ? m->sum_r / nb : std::nan("");
   res.mean_r_pair = m->n_pair ? m->sum_r_pair / m->n_pair : std::nan("");

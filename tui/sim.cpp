@@ -142,9 +142,8 @@ void Simulator::take_sample() {
     sp.zbar = m_->zbar();
     sp.zbar_err = m_->zbar_err();
     sp.tau_d_f = tau_d_f();
-    sp.tau_d_f_err_energy = m_->mean_energy() > 0 ? sp.tau_d_f * m_->energy_err() / m_->mean_energy() : kNaN;
-    const double rel = m_->tau_rel_err();
-    sp.tau_d_f_err = std::isfinite(rel) ? std::fabs(sp.tau_d_f) * rel : sp.tau_d_f_err_energy;
+    sp.tau_d_f_err_energy = std::fabs(sp.tau_d_f) * m_->energy_rel_err();
+    sp.tau_d_f_err = std::fabs(sp.tau_d_f) * m_->tau_rel_err_or_energy();
     series_.push_back(sp);
     if (series_.size() > opt_.series_len) {
       std::vector<SeriesPoint> kept;

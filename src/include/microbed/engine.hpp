@@ -122,7 +122,7 @@ class Engine {
   // bit either way (tests/core_scheduler_large.cpp).
   void set_lookahead(bool on) {
     allow_lookahead_ = on;
-    lookahead_ = on && !sched_.linear() && sched_.slots() >= kLookaheadMinSlots;
+    update_lookahead();
   }
   // Run every invariant check now; throws ValidationError with a description.
   void check_invariants() const;
@@ -203,6 +203,9 @@ class Engine {
   void dissolve(int lo, int hi, double t);  // break the bodies in [lo, hi] into free rods
   void rebase();
   void resize_scheduler();  // one slot per event of the current N (all kNever)
+  void update_lookahead() {
+    lookahead_ = allow_lookahead_ && !sched_.linear() && sched_.slots() >= kLookaheadMinSlots;
+  }
   void shift_epoch(std::int64_t cycles);  // move the time origin forward by whole cycles
   enum class Guard : std::uint8_t { None, Instant, Lasting };
   Guard guard(int i, double t) const;     // the TC guard's test for rod i at time t

@@ -2,6 +2,7 @@
 // Observers of a run: they see every collision and every sample and never change the state.
 // Measurement accumulates everything PHYSICS.md §3 defines over a measurement window, with error bars
 // from batch means (samples are correlated, so the naive standard error would be too small).
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -99,6 +100,15 @@ class Measurement : public CollisionObserver {
   // Relative error of τ_D = ⟨E⟩ / P_diss from the paired batches (ratio_rel_error), and the correlation
   // of ⟨E⟩ and P_diss between batches.
   double tau_rel_err() const { return ratio_rel_error(energy_paired_, diss_); }
+  // ⟨E⟩'s relative error alone (P_diss taken as exact; NaN when ⟨E⟩ = 0), and the relative error reported
+  // for τ_D f: tau_rel_err(), or ⟨E⟩'s alone while there are too few batches for the paired estimate.
+  double energy_rel_err() const {
+    return mean_energy() != 0 ? energy_err() / std::fabs(mean_energy()) : std::numeric_limits<double>::quiet_NaN();
+  }
+  double tau_rel_err_or_energy() const {
+    const double rel = tau_rel_err();
+    return std::isfinite(rel) ? rel : energy_rel_err();
+  }
   double energy_diss_correlation() const { return batch_correlation(energy_paired_, diss_); }
   // Fraction of the velocity samples outside the PDF's range (the extremes seen are v_min, v_max, m/s).
   double v_out_of_range_fraction() const;
