@@ -85,6 +85,14 @@ double ratio_rel_error(const BatchMean& num, const BatchMean& den) {
   return std::sqrt(s2 / static_cast<double>(nb)) / std::fabs(ma);
 }
 
+double correlation_error_factor(double batch_len, double tau) {
+  if (!(tau > 0) || !(batch_len > 0)) return 1.0;
+  const double x = batch_len / tau;
+  // 1 - (1 - e^{-x})/x, by its series for small x (no cancellation): x/2 - x²/6 + x³/24 - ...
+  const double f = x < 1e-3 ? x / 2 - x * x / 6 + x * x * x / 24 : 1 - (-std::expm1(-x)) / x;
+  return 1 / std::sqrt(f);
+}
+
 double batch_correlation(const BatchMean& x, const BatchMean& y) {
   if (!paired(x, y)) return std::nan("");
   const auto& a = x.batches();

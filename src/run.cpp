@@ -75,6 +75,8 @@ nlohmann::json RunResult::to_json() const {
   j["wall_s"] = num(wall_s);
   j["collisions_per_s"] = num(collisions_per_s);
   j["worst_ledger_error"] = num(worst_ledger_error);
+  j["batch_cycles"] = num(batch_cycles);
+  j["error_correlation_factor"] = num(error_correlation_factor);
   if (measurement) {
     const Measurement& m = *measurement;
     j["mean_energy_err"] = num(m.energy_err());
@@ -186,6 +188,18 @@ RunResult run_protocol(const Params& p, const RunOptions& opt) {
     res.warnings.push_back(fmt::format("{:.1f}% of the collisions ended in resting contact",
                                        100.0 * c.resting / c.collisions));
   if (c.collisions == 0) res.warnings.push_back("no collision during the measurement");
+  // Batch-means error bars assume batches longer than the correlation time; the column's state (E, λ,
+  // Z̄) relaxes over ~τ_D, which for near-elastic laws is longer than the batches of a paper-protocol run.
+  // (τ_D f's paired error has a second, opposite bias in short runs: docs/REPRODUCTION.md, "Per-run error".)
+  res.batch_cycles = static_cast<double>(m->energy_.batch_size()) / p.samples_per_cycle;
+  res.error_correlation_factor =
+      std::isfinite(res.tau_d_f) ? correlation_error_factor(res.batch_cycles, res.tau_d_f) : 1.0;
+  if (res.error_correlation_factor >= kErrorCorrelationWarn)
+    res.warnings.push_back(fmt::format(
+        "the error bars of λ and Z̄ are probably {:.1f}× too small (τ_D f's can be off either way): their "
+        "batches ({:.3g} cycles) are not much longer than τ_D f = {:.3g} cycles, over which the column's state "
+        "stays correlated; measure for ≥ {:.3g} cycles (--cycles), or use the scatter over seeds",
+        res.error_correlation_factor, res.batch_cycles, res.tau_d_f, 100 * res.tau_d_f));
   return res;
 }
 

@@ -118,6 +118,7 @@ if mount -t tmpfs -o size=64k tmpfs full 2>/dev/null; then
   mnt="$tmp/full"
   err=$("$bin" run --out full/r --n 10 --cycles 300 --warmup 200 --quiet 2>&1 >/dev/null)
   rc=$?
+  err=$(printf '%s' "$err" | grep -v ': warning: ')  # a run's physics warnings are not errors
   nl=$(printf '%s' "$err" | grep -c .)
   if [ $rc -eq 0 ]; then fail "full disk: run --out exited 0"
   elif core_signal $rc; then fail "full disk: run --out died with status $rc"

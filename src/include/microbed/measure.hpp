@@ -58,6 +58,14 @@ class BatchMean {
 // τ_D it is slightly conservative (the batches' dissipation rates hold ΔE/L terms that cancel in the
 // window: 1.07× the seed scatter at the paper's 5000 cycles, 1.23× at 1000; docs/REPRODUCTION.md).
 double ratio_rel_error(const BatchMean& num, const BatchMean& den);
+// How much too small a batch-means error is when the series stays correlated for a time tau, batches
+// having length batch_len (same unit): for an exponential autocorrelation e^{-t/tau}, the batches'
+// scatter captures the fraction f = 1 - (tau/L)(1 - e^{-L/tau}) of the variance of the mean, and the
+// error is too small by 1/sqrt(f) (1 for tau = 0; sqrt(2 tau / L) for L << tau). With tau = τ_D f this
+// is the run's estimate for λ, Z̄ and ⟨E⟩ (JSON error_correlation_factor): checked against the seed
+// scatter of 64 seeds, N = 10, CRC at 1e-4 g, Γ = 10 (docs/REPRODUCTION.md, "Per-run error"). Not for
+// τ_D f's paired error, which in short runs is too large instead (the batches' ΔE/L terms).
+double correlation_error_factor(double batch_len, double tau);
 // Correlation coefficient of the batch means of two series added in lockstep (NaN as above).
 double batch_correlation(const BatchMean& a, const BatchMean& b);
 

@@ -11,6 +11,9 @@
 
 namespace microbed {
 
+// A run warns when its error bars are estimated to be this many times too small (error_correlation_factor).
+inline constexpr double kErrorCorrelationWarn = 1.5;
+
 struct RunResult {
   Params params;
   double lambda = 0, lambda_err = 0, zbar = 0, zbar_err = 0, zcm_d = 0;
@@ -21,6 +24,9 @@ struct RunResult {
   double tc_elastic_fraction = 0, contact_time_fraction = 0;
   double sim_time_s = 0, wall_s = 0, collisions_per_s = 0;
   double worst_ledger_error = 0;
+  // Length of the batches behind the error bars (cycles), and the factor by which those error bars are
+  // estimated to be too small if the column's state stays correlated over τ_D f (correlation_error_factor).
+  double batch_cycles = 0, error_correlation_factor = 1;
   std::vector<std::string> warnings;  // e.g. the guard or the contact model dominates
   std::shared_ptr<Measurement> measurement;  // histograms, r sequence, time series
   nlohmann::json to_json() const;      // every field of `run --json`, with `params`
