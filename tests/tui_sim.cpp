@@ -230,6 +230,10 @@ TEST_CASE("save: JSON and CSV of the current frame") {
   CHECK(e_pair > 0);
   CHECK(e_energy > 0);
   CHECK(e_pair != e_energy);
+  // How many times λ's and Z̄'s error bars are probably too small (short batches against τ_D f): saved too.
+  const double factor = j["observables"]["error_correlation_factor"].get<double>();
+  CHECK(factor == doctest::Approx(f->series.back().err_factor));
+  CHECK(factor >= 1.0);
   CHECK(j["pdf_r"]["density"].size() == static_cast<size_t>(f->snap.r_hist.bins()));
   CHECK(j["state"]["z_m"].size() == 10);
   const std::string csv = io::read_file(dir / "t.csv");

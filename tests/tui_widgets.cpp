@@ -186,6 +186,22 @@ TEST_CASE("observables: labels with value and error, plot range") {
   CHECK(draw_series({}, 0, 6, 40, Style{false, false}).text().find("lambda = n/a") != std::string::npos);
 }
 
+TEST_CASE("series header: λ's and Z̄'s errors flagged while the batches are short against τ_D f") {
+  std::vector<SeriesPoint> s(3);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    s[k].t_cycles = static_cast<double>(k);
+    s[k].lambda = 4.7, s[k].lambda_err = 0.05, s[k].zbar = 2.2, s[k].zbar_err = 0.02, s[k].tau_d_f = 11;
+    s[k].tau_d_f_err = 0.4;
+  }
+  s.back().err_factor = 2.94;
+  const Style st{false, false};
+  CHECK(draw_series(s, 0, 6, 60, st).lines()[0].find("lambda = 4.7 +- 0.05 (err x2.9?)") != std::string::npos);
+  CHECK(draw_series(s, 1, 6, 60, st).lines()[0].find("(err x2.9?)") != std::string::npos);
+  CHECK(draw_series(s, 2, 6, 60, st).lines()[0].find("err x") == std::string::npos);  // not τ_D f's
+  s.back().err_factor = 1.2;  // below the warning threshold
+  CHECK(draw_series(s, 0, 6, 60, st).lines()[0].find("err x") == std::string::npos);
+}
+
 TEST_CASE("histogram: the v view range is symmetric, out to the farthest occupied bin, in twentieths") {
   Histogram h(-1.0, 1.0, 200);  // twentieths of the range: 0.1
   double lo = 0, hi = 0;

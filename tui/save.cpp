@@ -52,6 +52,7 @@ std::string frame_json(const Frame& f) {
                       {"tau_d_f", num(s.tau_d_f)},
                       {"tau_d_f_err", num(f.series.empty() ? NAN : f.series.back().tau_d_f_err)},
                       {"tau_d_f_err_from_energy", num(f.series.empty() ? NAN : f.series.back().tau_d_f_err_energy)},
+                      {"error_correlation_factor", num(f.series.empty() ? NAN : f.series.back().err_factor)},
                       {"mean_energy", num(s.mean_energy)},
                       {"p_diss", num(f.p_diss)}};
   j["counters"] = {{"collisions", s.collisions}, {"tc_elastic", s.tc_elastic},

@@ -24,6 +24,9 @@ struct SeriesPoint {
   // τ_D f's error from the paired batch means of <E> and P_diss (Measurement::tau_rel_err, as `microbed run`),
   // falling back to <E>'s error alone while there are too few batches; and <E>'s error alone (P_diss exact).
   double tau_d_f_err = 0, tau_d_f_err_energy = 0;
+  // How many times λ's and Z̄'s error bars are probably too small (correlation_error_factor of the batches'
+  // length against τ_D f; large early in a run, when the batches are short).
+  double err_factor = 1;
 };
 
 struct Frame {
