@@ -48,7 +48,7 @@ const OptSpec kOpts[] = {
     {"r-pdf", "FILE", "CSV PDF of r for law random (columns r_lo,r_hi,density or r,density)"},
     {"r-bins", "INT", "bins of the PDFs of r over [0,1] (default 200)"},
     {"v-bins", "INT", "bins of the PDF of v (default 500: 0.04 A0ω each over the automatic range)"},
-    {"v-range", "M/S", "PDF of v over ±v-range m/s; 0 = automatic ±10 A0ω (±10 sqrt(g d) if A0 = 0) (default 0)"},
+    {"v-range", "M/S", "PDF of v over ±v-range m/s, fixed; 0 = automatic: ±10 A0ω (±10 sqrt(g d) if A0 = 0), doubled as often as the velocities need (default 0)"},
 };
 
 bool known_option(const std::string& name) {

@@ -5,7 +5,20 @@
 
 namespace microbed {
 
+void Histogram::double_range() {
+  const int n = bins();
+  std::vector<double> c(counts.size(), 0.0);
+  for (int b = 0; b < n; ++b) c[static_cast<std::size_t>(n / 4 + b / 2)] += counts[static_cast<std::size_t>(b)];
+  counts = std::move(c);
+  const double mid = 0.5 * (lo + hi), half = hi - lo;
+  lo = mid - half;
+  hi = mid + half;
+  ++growth;
+}
+
 void Histogram::add(double x) {
+  if (growing && std::isfinite(x))
+    while ((x < lo || x > hi) && growth < kMaxGrowth) double_range();
   if (!(x >= lo)) {
     ++below;
     return;
@@ -118,8 +131,13 @@ Measurement::Measurement(const Params& p, bool keep_sequence, bool keep_series)
   r_all = Histogram(0, 1, p.r_bins);
   r_pair = Histogram(0, 1, p.r_bins);
   r_plate = Histogram(0, 1, p.r_bins);
-  const double vr = v_pdf_range(p);
-  v_hist = Histogram(-vr, vr, p.v_bins);
+  reset_v_hist();
+}
+
+void Measurement::reset_v_hist() {
+  const double vr = v_pdf_range(p_);
+  v_hist = Histogram(-vr, vr, p_.v_bins);
+  v_hist.set_growing(p_.v_range == 0);  // the automatic range widens as needed; a range the user set is kept
 }
 
 void Measurement::on_collision(const Collision& c) {
@@ -190,7 +208,7 @@ void Measurement::clear() {
   r_all.clear();
   r_pair.clear();
   r_plate.clear();
-  v_hist.clear();
+  reset_v_hist();
   r_sequence.clear();
   r_sequence_truncated = false;
   series.clear();

@@ -87,6 +87,8 @@ nlohmann::json RunResult::to_json() const {
     j["v_out_of_range_fraction"] = num(m.v_out_of_range_fraction());
     j["v_min"] = num(m.v_min);
     j["v_max"] = num(m.v_max);
+    // Half-width of the velocity PDF's final range (the automatic range grows to hold every velocity).
+    j["v_pdf_range_used"] = num(m.v_hist.hi);
   }
   j["warnings"] = warnings;
   j["params"] = params_to_json(params);

@@ -197,3 +197,31 @@ TEST_CASE("law random reproduces the PDF it draws from") {
   const double sd = 0.025;  // conservative per-draw spread
   CHECK(std::abs(mean_draws - mean) < 5 * sd / std::sqrt(draws));
 }
+
+TEST_CASE("PDFs of different seeds on one grid: widen matches a histogram that grew") {
+  Histogram a(-1.0, 1.0, 8), b(-1.0, 1.0, 8);
+  b.set_growing(true);
+  for (double x : {-0.8, -0.1, 0.2, 0.3, 0.7}) a.add(x), b.add(x);
+  b.add(3.5);  // b grows twice, to [-4, 4]
+  REQUIRE(b.growth == 2);
+  HistView va, vb;
+  for (auto* p : {&va, &vb}) {
+    const Histogram& h = p == &va ? a : b;
+    p->lo = h.lo, p->hi = h.hi, p->bins = h.bins(), p->total = h.total;
+    for (int k = 0; k < h.bins(); ++k) p->density.push_back(h.density(k));
+  }
+  CHECK(doublings_between(va, vb) == 2);
+  CHECK(doublings_between(vb, va) == -1);  // narrowing is not possible
+  const HistView w = widen(va, 2);
+  CHECK(w.lo == -4.0);
+  CHECK(w.hi == 4.0);
+  // Same counts per wide bin as b without its extra value: density · total · width.
+  for (int k = 0; k < 8; ++k) {
+    const double count_w = w.density[static_cast<std::size_t>(k)] * 5 * w.width();
+    const double count_b = b.counts[static_cast<std::size_t>(k)] - (k == 7 ? 1 : 0);
+    CHECK(count_w == doctest::Approx(count_b));
+  }
+  HistView shifted = va;
+  shifted.lo += 0.5, shifted.hi += 0.5;  // another centre
+  CHECK(doublings_between(shifted, vb) == -1);
+}

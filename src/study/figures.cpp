@@ -232,16 +232,26 @@ struct Pdf {
 };
 Pdf mean_pdf(const std::vector<const json*>& recs, const char* which) {
   Pdf p;
-  int n = 0;
+  // The seeds' PDFs on one grid: the widest range (an automatic velocity range grows as needed, so seeds can
+  // differ by doublings), the others widened to it; a PDF that cannot be put on it is left out.
+  std::vector<HistView> views;
   for (const json* r : recs) {
     if (!r->contains("pdf")) continue;
-    const HistView v = hist_view((*r)["pdf"][which]);
-    if (v.total == 0) continue;
+    HistView v = hist_view((*r)["pdf"][which]);
+    if (v.total > 0) views.push_back(std::move(v));
+  }
+  const HistView* widest = nullptr;
+  for (const auto& v : views)
+    if (!widest || v.hi - v.lo > widest->hi - widest->lo) widest = &v;
+  int n = 0;
+  for (const auto& v0 : views) {
+    const int k = doublings_between(v0, *widest);
+    if (k < 0) continue;
+    const HistView v = widen(v0, k);
     if (p.density.empty()) {
       p.density.assign(v.bins, 0.0);
       for (int b = 0; b <= v.bins; ++b) p.edges.push_back(v.edge(b));
     }
-    if (static_cast<int>(p.density.size()) != v.bins) continue;
     for (int b = 0; b < v.bins; ++b) p.density[b] += v.density[b];
     ++n;
   }

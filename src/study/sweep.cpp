@@ -332,6 +332,29 @@ HistView hist_view(const json& h) {
   return v;
 }
 
+HistView widen(const HistView& v, int doublings) {
+  HistView w = v;
+  for (int k = 0; k < doublings && w.bins % 4 == 0 && w.bins > 0; ++k) {
+    std::vector<double> d(w.density.size(), 0.0);
+    for (int b = 0; b < w.bins; ++b) d[static_cast<std::size_t>(w.bins / 4 + b / 2)] += 0.5 * w.density[static_cast<std::size_t>(b)];
+    w.density = std::move(d);
+    const double mid = 0.5 * (w.lo + w.hi), half = w.hi - w.lo;
+    w.lo = mid - half;
+    w.hi = mid + half;
+  }
+  return w;
+}
+
+int doublings_between(const HistView& v, const HistView& to) {
+  if (v.bins != to.bins || v.bins <= 0 || !(v.hi > v.lo) || !(to.hi > to.lo)) return -1;
+  const double scale = to.hi - to.lo;
+  if (std::fabs(0.5 * (v.lo + v.hi) - 0.5 * (to.lo + to.hi)) > 1e-9 * scale) return -1;
+  const double ratio = scale / (v.hi - v.lo);
+  const int k = static_cast<int>(std::lround(std::log2(ratio)));
+  if (k < 0 || std::fabs(ratio - std::ldexp(1.0, k)) > 1e-9 * ratio || (k > 0 && v.bins % 4 != 0)) return -1;
+  return k;
+}
+
 json run_point(const SweepPoint& pt, const RunOptions& opt) { return point_record(pt, run_protocol(pt.params, opt)); }
 
 namespace {

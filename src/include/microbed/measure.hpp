@@ -15,8 +15,16 @@ struct Histogram {
   double lo = 0, hi = 1;
   std::vector<double> counts;
   std::uint64_t total = 0, below = 0, above = 0;  // in-range total and out-of-range counts
+  // A growing histogram (set_growing): a value outside the range doubles it about its centre, merging
+  // neighbouring bins in pairs (the bin count stays, the bins widen), as often as needed up to kMaxGrowth
+  // doublings; nothing is lost. Needs a bin count divisible by 4 (the old bins fill the middle half).
+  static constexpr int kMaxGrowth = 16;
+  bool growing = false;
+  int growth = 0;  // doublings so far
   Histogram() = default;
   Histogram(double lo_, double hi_, int bins) : lo(lo_), hi(hi_), counts(bins, 0.0) {}
+  bool set_growing(bool on) { return growing = on && bins() % 4 == 0 && bins() > 0; }
+  void double_range();  // one doubling (also used to put two histograms on one grid)
   void add(double x);
   int bins() const { return static_cast<int>(counts.size()); }
   double width() const { return (hi - lo) / bins(); }
@@ -73,8 +81,11 @@ double batch_correlation(const BatchMean& a, const BatchMean& b);
 // sqrt(g d) on a still plate). The old ±4 A0ω cut the VDRC tail at 1e-4 g (0.2–0.3 % of the default run's
 // velocities are above +4 A0ω). Measured extremes over whole runs (paper protocol, seeds 1–4, Γ = 1.5 …
 // 50; N = 10 at g, 1e-2, 1e-3, 1e-4 g and N = 30 at g and 1e-4 g): CRC and VDRC −4.8 … +5.2 A0ω, the
-// Bizon law −8.4 … +9.45 A0ω (1e-4 g, Γ = 2, N = 10); nothing fell outside ±10 A0ω. Not a guarantee
-// elsewhere: Measurement::v_out_of_range_fraction (JSON v_out_of_range_fraction, v_min, v_max) says.
+// Bizon law −8.4 … +9.45 A0ω (1e-4 g, Γ = 2, N = 10); nothing fell outside ±10 A0ω. Near-elastic laws go
+// further (CRC r = 0.995: ±20 A0ω; r = 0.999: 59 % of the velocities beyond ±10 A0ω), so the automatic range
+// is a growing histogram: it doubles as often as needed (JSON v_pdf_range_used; bins widen). A range set
+// with --v-range stays fixed and Measurement::v_out_of_range_fraction (JSON v_out_of_range_fraction, v_min,
+// v_max) says what fell outside.
 inline constexpr double kVPdfAutoRange = 10.0;
 // Half-width of the velocity PDF's range actually used, m/s.
 double v_pdf_range(const Params& p);
@@ -133,6 +144,7 @@ class Measurement : public CollisionObserver {
   double v_min = std::numeric_limits<double>::infinity(), v_max = -std::numeric_limits<double>::infinity();
 
  private:
+  void reset_v_hist();  // empty, over the initial range (v_pdf_range), growing when that is automatic
   Params p_;
   bool keep_sequence_, keep_series_;
   std::vector<double> z_, v_;

@@ -85,6 +85,12 @@ struct HistView {
   double edge(int b) const { return lo + b * width(); }
 };
 HistView hist_view(const nlohmann::json& pdf_entry);
+// The same PDF over a range doubled `doublings` times about its centre, bins merged in pairs (as a growing
+// Histogram does); needs bins divisible by 4. Puts PDFs of one quantity whose automatic ranges grew by
+// different amounts (velocity PDFs of different seeds) on one grid.
+HistView widen(const HistView& v, int doublings);
+// How many doublings take v's range to `to`'s (same bin count and centre, width ratio a power of 2), or -1.
+int doublings_between(const HistView& v, const HistView& to);
 // run_protocol + the record above.
 nlohmann::json run_point(const SweepPoint& pt, const RunOptions& opt);
 // The record of an already computed result (used by run_point and by runners that post-process).

@@ -51,8 +51,8 @@ Grid draw_histogram(const Histogram& hgm, int h, int w, const Style& st, double 
 // The r range worth showing: from the lowest occupied bin (rounded down to 0.05) to 1.
 void r_view_range(const Histogram& hgm, double& lo, double& hi);
 // The v range worth showing: symmetric about 0, out to the farthest occupied bin edge rounded up to a
-// twentieth of the histogram's range (the automatic range is ±10 A0ω, wide enough for any law's tails,
-// so the occupied part would otherwise fill only the middle of the panel). Never wider than the histogram.
+// twentieth of the histogram's range (the automatic range starts at ±10 A0ω, wide enough for the paper's
+// laws' tails, so the occupied part would otherwise fill only the middle of the panel). Never wider than the histogram.
 void v_view_range(const Histogram& hgm, double& lo, double& hi);
 
 // The status line (exactly `w` cells).
