@@ -394,9 +394,14 @@ int figures_main(int argc, char** argv) {
       ->type_name("INT")
       ->check(cli::non_empty("an integer >= 0 (0 = all cores)"));
   app.add_flag("--quiet,-q", quiet, "no progress on stderr");
+  std::string gammas7;
+  auto* g7opt = app.add_option("--fig7-gammas", gammas7,
+                 "fig 7's Γ grid instead of the default (a list as in sweep: 1.5,2,3 or log:2:50:9); e.g. to add "
+                 "Γ = 1.5, which sets the plot's axis by one guard-dominated point (docs/REPRODUCTION.md)")
+      ->type_name("LIST");
   app.footer(R"(
 Full statistics: the paper's protocol (30000 collisions per rod warm-up, T = 5000 cycles, 10 samples per
-cycle), seeds 1-4 per point, Γ = 1.5 2 3 5 7 10 15 20 30 50 (figs 5, 6), Γ = 2 ... 50 (fig 7), CRC r grid
+cycle), seeds 1-4 per point, Γ = 1.5 2 3 5 7 10 15 20 30 50 (figs 5, 6), Γ = 2 ... 50 (fig 7; --fig7-gammas), CRC r grid
 1 - r = log:0.01:0.08:16,0.005,0.002,0.001 (docs/STUDY.md). --quick: 500 cycles, 3000 collisions per rod, seeds 1-2, Γ = 3 10 30.
 Every run is cached by its parameters in DIR/cache: a rerun or an interrupted run recomputes only what is
 missing. PNGs are written only when the executable has the renderer (see plots.json otherwise).)");
@@ -407,14 +412,27 @@ missing. PNGs are written only when the executable has the renderer (see plots.j
     using clock = std::chrono::steady_clock;
     const auto t0 = clock::now();
     if (jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0 (0 = all cores)", jobs));
-    const Config c = make_config(quick);
+    Config c = make_config(quick);
+    if (g7opt->count() > 0) {
+      std::vector<double> g7;
+      try {
+        g7 = parse_number_list(gammas7);
+      } catch (const std::exception& e) {
+        throw cli::UsageError(fmt::format("--fig7-gammas {}: {}", gammas7, e.what()));
+      }
+      for (double g : g7)
+        if (!(g > 0) || !std::isfinite(g))
+          throw cli::UsageError(fmt::format("--fig7-gammas {}: every Γ must be a finite number > 0 (got {})", gammas7, g));
+      if (g7.empty()) throw cli::UsageError(fmt::format("--fig7-gammas {}: needs at least one Γ", gammas7));
+      c.gammas7 = g7;
+    }
     Output o;
     o.dir = out;
     cli::usable_out_dir("--out", out);
     o.common = {{"quick", quick}, {"cycles", c.cycles}, {"warmup_collisions_per_rod", c.warmup},
                 {"samples_per_cycle", 10}, {"seeds", c.seeds}, {"r_bins", c.r_bins},
                 {"spectrum_cycles", c.spectrum_cycles}, {"max_wall_s_per_run", c.max_wall_s},
-                {"tc_s", Params{}.tc}, {"eps", 0.92}, {"a0_d", 1.0}};
+                {"tc_s", Params{}.tc}, {"eps", 0.92}, {"a0_d", 1.0}, {"fig7_gammas", c.gammas7}};
 
     // ---- Stage 1: every run that does not need another run's output.
     section = "Stage 1";

@@ -87,6 +87,10 @@ figures | --out f --jobs nan | --jobs
 figures | --out f --jobs '' | --jobs
 figures | --out f --jobs 1e999 | --jobs
 figures | --out f --jobs 99999999999999999999 | --jobs
+figures | --out f --fig7-gammas 0,2 | --fig7-gammas
+figures | --out f --fig7-gammas abc | --fig7-gammas
+figures | --out f --fig7-gammas -3 | --fig7-gammas
+figures | --out f --fig7-gammas '' | --fig7-gammas
 bench | --seconds 0 | --seconds
 bench | --seconds -1 | --seconds
 bench | --seconds abc | --seconds

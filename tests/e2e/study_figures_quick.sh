@@ -61,4 +61,26 @@ print("figures --quick outputs ok:", len(figs), "figures,", summary["runs"], "ru
 PY
 "$M" figures --quick --out "$W/fig" -j 2 2> "$W/again.log"
 grep -q "(0 computed" "$W/again.log" || { cat "$W/again.log" >&2; echo "FAIL: rerun recomputed runs" >&2; exit 1; }
+# Another fig 7 Γ grid (--fig7-gammas) on a copy of the cache: only the new Γ's runs are made, fig 7's table has
+# exactly the new grid's rows (both N), the rows shared with the default grid are unchanged, the other figures too.
+cp -r "$W/fig" "$W/fig7g"
+"$M" figures --quick --out "$W/fig7g" -j 2 --fig7-gammas 3,10 2> "$W/g7.log" || { cat "$W/g7.log" >&2; echo "FAIL: --fig7-gammas run" >&2; exit 1; }
+python3 - "$W" <<'PY'
+import csv, json, sys
+w = sys.argv[1]
+rows = lambda d: list(csv.DictReader(open(f"{w}/{d}/fig7_sim_exp_rand/data.csv")))
+new, old = rows("fig7g"), rows("fig")
+grid = sorted({float(r["gamma"]) for r in new})
+assert grid == [3.0, 10.0], grid
+assert len(new) == 2 * len(grid), len(new)
+shared = {(r["n"], r["gamma"]): r for r in old if float(r["gamma"]) == 10.0}
+for r in new:
+    if float(r["gamma"]) == 10.0:
+        assert r == shared[(r["n"], r["gamma"])], (r, shared[(r["n"], r["gamma"])])
+for f in ("fig5_6_vs_gamma", "bizon_vs_vdrc", "fig3_r_pdf", "fig4_v_pdf"):
+    assert open(f"{w}/fig7g/{f}/data.csv").read() == open(f"{w}/fig/{f}/data.csv").read(), f
+s = json.load(open(f"{w}/fig7g/summary.json"))
+assert s["statistics"]["fig7_gammas"] == [3, 10], s["statistics"]
+print("--fig7-gammas ok: grid", grid, "computed", s.get("runs_computed"))
+PY
 echo ok
