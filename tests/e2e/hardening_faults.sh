@@ -2,7 +2,7 @@
 # Faults (issue 7): kill -9 during `sweep --out` and `render frames --out` leaves no half-written file
 # visible (every visible file is complete; temporary names start with '.'); a full disk (a 64 KiB tmpfs)
 # makes `run --out` fail clearly (non-zero exit, one error line, no partial file, no temp file left);
-# SIGINT in run, sweep, figures --quick, render frames and explore (under tmux) exits cleanly: no
+# SIGINT in run, sweep, figures, render frames and explore (under tmux) exits cleanly: no
 # core-dumping signal, no temporary file left, and for explore the terminal restored.
 #
 # usage: hardening_faults.sh MICROBED_BINARY SOURCE_DIR
@@ -161,7 +161,8 @@ sigint() {  # label, delay, out dir to check, command...
 }
 sigint "run" 0.5 "run-out" "$bin" run --out run-out --n 10 --cycles 1e8 --quiet
 sigint "sweep" 0.8 "sweep-int" "$bin" sweep --out sweep-int --gamma 2:20:4 --n 3 --cycles 1e8 --warmup 300 -j 2 -q
-sigint "figures --quick" 1.5 "fig-int" "$bin" figures --quick --out fig-int -j 2 -q
+# figures at full statistics (~1.5 min): --quick finishes in ~1.5 s on this machine, too close to the delay.
+sigint "figures" 1.5 "fig-int" "$bin" figures --out fig-int -j 2 -q
 [ $has_render = 1 ] && sigint "render frames" 1.0 "frames-int" "$bin" render frames --out frames-int --frames 100000 --every 0.05 --size 320x180 --n 5
 
 if [ $has_tui = 1 ] && command -v tmux >/dev/null; then
