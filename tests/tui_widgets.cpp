@@ -198,6 +198,7 @@ TEST_CASE("series header: λ's and Z̄'s errors flagged while the batches are sh
   CHECK(draw_series(s, 0, 6, 60, st).lines()[0].find("lambda = 4.7 +- 0.05 (err x2.9?)") != std::string::npos);
   CHECK(draw_series(s, 1, 6, 60, st).lines()[0].find("(err x2.9?)") != std::string::npos);
   CHECK(draw_series(s, 2, 6, 60, st).lines()[0].find("err x") == std::string::npos);  // not τ_D f's
+  CHECK(draw_series(s, 0, 6, 60, Style{true, false}).text().find("(err ×2.9?)") != std::string::npos);
   s.back().err_factor = 1.2;  // below the warning threshold
   CHECK(draw_series(s, 0, 6, 60, st).lines()[0].find("err x") == std::string::npos);
 }

@@ -215,7 +215,7 @@ Grid draw_series(const std::vector<SeriesPoint>& series, int which, int h, int w
   // λ's and Z̄'s error bars while the batches are not much longer than τ_D f: probably this many times too
   // small (docs/TUI.md).
   if (which < 2 && std::isfinite(err) && !series.empty() && series.back().err_factor >= kErrorCorrelationWarn)
-    head += fmt::format(" (err x{:.1f}?)", series.back().err_factor);
+    head += fmt::format(" (err {}{:.1f}?)", st.utf8 ? "×" : "x", series.back().err_factor);
   g.put(0, 0, head, colour_of(which), true);
   if (h < 3) return g;
   // Plot area under the header with a left gutter for the y range.

@@ -24,7 +24,7 @@ struct Histogram {
   Histogram() = default;
   Histogram(double lo_, double hi_, int bins) : lo(lo_), hi(hi_), counts(bins, 0.0) {}
   bool set_growing(bool on) { return growing = on && bins() % 4 == 0 && bins() > 0; }
-  void double_range();  // one doubling (also used to put two histograms on one grid)
+  void double_range();  // one doubling (study::widen does the same to a stored PDF)
   void add(double x);
   int bins() const { return static_cast<int>(counts.size()); }
   double width() const { return (hi - lo) / bins(); }
