@@ -47,7 +47,7 @@ const OptSpec kOpts[] = {
     {"seed", "INT", "random seed: initial state and law random (default 1)"},
     {"r-pdf", "FILE", "CSV PDF of r for law random (columns r_lo,r_hi,density or r,density)"},
     {"r-bins", "INT", "bins of the PDFs of r over [0,1] (default 200)"},
-    {"v-bins", "INT", "bins of the PDF of v (default 500: 0.04 A0ω each over the automatic range)"},
+    {"v-bins", "INT", "bins of the PDF of v (default 500: 0.04 A0ω each over the automatic range; the automatic range grows only for a multiple of 4)"},
     {"v-range", "M/S", "PDF of v over ±v-range m/s, fixed; 0 = automatic: ±10 A0ω (±10 sqrt(g d) if A0 = 0), doubled as often as the velocities need (default 0)"},
 };
 
