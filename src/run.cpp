@@ -193,9 +193,8 @@ RunResult run_protocol(const Params& p, const RunOptions& opt) {
   // Batch-means error bars assume batches longer than the correlation time; the column's state (E, λ,
   // Z̄) relaxes over ~τ_D, which for near-elastic laws is longer than the batches of a paper-protocol run.
   // (τ_D f's paired error has a second, opposite bias in short runs: docs/REPRODUCTION.md, "Per-run error".)
-  res.batch_cycles = static_cast<double>(m->energy_.batch_size()) / p.samples_per_cycle;
-  res.error_correlation_factor =
-      std::isfinite(res.tau_d_f) ? correlation_error_factor(res.batch_cycles, res.tau_d_f) : 1.0;
+  res.batch_cycles = m->batch_cycles();
+  res.error_correlation_factor = m->error_correlation_factor(res.tau_d_f);
   if (res.error_correlation_factor >= kErrorCorrelationWarn)
     res.warnings.push_back(fmt::format(
         "the error bars of λ and Z̄ are probably {:.1f}× too small (τ_D f's can be off either way): their "

@@ -144,10 +144,7 @@ void Simulator::take_sample() {
     sp.tau_d_f = tau_d_f();
     sp.tau_d_f_err_energy = std::fabs(sp.tau_d_f) * m_->energy_rel_err();
     sp.tau_d_f_err = std::fabs(sp.tau_d_f) * m_->tau_rel_err_or_energy();
-    const double batch_cycles = static_cast<double>(m_->energy_.batch_size()) / std::max(e_->params().samples_per_cycle, 1);
-    sp.err_factor = std::isfinite(sp.tau_d_f) && m_->energy_.batches().size() >= 2
-                        ? correlation_error_factor(batch_cycles, sp.tau_d_f)
-                        : 1.0;
+    sp.err_factor = m_->error_correlation_factor(sp.tau_d_f);
     series_.push_back(sp);
     if (series_.size() > opt_.series_len) {
       std::vector<SeriesPoint> kept;

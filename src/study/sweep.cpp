@@ -333,15 +333,15 @@ HistView hist_view(const json& h) {
 }
 
 HistView widen(const HistView& v, int doublings) {
+  // Histogram's own doubling on the densities as weights; a density halves when its bin doubles.
+  Histogram h(v.lo, v.hi, v.bins);
+  h.counts = v.density;
+  for (int k = 0; k < doublings && h.bins() % 4 == 0 && h.bins() > 0; ++k) h.double_range();
   HistView w = v;
-  for (int k = 0; k < doublings && w.bins % 4 == 0 && w.bins > 0; ++k) {
-    std::vector<double> d(w.density.size(), 0.0);
-    for (int b = 0; b < w.bins; ++b) d[static_cast<std::size_t>(w.bins / 4 + b / 2)] += 0.5 * w.density[static_cast<std::size_t>(b)];
-    w.density = std::move(d);
-    const double mid = 0.5 * (w.lo + w.hi), half = w.hi - w.lo;
-    w.lo = mid - half;
-    w.hi = mid + half;
-  }
+  w.lo = h.lo;
+  w.hi = h.hi;
+  w.density = h.counts;
+  for (double& d : w.density) d = std::ldexp(d, -h.growth);
   return w;
 }
 

@@ -2,6 +2,7 @@
 // Observers of a run: they see every collision and every sample and never change the state.
 // Measurement accumulates everything PHYSICS.md §3 defines over a measurement window, with error bars
 // from batch means (samples are correlated, so the naive standard error would be too small).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -129,6 +130,16 @@ class Measurement : public CollisionObserver {
     return std::isfinite(rel) ? rel : energy_rel_err();
   }
   double energy_diss_correlation() const { return batch_correlation(energy_paired_, diss_); }
+  // Length of the batches behind the error bars (cycles), and how many times λ's and Z̄'s error bars are
+  // probably too small if the column's state stays correlated over τ_D f (correlation_error_factor; 1 while
+  // there are fewer than 2 batches or τ_D f is not finite).
+  double batch_cycles() const {
+    return static_cast<double>(energy_.batch_size()) / std::max(p_.samples_per_cycle, 1);
+  }
+  double error_correlation_factor(double tau_d_f) const {
+    return std::isfinite(tau_d_f) && energy_.batches().size() >= 2 ? correlation_error_factor(batch_cycles(), tau_d_f)
+                                                                    : 1.0;
+  }
   // Fraction of the velocity samples outside the PDF's range (the extremes seen are v_min, v_max, m/s).
   double v_out_of_range_fraction() const;
 
