@@ -64,6 +64,12 @@ RestitutionLaw::RestitutionLaw(const Params& p)
     : law_(p.law), rc_(p.r_c), eps_(p.eps), one_m_eps_(1.0 - p.eps), vc_(p.vc()), inv_vc_(1.0 / p.vc()),
       expo_(p.law == Law::Bizon ? 0.75 : 0.2) {
   if (p.law == Law::Random) pdf_ = PiecewisePdf(p.r_pdf_edges, p.r_pdf_density);
+  if (p.law == Law::Vdrc) {
+    // Rounded once from extended precision: (1-ε) vc^(-1/5) 2^((e-1023)/5).
+    w5_.resize(2048);
+    const long double scale = (1.0L - p.eps) / std::pow(static_cast<long double>(p.vc()), 0.2L);
+    for (int e = 0; e < 2048; ++e) w5_[e] = static_cast<double>(scale * std::pow(2.0L, (e - 1023) / 5.0L));
+  }
 }
 
 }  // namespace microbed

@@ -28,6 +28,34 @@ TEST_CASE("restitution laws match their definitions") {
   CHECK(mf(vc * (1 + 1e-12), rng) == doctest::Approx(0.92).epsilon(1e-9));  // continuous at v_c
 }
 
+TEST_CASE("VDRC law matches 1 - (1-eps)(v/vc)^(1/5) with std::pow to 1e-12 over the speeds that occur") {
+  // The law folds (1-ε) vc^(-1/5) into its fifth root's exponent table; compared with the definition
+  // evaluated by libm, log-uniform over 1e-12 vc .. vc and at every exponent's edges, for several ε.
+  Rng rng(11);
+  for (double eps : {0.5, 0.92, 0.999}) {
+    Params p;
+    p.law = Law::Vdrc;
+    p.eps = eps;
+    const double vc = p.vc();
+    RestitutionLaw law(p);
+    double worst = 0;
+    auto check = [&](double v) {
+      const double ref = 1 - (1 - eps) * std::pow(v / vc, 0.2);
+      worst = std::max(worst, std::fabs(law(v, rng) - ref) / ref);
+    };
+    for (int k = 0; k < 200'000; ++k) check(vc * std::pow(10.0, -12 * rng.uniform()));
+    for (int e = -40; std::ldexp(1.0, e) < vc; ++e) {  // the binary exponent's edges of v itself
+      check(std::ldexp(1.0, e));
+      check(std::nextafter(std::ldexp(1.0, e), 0.0));
+    }
+    CAPTURE(eps);
+    MESSAGE("worst relative error of the VDRC law, eps = " << eps << ": " << worst);
+    CHECK(worst < 1e-12);
+    CHECK(law(std::nextafter(vc, 0.0), rng) == doctest::Approx(eps).epsilon(1e-12));  // continuous at v_c
+    CHECK(law(1e-310, rng) == doctest::Approx(1.0).epsilon(1e-12));                 // subnormal speeds
+  }
+}
+
 TEST_CASE("law random reproduces the PDF it draws from") {
   Params p;
   p.law = Law::Random;

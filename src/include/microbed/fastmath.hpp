@@ -1,10 +1,13 @@
 #pragma once
 // Exact-enough elementary functions for the hot path of the restitution laws.
 //
-// root5(x) = x^(1/5) for the viscoelastic laws: x = m·2^e splits into 2^(e/5) (a 5-entry table times
-// an exact power of two) and m^(1/5) for m in [1,2): a 256-entry table at m_k = 1 + k/256 times
-// (m/m_k)^(1/5) = (1+δ)^(1/5), δ < 1/256, by its binomial series to δ⁵ (truncation < 1e-16).
-// Matches std::pow(x, 0.2) to a few ulp (tests check 1e-12 relative); about 4x cheaper than libm's pow.
+// root5(x) = x^(1/5) for the viscoelastic laws: x = m·2^e splits into 2^(e/5) (a table over the biased
+// exponent) and m^(1/5) for m in [1,2): with m_k = 1 + k/256 the top 8 bits of m (so h = m - m_k < 1/256 is
+// exact: m_k is m with its low 44 bits cleared), the Taylor polynomial of degree 5 in h around m_k, one
+// 64-byte table line of coefficients per k (truncation < 1e-16 relative). The path from x to the result is
+// a subtraction, Estrin's scheme and one multiplication: no division, no reciprocal table on the chain.
+// Matches std::pow(x, 0.2) to ~10 ulp (tests check 1e-12 relative); about 4x cheaper than libm's pow.
+// root5_scaled folds a constant factor into the exponent table (the VDRC law's (1-ε) vc^(-1/5)).
 //
 // sincos(x) for the plate phase: Cody–Waite reduction by π/2 (π/2 split in a 33-bit head, exact for
 // |k| < 2^20, and a 53-bit tail) and fdlibm's minimax kernels on [-π/4, π/4] (error < 1 ulp of the
@@ -18,43 +21,51 @@
 namespace microbed::fastmath {
 
 struct Root5Tables {
-  double inv[256], root[256], pow2_fifth[5];
+  // For m in [m_k, m_k + 1/256), m_k = 1 + k/256: m^(1/5) = sum_j c[k][j] h^j, h = m - m_k (exact), the Taylor
+  // coefficients c_j = binom(1/5, j) m_k^(1/5 - j) to j = 5. pow2e[e + 1023] = 2^(e/5) (e unbiased).
+  alignas(64) double c[256][8];  // one cache line per entry (6 used)
+  double pow2e[2048];
   Root5Tables() {
     for (int k = 0; k < 256; ++k) {
-      const double mk = 1.0 + k / 256.0;
-      inv[k] = 1.0 / mk;
-      root[k] = std::pow(mk, 0.2);
+      const long double mk = 1.0L + k / 256.0L;
+      long double b = 1.0L;  // binom(1/5, j)
+      for (int j = 0; j < 6; ++j) {
+        c[k][j] = static_cast<double>(b * std::pow(mk, 0.2L - j));
+        b = b * (0.2L - j) / (j + 1);
+      }
     }
-    for (int r = 0; r < 5; ++r) pow2_fifth[r] = std::pow(2.0, r / 5.0);
+    for (int e = -1023; e <= 1024; ++e) pow2e[e + 1023] = static_cast<double>(std::pow(2.0L, e / 5.0L));
   }
 };
 // Built once at start-up (namespace scope: no guard on the hot path).
 inline const Root5Tables kRoot5Tables{};
 inline const Root5Tables& root5_tables() { return kRoot5Tables; }
 
-inline double root5(double x) {
-  if (!(x >= 0x1p-1000) || !(x <= 0x1p1000)) return x == 0 ? 0.0 : std::pow(x, 0.2);
+// x^(1/5) times a scale that depends on the binary exponent only: P(h) · w[e], e the biased exponent of x.
+// With w = pow2e this is x^(1/5); a caller folds a constant factor c into w (w[e] = c · 2^((e-1023)/5)) to get
+// c · x^(1/5) for one rounding less and no multiplication on the path. x must be in [2^-1000, 2^1000].
+inline double root5_scaled(double x, const double* w) {
   const Root5Tables& T = kRoot5Tables;
   std::uint64_t bits;
   std::memcpy(&bits, &x, sizeof bits);
-  const int e = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
+  const int e = static_cast<int>(bits >> 52);  // biased exponent (x > 0)
   const std::uint64_t mbits = (bits & 0x000fffffffffffffULL) | 0x3ff0000000000000ULL;
-  double m;
+  const std::uint64_t kbits = mbits & 0xfffff00000000000ULL;  // m_k: m with its low 44 bits cleared
+  double m, mk;
   std::memcpy(&m, &mbits, sizeof m);
+  std::memcpy(&mk, &kbits, sizeof mk);
   const int k = static_cast<int>((mbits >> 44) & 0xff);
-  const double d = m * T.inv[k] - 1.0;
-  constexpr double a1 = 0.2, a2 = -0.08, a3 = 0.048, a4 = -0.0336, a5 = 0.025536;
-  // Estrin's scheme (independent pairs, then powers of d): half the dependent latency of Horner's.
-  const double d2 = d * d;
-  const double p = (1.0 + d * a1) + d2 * ((a2 + d * a3) + d2 * (a4 + d * a5));
-  const int q = (e >= 0) ? e / 5 : -((-e + 4) / 5);  // floor(e / 5)
-  const int rem = e - 5 * q;
-  double y = T.root[k] * T.pow2_fifth[rem] * p;
-  std::uint64_t ybits;
-  std::memcpy(&ybits, &y, sizeof ybits);
-  ybits += static_cast<std::uint64_t>(static_cast<std::int64_t>(q)) << 52;  // y · 2^q, no overflow here
-  std::memcpy(&y, &ybits, sizeof y);
-  return y;
+  const double h = m - mk;  // exact
+  const double* c = T.c[k];
+  // Estrin's scheme: independent pairs, then powers of h.
+  const double h2 = h * h, h4 = h2 * h2;
+  const double p = (c[0] + h * c[1]) + h2 * (c[2] + h * c[3]) + h4 * (c[4] + h * c[5]);
+  return p * w[e];
+}
+
+inline double root5(double x) {
+  if (!(x >= 0x1p-1000) || !(x <= 0x1p1000)) return x == 0 ? 0.0 : std::pow(x, 0.2);
+  return root5_scaled(x, kRoot5Tables.pow2e);
 }
 
 struct SinCos {

@@ -47,7 +47,11 @@ class RestitutionLaw {
     switch (law_) {
       case Law::Crc: return rc_;
       case Law::Vdrc:
-        return v < vc_ ? 1.0 - one_m_eps_ * fastmath::root5(v * inv_vc_) : eps_;
+        // 1 - (1-ε)(v/vc)^(1/5), the constant (1-ε) vc^(-1/5) folded into the root's exponent table (w5_):
+        // no multiplication before or after the root on the collision's path.
+        if (!(v < vc_)) return eps_;
+        return v >= 0x1p-1000 ? 1.0 - fastmath::root5_scaled(v, w5_.data())
+                              : 1.0 - one_m_eps_ * fastmath::root5(v * inv_vc_);
       case Law::Bizon: {
         if (!(v < vc_)) return eps_;
         const double s = std::sqrt(v * inv_vc_);
@@ -67,6 +71,7 @@ class RestitutionLaw {
   Law law_ = Law::Crc;
   double rc_ = 0.92, eps_ = 0.92, one_m_eps_ = 0.08, vc_ = 1, inv_vc_ = 1, expo_ = 0.2;
   PiecewisePdf pdf_;
+  std::vector<double> w5_;  // VDRC: (1-ε) vc^(-1/5) 2^((e-1023)/5) for every biased exponent e
 };
 
 }  // namespace microbed
