@@ -25,6 +25,12 @@
 //     Let s_j be the first root of F + F's + F''s²/2 = c with c = ftol/2 (the model stays above c on
 //     [0, s_j)). If A0ω³s_j³/6 <= c/2, then F >= c/2 > 0 on [t, t+s_j] and F(t+s_j) <= 3c/2 < ftol:
 //     the next probe is the root itself, where the plain bound would need a few more steps.
+//   - rising plate: while the plate rises (cos ωt > 0, the phase φ in (-π/2, π/2)), sin increases up to the
+//     phase π/2, so F'' = -g + A0ω² sin does not decrease there and F(t+s) >= F + F's + F''s²/2 exactly, for
+//     every s up to the time w of the phase π/2. A lower bound of w: θ/ω with θ = cos φ for φ in [0, π/2)
+//     (π/2 - φ >= sin(π/2 - φ) = cos φ) and θ = π/2 - sin φ for φ in (-π/2, 0) (|φ| >= |sin φ|). So the
+//     model's first root s_j at the level c (above), or θ/ω when it has none, capped at θ/ω, is a lower
+//     bound of the next root with F >= c > 0 up to it: no remainder term, whatever the step's length.
 //
 // The take-off after resting contact is the one point where F = F' = F'' = 0 and s* = 0. There we know
 // more: F'' > 0 while sin(ωt) > 1/Γ, so F > 0 until the phase π - asin(1/Γ); the search restarts there.
@@ -83,6 +89,7 @@ void Engine::reconfigure(const Params& p) {
   aw2_ = a0_ * omega_ * omega_;
   m_bound_ = g_ + aw2_;
   k3_ = aw2_ * omega_ / 6;
+  inv_omega_ = omega_ > 0 ? 1 / omega_ : 0;
   release_phase_ = p.gamma > 1 ? std::asin(1.0 / p.gamma) : kPi / 2;  // used only for Γ > 1
   landing_phase_ = kPi - release_phase_;
   vc_ = p.vc();
@@ -297,9 +304,11 @@ bool Engine::base_probe(double t, BaseProbe* pr) const {
   const double sphi = sc.s, cphi = sc.c;
   pr->zb = zb;
   pr->vb = vb;
-  const double F = pr->F = zb - (0.5 * kD + b * kD) - a0_ * sphi;
+  pr->sphi = sphi;
+  pr->cphi = cphi;
+  pr->F = zb - (0.5 * kD + b * kD) - a0_ * sphi;
   pr->V = aw_ * cphi;
-  const double dF = pr->dF = pr->vb - pr->V;
+  pr->dF = pr->vb - pr->V;
   pr->ddF = -g_ + aw2_ * sphi;
   return base_decide(t, H, pr);
 }
@@ -326,9 +335,14 @@ bool Engine::base_decide(double t, double H, BaseProbe* pr) const {
     const double c = 0.5 * ftol, fc = F - c;
     const double disc = dF * dF - 2 * ddF * fc;
     const double den = std::sqrt(std::max(disc, 0.0)) - dF;
-    if (disc >= 0 && den > 0) {
-      const double sj = 2 * fc / den;
-      if (k3_ * sj * sj * sj <= 0.5 * c) s = std::max(s, sj);
+    const bool has_root = disc >= 0 && den > 0;
+    const double sj = has_root ? 2 * fc / den : kNever;
+    if (has_root && k3_ * sj * sj * sj <= 0.5 * c) {
+      s = std::max(s, sj);
+    } else if (pr->V > 0) {
+      // Rising plate (top of the file): the model is a lower bound of F up to the phase π/2.
+      const double w = (pr->sphi >= 0 ? pr->cphi : 0.5 * kPi - pr->sphi) * inv_omega_;
+      s = std::max(s, std::min(sj, w));
     }
   }
   pr->next = t + s;

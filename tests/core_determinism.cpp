@@ -44,8 +44,9 @@ TEST_CASE("determinism hash of the reference run") {
   // Reference: paper default, seed 1, 1e5 collisions, this machine (x86-64, g++ 12, -O2/-O3 without
   // -ffast-math; the sanitizer build computes the same bits).
   // Changed in session 6 (docs/PERFORMANCE.md, "Sixth round"): the fifth root without a division rounds r
-  // differently (1e-16 relative: other trajectories from there on).
-  constexpr std::uint64_t kReferenceHash = 3439427991953149960ULL;
+  // differently (1e-16 relative: other trajectories from there on; hash 3439427991953149960), then the
+  // rising-plate bound of the plate search takes other steps, so roots are found at other points within ftol.
+  constexpr std::uint64_t kReferenceHash = 8747875766590671658ULL;
   const std::uint64_t h = run_hash(1);
   MESSAGE("determinism hash: " << h);
   CHECK(h == kReferenceHash);

@@ -187,6 +187,7 @@ class Engine {
   // pr->next is a guaranteed lower bound of the next root (see the top of engine.cpp).
   struct BaseProbe {
     double zb, vb, V, F, dF, ddF;  // rod position, velocity, base velocity; gap and its derivatives
+    double sphi, cphi;             // sin and cos of the plate phase (set by the probes that evaluate it)
     double next;                // when no collision is due: lower bound of the next root
   };
   // Height of rod b (the lowest free rod, at zb) above the highest point its base ever reaches.
@@ -218,6 +219,7 @@ class Engine {
   double g_, a0_, omega_, period_, aw_, aw2_, m_bound_, vc_, tc_, v_rest_;
   double release_phase_, landing_phase_;  // asin(1/Γ) and π - asin(1/Γ) (Γ > 1), rad
   double k3_;  // A0ω³/6: bound of the plate's Taylor remainder after the s² term, per s³
+  double inv_omega_ = 0;  // 1/ω (0 for a still plate)
   bool merge_ = true;
   RestitutionLaw law_;
   Rng rng_;
