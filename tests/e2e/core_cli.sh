@@ -96,5 +96,26 @@ b=$("$bin" run --cycles 30 --warmup 200 --json --quiet | python3 -c 'import json
 "$bin" run --n 50 --gamma 1.5 --g-scale 1e-4 --law vdrc --cycles 200 --warmup 300 --json --quiet >"$tmp/h.json" 2>"$tmp/herr" || { echo "FAIL: hard regime"; fail=1; }
 grep -q "warning" "$tmp/herr" || { echo "FAIL: no warning in the hard regime"; fail=1; }
 python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert "contact_time_fraction" in d and d["tc_elastic"] > 0' "$tmp/h.json" || fail=1
+# microbed bench --json: the contract of issue 6 (one JSON object, a `cases` list with these keys), and
+# --repeat's segments (their collisions add up to the case's, each rate positive, median inside the range).
+"$bin" bench --json --case n30 --seconds 0.05 --repeat 3 >"$tmp/b.json" 2>"$tmp/berr" || { echo "FAIL: bench --json"; cat "$tmp/berr"; fail=1; }
+python3 - "$tmp/b.json" <<'PY' || fail=1
+import json, sys
+txt = open(sys.argv[1]).read()
+assert txt.strip().count("\n") == 0, "more than one line of JSON"
+cases = json.loads(txt)["cases"]
+assert [c["name"] for c in cases] == ["n30"], [c["name"] for c in cases]
+c = cases[0]
+for k in "name n law gamma g_scale collisions wall_s collisions_per_s segments segment_collisions_per_s collisions_per_s_median collisions_per_s_min collisions_per_s_max".split():
+    assert k in c, k
+assert c["n"] == 30 and c["law"] == "vdrc" and c["gamma"] == 50 and c["g_scale"] == 1e-4, c
+assert c["segments"] == 3 and len(c["segment_collisions_per_s"]) == 3, c
+assert all(r > 0 for r in c["segment_collisions_per_s"]), c
+assert c["collisions_per_s_min"] <= c["collisions_per_s_median"] <= c["collisions_per_s_max"], c
+assert c["wall_s"] >= 3 * 0.05 and c["collisions"] > 0, c
+assert abs(c["collisions_per_s"] - c["collisions"] / c["wall_s"]) <= 1e-9 * c["collisions_per_s"], c
+PY
+"$bin" bench --case crc --seconds 0.05 --repeat 2 >"$tmp/b.txt" || { echo "FAIL: bench table"; fail=1; }
+grep -q "median" "$tmp/b.txt" && grep -q "^crc-g " "$tmp/b.txt" || { echo "FAIL: bench table with --repeat"; cat "$tmp/b.txt"; fail=1; }
 [ $fail -eq 0 ] && echo "core_cli: all passed"
 exit $fail

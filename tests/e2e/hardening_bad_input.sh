@@ -99,6 +99,10 @@ bench | --seconds inf | --seconds
 bench | --seconds '' | --seconds
 bench | --seconds 1e999 | --seconds
 bench | --case no-such-case --seconds 0.01 | --case
+bench | --repeat 0 --seconds 0.01 | --repeat
+bench | --repeat 1.5 --seconds 0.01 | --repeat
+bench | --repeat abc --seconds 0.01 | --repeat
+bench | --repeat 5000 --seconds 0.01 | --repeat
 nosuchcommand |  | nosuchcommand
 ROWS
   if [ $has_render = 1 ]; then
