@@ -176,11 +176,19 @@ class Scheduler {
   template <int B>
   static double block_min(const double* b) {
 #if defined(__SSE2__)
-    __m128d m[B / 2];
-    for (int k = 0; k < B / 2; ++k) m[k] = _mm_load_pd(b + 2 * k);
-    for (int w = B / 4; w >= 1; w /= 2)
-      for (int k = 0; k < w; ++k) m[k] = _mm_min_pd(m[k], m[k + w]);
-    return _mm_cvtsd_f64(_mm_min_sd(m[0], _mm_unpackhi_pd(m[0], m[0])));
+    // Four accumulators loaded straight from the block (an array of vectors here made GCC copy a block of 32
+    // keys to the stack with `rep movsq` and reduce it in a loop: 16 % of the tree's time at N = 10^6).
+    static_assert(B % 8 == 0);
+    __m128d m0 = _mm_load_pd(b), m1 = _mm_load_pd(b + 2), m2 = _mm_load_pd(b + 4), m3 = _mm_load_pd(b + 6);
+#pragma GCC unroll 4
+    for (int k = 8; k < B; k += 8) {
+      m0 = _mm_min_pd(m0, _mm_load_pd(b + k));
+      m1 = _mm_min_pd(m1, _mm_load_pd(b + k + 2));
+      m2 = _mm_min_pd(m2, _mm_load_pd(b + k + 4));
+      m3 = _mm_min_pd(m3, _mm_load_pd(b + k + 6));
+    }
+    m0 = _mm_min_pd(_mm_min_pd(m0, m1), _mm_min_pd(m2, m3));
+    return _mm_cvtsd_f64(_mm_min_sd(m0, _mm_unpackhi_pd(m0, m0)));
 #else
     double m = b[0];
     for (int k = 1; k < B; ++k) m = b[k] < m ? b[k] : m;
