@@ -18,10 +18,10 @@ Params one_rod(double gamma, double gs) {
   p.tc = 0;
   return p;
 }
-// First plate collision time (s) from a free rod at (z, v) at t = 0, or -1 if none within `horizon_s`.
-double first_hit(const Params& p, double z, double v, double horizon_s) {
+// First plate collision time (s) from a free rod at (z, v) at time t0 (s), or -1 if none up to `horizon_s`.
+double first_hit_from(const Params& p, double t0, double z, double v, double horizon_s) {
   Engine e(p);
-  e.set_state(0.0, {z}, {v});
+  e.set_state(t0 / p.period(), {z}, {v});
   for (int k = 0; k < 10'000'000; ++k) {
     const EventKind kind = e.step();
     if (e.time_s() > horizon_s) return -1;
@@ -30,9 +30,13 @@ double first_hit(const Params& p, double z, double v, double horizon_s) {
   }
   return -2;
 }
-double F(const Params& p, double z, double v, double t) {
-  return z + v * t - 0.5 * p.g() * t * t - 0.5 * kD - p.a0_m() * std::sin(p.omega() * t);
+double first_hit(const Params& p, double z, double v, double horizon_s) { return first_hit_from(p, 0.0, z, v, horizon_s); }
+// The gap at time t of a rod that was free at (z, v) at time t0.
+double F_from(const Params& p, double t0, double z, double v, double t) {
+  const double s = t - t0;
+  return z + v * s - 0.5 * p.g() * s * s - 0.5 * kD - p.a0_m() * std::sin(p.omega() * t);
 }
+double F(const Params& p, double z, double v, double t) { return F_from(p, 0.0, z, v, t); }
 }  // namespace
 
 TEST_CASE("grazing: a trajectory that just touches the plate is found, a near miss is not") {
@@ -111,24 +115,6 @@ TEST_CASE("random cases: the search finds the first root a dense scan finds") {
 // to the phase π/2, so the search takes long model steps there. Starts inside the plate's band at random
 // phases (most of them rising), against a dense scan; and grazing trajectories that touch the plate while
 // it rises, at microgravity, where the model steps are longest.
-namespace {
-double F_from(const Params& p, double t0, double z, double v, double t) {
-  const double s = t - t0;
-  return z + v * s - 0.5 * p.g() * s * s - 0.5 * kD - p.a0_m() * std::sin(p.omega() * t);
-}
-double first_hit_from(const Params& p, double t0, double z, double v, double horizon_s) {
-  Engine e(p);
-  e.set_state(t0 / p.period(), {z}, {v});
-  for (int k = 0; k < 10'000'000; ++k) {
-    const EventKind kind = e.step();
-    if (e.time_s() > horizon_s) return -1;
-    if (kind == EventKind::Plate) return e.time_s();
-    if (kind == EventKind::None) return -1;
-  }
-  return -2;
-}
-}  // namespace
-
 TEST_CASE("rising plate: starts inside the band at random phases find the first root a dense scan finds") {
   Rng rng(2026);
   int checked = 0, rising = 0;
