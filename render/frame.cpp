@@ -249,7 +249,7 @@ void Renderer::column(const Snapshot& s, const FrameOptions& opt, Image& out) {
              num_text(p.freq(), 4) + " Hz",
          th.fg);
     line("law " + detail::law_text(p), th.fg);
-    line("N = " + std::to_string(p.n) + "     A₀ = " + num_text(p.a0, 3) + " d     t_c = " + sci_text(p.tc, 2) +
+    line("N = " + std::to_string(p.n) + "     A₀ = " + num_text(p.a0, 3) + " d     t_c = " + sci_text(p.tc_s(), 2) +
              " s     seed " + std::to_string(p.seed),
          th.fg);
     if (s.samples > 0 && std::isfinite(s.lambda)) {

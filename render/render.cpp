@@ -37,7 +37,7 @@ std::map<std::string, std::string> param_chunks(const Params& p) {
   t["microbed.params"] = params_to_json(p).dump();
   char buf[256];
   std::snprintf(buf, sizeof buf, "N=%d law=%s gamma=%g g_scale=%g a0=%g d eps=%g r_c=%g tc=%g s seed=%llu", p.n,
-                std::string(law_name(p.law)).c_str(), p.gamma, p.g_scale, p.a0, p.eps, p.r_c, p.tc,
+                std::string(law_name(p.law)).c_str(), p.gamma, p.g_scale, p.a0, p.eps, p.r_c, p.tc_s(),
                 static_cast<unsigned long long>(p.seed));
   t["Description"] = buf;
   return t;

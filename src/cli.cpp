@@ -42,8 +42,14 @@ const OptSpec kOpts[] = {
     {"cycles", "CYCLES", "measurement length T in plate cycles (default 5000)"},
     {"warmup", "COLL", "warm-up in collisions per rod (default 30000)"},
     {"samples-per-cycle", "INT", "samples per plate cycle (default 10)"},
-    {"tc", "S", "TC-model contact duration t_c in s; 0 disables the guard (default 1e-5)"},
-    {"contact", "MODEL", "contact model for TC-flagged collisions: merge (rigid clusters, resting) or elastic (pure TC) (default merge)"},
+    {"tc", "S", "TC-model contact duration t_c in s, fixed; 0 disables the guard (default: scaled with the column's time unit, 1e-5 s · sqrt(1e-4 g0 / g): 1e-5 s at 1e-4 g, 1e-7 s at g)"},
+    {"contact", "MODEL", "contact model for TC-flagged collisions: lasting (elastic as pure TC; a lasting contact, a chain of flagged collisions spanning --lasting-span t_c, merges or rests), merge (every flagged collision merges or rests), elastic (pure TC) (default lasting)"},
+    {"lasting-span", "K", "contact model lasting: a rod's chain of collisions, each within t_c of the previous, is a lasting contact once it spans K t_c (default 8)"},
+    {"lasting-rate", "R", "contact model lasting: engaged only while the column collides more than R times per rod per plate cycle (pure TC below; default 3e4)"},
+    {"lasting-off-rate", "R", "contact model lasting: disengaged again once the rate falls below R collisions per rod per cycle (default 30)"},
+    {"lasting-count", "INT", "contact model lasting: ... or once it holds INT collisions (default 32; 256 = never)"},
+    {"resting", "RULE", "resting rule on the plate: tc (a landing whose rebound would return within t_c rests) or off (only zero-speed landings rest) (default tc)"},
+    {"fast-math", "on|off", "fast sin/cos of the plate and fifth root of the laws; off = libm (an ablation switch; default on)"},
     {"seed", "INT", "random seed: initial state and law random (default 1)"},
     {"r-pdf", "FILE", "CSV PDF of r for law random (columns r_lo,r_hi,density or r,density)"},
     {"r-bins", "INT", "bins of the PDFs of r over [0,1] (default 200)"},
@@ -122,9 +128,25 @@ void apply_option(Params& p, const std::string& name, const std::string& v) {
     if (!l) throw UsageError(fmt::format("--law '{}': allowed: crc, vdrc, bizon, mcnamara-falcon, random", v));
     p.law = *l;
   } else if (name == "contact") {
-    if (v == "merge") p.contact = Contact::Merge;
-    else if (v == "elastic") p.contact = Contact::Elastic;
-    else throw UsageError(fmt::format("--contact '{}': allowed: merge, elastic", v));
+    const auto c = parse_contact(v);
+    if (!c) throw UsageError(fmt::format("--contact '{}': allowed: lasting, merge, elastic", v));
+    p.contact = *c;
+  } else if (name == "resting") {
+    if (v == "tc") p.resting = Resting::Tc;
+    else if (v == "off") p.resting = Resting::Off;
+    else throw UsageError(fmt::format("--resting '{}': allowed: tc, off", v));
+  } else if (name == "fast-math") {
+    if (v == "on" || v == "true" || v == "1") p.fast_math = true;
+    else if (v == "off" || v == "false" || v == "0") p.fast_math = false;
+    else throw UsageError(fmt::format("--fast-math '{}': allowed: on, off", v));
+  } else if (name == "lasting-rate") {
+    p.lasting_rate = parse_double(name, v);
+  } else if (name == "lasting-off-rate") {
+    p.lasting_off_rate = parse_double(name, v);
+  } else if (name == "lasting-count") {
+    p.lasting_count = static_cast<int>(parse_int(name, v, 1, 256));
+  } else if (name == "lasting-span") {
+    p.lasting_span = parse_double(name, v);
   } else if (name == "r") p.r_c = parse_double(name, v);
   else if (name == "eps") p.eps = parse_double(name, v);
   else if (name == "vc") p.v_c = parse_double(name, v);
@@ -134,7 +156,11 @@ void apply_option(Params& p, const std::string& name, const std::string& v) {
   else if (name == "cycles") p.cycles = parse_double(name, v);
   else if (name == "warmup") p.warmup = parse_double(name, v);
   else if (name == "samples-per-cycle") p.samples_per_cycle = static_cast<int>(parse_int(name, v, -1'000'000'000LL, 1'000'000'000LL));
-  else if (name == "tc") p.tc = parse_double(name, v);
+  else if (name == "tc") {
+    const double x = parse_double(name, v);
+    if (x < 0 || x > 1) throw UsageError(fmt::format("--tc {}: t_c must be in [0, 1] s (0 turns the guard off)", v));
+    p.set_tc(x);
+  }
   else if (name == "seed") {
     if (!v.empty() && v[0] == '-') throw UsageError(fmt::format("--seed {}: must be an integer >= 0", v));
     std::uint64_t x = 0;

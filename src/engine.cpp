@@ -93,9 +93,17 @@ void Engine::reconfigure(const Params& p) {
   release_phase_ = p.gamma > 1 ? std::asin(1.0 / p.gamma) : kPi / 2;  // used only for Γ > 1
   landing_phase_ = kPi - release_phase_;
   vc_ = p.vc();
-  tc_ = p.tc;
+  tc_ = p.tc_s();
   v_rest_ = 1e-9 * std::sqrt(g_ * kD);
-  merge_ = p.contact == Contact::Merge;
+  contact_ = p.contact;
+  lasting_span_ = static_cast<float>(p.lasting_span);
+  inv_tc_ = tc_ > 0 ? 1 / tc_ : 0;
+  lasting_count_ = p.lasting_count;
+  lasting_rate_ = p.lasting_rate;
+  lasting_off_rate_ = p.lasting_off_rate;
+  lasting_on_ = false;
+  rest_tc_ = p.resting == Resting::Tc;
+  fast_trig_ = p.fast_math;
   law_ = RestitutionLaw(p);
   if (!keep) {
     reset(p.seed);
@@ -183,6 +191,8 @@ void Engine::set_state(double t_cycles, const std::vector<double>& z, const std:
 
 void Engine::reset_counters() {
   c_ = Counters{};
+  win_t0_ = now_;
+  win_c0_ = 0;
   rest_since_ = now_;
   e_start_ = energy();
   for (int k = 0; k < n_rest_; ++k) e_join_[k] = rod_energy(k, now_);
@@ -191,11 +201,16 @@ void Engine::reset_counters() {
 
 // ---- kinematics -------------------------------------------------------------------------------
 
-// The plate's phase functions use fastmath::sincos everywhere (the search, the collisions, the resting
-// stack and the validating mode see the same plate to the last bit).
-double Engine::plate_z_at(double t) const { return a0_ * fastmath::sincos(omega_ * t).s; }
-double Engine::plate_v_at(double t) const { return aw_ * fastmath::sincos(omega_ * t).c; }
-double Engine::plate_a_at(double t) const { return -aw2_ * fastmath::sincos(omega_ * t).s; }
+// The plate's phase functions use one sincos everywhere (the search, the collisions, the resting stack and
+// the validating mode see the same plate to the last bit): fastmath's, or libm's with --fast-math off.
+inline fastmath::SinCos Engine::plate_sincos(double ph) const {
+  if (fast_trig_) [[likely]]
+    return fastmath::sincos(ph);
+  return fastmath::SinCos{std::sin(ph), std::cos(ph)};
+}
+double Engine::plate_z_at(double t) const { return a0_ * plate_sincos(omega_ * t).s; }
+double Engine::plate_v_at(double t) const { return aw_ * plate_sincos(omega_ * t).c; }
+double Engine::plate_a_at(double t) const { return -aw2_ * plate_sincos(omega_ * t).s; }
 
 double Engine::zat(int i, double t) const {
   if (i < n_rest_) return plate_z_at(t) + 0.5 * kD + i * kD;
@@ -300,7 +315,7 @@ bool Engine::base_probe(double t, BaseProbe* pr) const {
     return false;
   }
   const double ph = omega_ * t;
-  const auto sc = fastmath::sincos(ph);
+  const auto sc = plate_sincos(ph);
   const double sphi = sc.s, cphi = sc.c;
   pr->zb = zb;
   pr->vb = vb;
@@ -375,26 +390,56 @@ void Engine::schedule_release() {
   sched_.set(kRelease, next_phase_time(release_phase_));
 }
 
-// The TC guard's test. Contact model `elastic`: the pure rule, t - t_last < t_c, and every flagged
-// collision is elastic. Contact model `merge`: a collision within t_c of an earlier one (a lasting
-// contact) merges or rests the bodies; at one instant, an impact propagating through touching rods is not
-// a lasting contact: a rod's first two collisions at that instant (hit from one side, passing the impulse
-// on) are ordinary, a third and later ones are elastic (the TC rule: a finite number of elastic
-// collisions ends the cascade, where inelastic ones could collapse in zero time).
+// The TC guard's test for rod i at time t (a collision within t_c of the rod's previous one is flagged).
+//  elastic: the pure rule: every flagged collision is elastic.
+//  lasting: pure TC (flagged collisions elastic) while the column collides at a rate pure TC gets through
+//           (lasting_window). Above that rate, a rod's contact is lasting when its chain of collisions, each
+//           within t_c of its previous one, spans lasting_span · t_c or holds lasting_count collisions (a
+//           rattling cluster, a rod chattering on its base); a flagged collision then merges the bodies or
+//           rests the body on a pushing base.
+//  merge:   every flagged collision is a lasting contact, except that at one instant an impact propagating
+//           through touching rods is not: a rod's first two collisions at that instant (hit from one side,
+//           passing the impulse on) are ordinary, a third and later ones are elastic (the TC rule: a finite
+//           number of elastic collisions ends the cascade, where inelastic ones could collapse in zero time).
 Engine::Guard Engine::guard(int i, double t) const {
-  if (!(t - rods_[i].t_last < tc_)) return Guard::None;
-  if (!merge_) return Guard::Instant;  // pure TC: elastic
-  if (t == rods_[i].t_last) return rods_[i].same < 2 ? Guard::None : Guard::Instant;
-  return Guard::Lasting;
+  const Rod& r = rods_[i];
+  if (!(t - r.t_last < tc_)) return Guard::None;
+  switch (contact_) {
+    case Contact::Elastic: return Guard::Instant;
+    case Contact::Lasting:
+      if (!lasting_on_) return Guard::Instant;
+      return r.span + static_cast<float>((t - r.t_last) * inv_tc_) >= lasting_span_ || r.chain + 1 >= lasting_count_
+                 ? Guard::Lasting
+                 : Guard::Instant;
+    case Contact::Merge:
+      if (t == r.t_last) return r.same < 2 ? Guard::None : Guard::Instant;
+      return Guard::Lasting;
+  }
+  return Guard::Instant;
 }
 
 inline void Engine::touch(int i, double t) {
-  if (t == rods_[i].t_last) {
-    if (rods_[i].same < 255) ++rods_[i].same;
+  Rod& r = rods_[i];
+  const double dt = t - r.t_last;
+  const bool flagged = dt < tc_;
+  r.span = flagged ? r.span + static_cast<float>(dt * inv_tc_) : 0.0f;
+  r.chain = flagged ? static_cast<std::uint8_t>(r.chain + (r.chain < 255)) : 0;
+  if (t == r.t_last) {
+    if (r.same < 255) ++r.same;
   } else {
-    rods_[i].t_last = t;
-    rods_[i].same = 1;
+    r.t_last = t;
+    r.same = 1;
   }
+}
+
+void Engine::lasting_window(double t) {
+  const double span = t - win_t0_;
+  if (!(span >= period_)) return;
+  const double rate = static_cast<double>(c_.collisions - win_c0_) * period_ / (span * p_.n);
+  if (lasting_on_) c_.lasting_time_s += span;
+  lasting_on_ = lasting_on_ ? rate > lasting_off_rate_ : rate > lasting_rate_;
+  win_t0_ = t;
+  win_c0_ = c_.collisions;
 }
 
 inline double Engine::restitution(double v_rel, double t, int a, int b, bool& tc, bool& lasting) {
@@ -403,6 +448,7 @@ inline double Engine::restitution(double v_rel, double t, int a, int b, bool& tc
     tc = lasting = false;
     return law_(v_rel, rng_);
   }
+  if (contact_ == Contact::Lasting) lasting_window(t);
   const Guard ga = guard(a, t), gb = b >= 0 ? guard(b, t) : Guard::None;
   const Guard gm = ga > gb ? ga : gb;
   tc = gm != Guard::None;
@@ -441,9 +487,9 @@ EventKind Engine::do_base(double t) {
   bool tc = false, lasting = false;
   const double r = restitution(u, t, b, b - 1, tc, lasting);
   const double u_out = r * u;
-  // Resting contact: the base pushes (F'' < 0) and either the rebound would return within t_c, or the
-  // guard flags a lasting contact (contact model `merge`).
-  const bool rest = ddF < 0 && (u_out < v_rest_ || 2 * u_out < -ddF * tc_ || lasting);
+  // Resting contact: the base pushes (F'' < 0) and either the rebound is below the round-off floor, or it
+  // would return within t_c (resting rule tc), or the guard flags a lasting contact.
+  const bool rest = ddF < 0 && (u_out < v_rest_ || (rest_tc_ && 2 * u_out < -ddF * tc_) || lasting);
   const EventKind kind = b == 0 ? EventKind::Plate : EventKind::Stack;
   ++c_.collisions;
   ++(b == 0 ? c_.plate : c_.stack);
@@ -469,6 +515,7 @@ EventKind Engine::do_base(double t) {
     }
     c_.w_plate_net += e_after - e_before;
     c_.d_plate += 0.5 * (top - b + 1) * u * u;
+    c_.d_rest += 0.5 * (top - b + 1) * u * u;
     // Pairs inside the body were bonded (never); (top, top+1) is now the base event of rod top+1.
     if (top + 1 < p_.n) sched_.set(kPair0 + top, kNever);
     if (b == 0) schedule_release();
@@ -488,7 +535,9 @@ EventKind Engine::do_base(double t) {
     // by ordinary collisions at zero gap.
     const double v_new = V + u_out;
     c_.w_plate_net += 0.5 * (v_new * v_new - vb * vb);
-    c_.d_plate += 0.5 * (u * u - u_out * u_out);
+    const double d = 0.5 * (u * u - u_out * u_out);
+    c_.d_plate += d;
+    if (b > 0) c_.d_stack += d;
     if (top > b) dissolve(b, top, t);
     set_free(b, t, zb, v_new);
     // Only (b, b+1) changes: the other rods of the former body keep equal velocities (never), and
@@ -554,7 +603,9 @@ void Engine::do_pair(int k, double t) {
     const double vm = (ma * vi + mb * vj) / (ma + mb);
     for (int q = lo; q <= hi; ++q) set_free(q, t, zat(q, t), vm);  // exactly equal velocities
     for (int q = lo; q < hi; ++q) rods_[q].bond = 1;
-    c_.d_pair += 0.5 * (ma * mb / (ma + mb)) * delta * delta;
+    const double d = 0.5 * (ma * mb / (ma + mb)) * delta * delta;
+    c_.d_pair += d;
+    c_.d_merge += d;
     r = 0;
     // One body lo..hi with a new velocity: only its outer pairs change; (i, j) is now bonded.
     sched_.set(kPair0 + k, kNever);
@@ -679,6 +730,7 @@ void Engine::shift_epoch(std::int64_t cycles) {
   for (auto& r : rods_) r.t -= shift;
   for (auto& r : rods_) r.t_last -= shift;
   rest_since_ -= shift;
+  win_t0_ -= shift;
   now_ -= shift;
   last_event_t_ -= shift;
   sched_.shift(shift);

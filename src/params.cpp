@@ -22,6 +22,39 @@ std::optional<Law> parse_law(std::string_view s) {
   return std::nullopt;
 }
 
+std::string_view contact_name(Contact c) {
+  switch (c) {
+    case Contact::Lasting: return "lasting";
+    case Contact::Merge: return "merge";
+    case Contact::Elastic: return "elastic";
+  }
+  return "?";
+}
+
+std::optional<Contact> parse_contact(std::string_view s) {
+  for (Contact c : kAllContacts)
+    if (contact_name(c) == s) return c;
+  return std::nullopt;
+}
+
+std::string_view tc_rule_name(TcRule r) {
+  switch (r) {
+    case TcRule::Scaled: return "scaled";
+    case TcRule::Fixed: return "fixed";
+    case TcRule::Off: return "off";
+  }
+  return "?";
+}
+
+double Params::tc_s() const {
+  switch (tc_rule) {
+    case TcRule::Scaled: return kTcRef * std::sqrt(1e-4 / g_scale);  // kTcRef · sqrt(1e-4 g0 / g)
+    case TcRule::Fixed: return tc;
+    case TcRule::Off: return 0;
+  }
+  return 0;
+}
+
 double Params::omega() const {
   // A0 = 0 is a still plate: Γ then only sets the cycle length, as if A0 were d.
   const double a = a0 > 0 ? a0_m() : kD;
@@ -47,7 +80,16 @@ std::vector<std::string> Params::validate_all() const {
     e.push_back(fmt::format("--warmup {}: the warm-up must be in [0, 1e9] collisions per rod", warmup));
   if (samples_per_cycle < 1 || samples_per_cycle > 100000)
     e.push_back(fmt::format("--samples-per-cycle {}: must be an integer in 1..100000", samples_per_cycle));
-  if (!fin(tc) || tc < 0 || tc > 1e3) e.push_back(fmt::format("--tc {}: t_c must be in [0, 1000] s", tc));
+  if (tc_rule == TcRule::Fixed && (!fin(tc) || tc <= 0 || tc > 1))
+    e.push_back(fmt::format("--tc {}: t_c must be in [0, 1] s (0 turns the guard off)", tc));
+  if (!fin(lasting_span) || lasting_span <= 0 || lasting_span > 1e6)
+    e.push_back(fmt::format("--lasting-span {}: must be in (0, 1e6] (units of t_c)", lasting_span));
+  if (!fin(lasting_rate) || lasting_rate < 0 || lasting_rate > 1e12)
+    e.push_back(fmt::format("--lasting-rate {}: must be in [0, 1e12] collisions per rod per cycle", lasting_rate));
+  if (!fin(lasting_off_rate) || lasting_off_rate < 0 || lasting_off_rate > lasting_rate)
+    e.push_back(fmt::format("--lasting-off-rate {}: must be in [0, --lasting-rate]", lasting_off_rate));
+  if (lasting_count < 1 || lasting_count > 256)
+    e.push_back(fmt::format("--lasting-count {}: must be an integer in 1..256", lasting_count));
   if (r_bins < 1 || r_bins > 1000000) e.push_back(fmt::format("--r-bins {}: must be in 1..1000000", r_bins));
   if (v_bins < 1 || v_bins > 1000000) e.push_back(fmt::format("--v-bins {}: must be in 1..1000000", v_bins));
   if (!fin(v_range) || v_range < 0 || v_range > 1e3)

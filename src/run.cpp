@@ -20,9 +20,18 @@ nlohmann::json params_to_json(const Params& p) {
   j["cycles"] = p.cycles;
   j["warmup"] = p.warmup;
   j["samples_per_cycle"] = p.samples_per_cycle;
-  j["tc"] = p.tc;
+  j["tc"] = p.tc_s();  // the t_c in force, s
+  j["tc_rule"] = std::string(tc_rule_name(p.tc_rule));
   j["seed"] = p.seed;
-  j["contact"] = p.contact == Contact::Merge ? "merge" : "elastic";
+  j["contact"] = std::string(contact_name(p.contact));
+  if (p.contact == Contact::Lasting) {
+    j["lasting_span"] = p.lasting_span;
+    j["lasting_count"] = p.lasting_count;
+    j["lasting_rate"] = p.lasting_rate;
+    j["lasting_off_rate"] = p.lasting_off_rate;
+  }
+  j["resting"] = p.resting == Resting::Tc ? "tc" : "off";
+  j["fast_math"] = p.fast_math;
   if (!p.r_pdf.empty()) j["r_pdf"] = p.r_pdf;
   if (p.law == Law::Random) j["r_pdf_bins"] = p.r_pdf_density.size();
   j["r_bins"] = p.r_bins;
@@ -69,6 +78,11 @@ nlohmann::json RunResult::to_json() const {
   j["resting_events"] = resting_events;
   j["merges"] = merges;
   j["contact_time_fraction"] = num(contact_time_fraction);
+  j["guard_dissipation_fraction"] = num(guard_dissipation_fraction);
+  j["lasting_engaged_fraction"] = num(lasting_engaged_fraction);
+  j["dissipation_merge"] = num(d_merge);
+  j["dissipation_rest"] = num(d_rest);
+  j["dissipation_stack"] = num(d_stack);
   j["samples"] = samples;
   j["warmup_collisions"] = warmup_collisions;
   j["sim_time_s"] = num(sim_time_s);
@@ -176,12 +190,24 @@ RunResult run_protocol(const Params& p, const RunOptions& opt) {
   res.wall_s = wall();
   res.collisions_per_s = res.wall_s > 0 ? (warm_coll + c.collisions) / res.wall_s : 0;
   res.worst_ledger_error = e.worst_ledger_error();
+  const double d_total = c.d_pair + c.d_plate;
+  res.lasting_engaged_fraction = std::min(1.0, c.lasting_time_s / t_meas);
+  res.d_merge = c.d_merge;
+  res.d_rest = c.d_rest;
+  res.d_stack = c.d_stack;
+  res.guard_dissipation_fraction = d_total > 0 ? (c.d_merge + c.d_rest + c.d_stack) / d_total : 0;
+  if (res.guard_dissipation_fraction > 0.05)
+    res.warnings.push_back(fmt::format(
+        "{:.1f}% of the dissipated energy went through the contact model (merges {:.1f}%, landings that came to "
+        "rest {:.1f}%, bounces on the resting stack {:.1f}%; contact model {}, t_c = {:.3g} s): the result is "
+        "partly the contact model's, not the restitution law's",
+        100 * res.guard_dissipation_fraction, 100 * c.d_merge / d_total, 100 * c.d_rest / d_total,
+        100 * c.d_stack / d_total, contact_name(p.contact), p.tc_s()));
   if (res.tc_elastic_fraction > 0.2)
     res.warnings.push_back(fmt::format(
-        "{:.1f}% of the collisions came within t_c = {} s of the previous one (the TC guard's case; contact "
-        "model {}: {}): the result is set by the guard and the contact model, not by the restitution law",
-        100 * res.tc_elastic_fraction, p.tc, p.contact == Contact::Merge ? "merge" : "elastic",
-        p.contact == Contact::Merge ? "merged into clusters or rested on the plate" : "made elastic"));
+        "{:.1f}% of the collisions came within t_c = {:.3g} s of the previous one (the TC guard's case; contact "
+        "model {}): the result is set by the guard, not by the restitution law",
+        100 * res.tc_elastic_fraction, p.tc_s(), contact_name(p.contact)));
   if (res.contact_time_fraction > 0.2)
     res.warnings.push_back(fmt::format(
         "rods spent {:.1f}% of the time in resting contact on the plate: the contact model sets much of the result",

@@ -40,8 +40,9 @@ Progress stderr_progress(const std::string& label) {
 
 void print_summary(std::FILE* out, const RunResult& r) {
   const Params& p = r.params;
-  fmt::print(out, "microbed run: N = {}, law {}, Γ = {}, g = {} g0, A0 = {} d, t_c = {} s, seed {}\n", p.n,
-             law_name(p.law), p.gamma, p.g_scale, p.a0, p.tc, p.seed);
+  fmt::print(out, "microbed run: N = {}, law {}, Γ = {}, g = {} g0, A0 = {} d, t_c = {:.3g} s ({}), contact {}, seed {}\n",
+             p.n, law_name(p.law), p.gamma, p.g_scale, p.a0, p.tc_s(), tc_rule_name(p.tc_rule),
+             contact_name(p.contact), p.seed);
   fmt::print(out, "  f = {:.6g} Hz, ω = {:.6g} rad/s, A0ω = {:.4g} m/s, v_c = {:.4g} m/s, A0Γ = {:.4g} m\n", p.freq(),
              p.omega(), p.a0_m() * p.omega(), p.vc(), p.a0_gamma());
   fmt::print(out, "  protocol: warm-up {} collisions, then {} cycles, {} samples\n", r.warmup_collisions, p.cycles,
@@ -54,8 +55,10 @@ void print_summary(std::FILE* out, const RunResult& r) {
   fmt::print(out, "  collisions {} (pair {}, plate {}, on resting stack {}), TC-elastic {:.2f}%, resting {}\n",
              r.collisions, r.pair_collisions, r.plate_collisions, r.stack_collisions, 100 * r.tc_elastic_fraction,
              r.resting_events);
-  fmt::print(out, "  contact time {:.2f}% of rod-time; {:.3g} s simulated in {:.3g} s wall ({:.3g} collisions/s)\n",
-             100 * r.contact_time_fraction, r.sim_time_s, r.wall_s, r.collisions_per_s);
+  fmt::print(out, "  merges {}, contact time {:.2f}% of rod-time, contact-model share of the dissipation {:.2f}%\n",
+             r.merges, 100 * r.contact_time_fraction, 100 * r.guard_dissipation_fraction);
+  fmt::print(out, "  {:.3g} s simulated in {:.3g} s wall ({:.3g} collisions/s)\n", r.sim_time_s, r.wall_s,
+             r.collisions_per_s);
 }
 
 int run_main(int argc, char** argv) {

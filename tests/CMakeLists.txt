@@ -14,7 +14,8 @@ function(microbed_test_exe name pattern)
   add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp ${srcs})
   target_link_libraries(${name} PRIVATE microbed::core doctest::doctest fmt::fmt ${ARGN})
   target_compile_definitions(${name} PRIVATE
-    MICROBED_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}" MICROBED_EXE="$<TARGET_FILE:microbed>")
+    MICROBED_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}" MICROBED_EXE="$<TARGET_FILE:microbed>"
+    $<$<BOOL:${MICROBED_SANITIZE}>:MICROBED_SANITIZED=1>)
   add_dependencies(${name} microbed)
   doctest_discover_tests(${name} PROPERTIES TIMEOUT 900)
 endfunction()

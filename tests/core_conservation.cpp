@@ -15,7 +15,7 @@ TEST_CASE("r = 1 and a still plate: energy conserved to round-off over 1e6 colli
   p.r_c = 1.0;
   p.a0 = 0;  // still plate
   p.g_scale = 1;
-  p.tc = 0;
+  p.set_tc(0);
   p.contact = Contact::Elastic;
   Engine e(p);
   const double e0 = e.energy();

@@ -16,8 +16,7 @@ std::uint64_t fnv(std::uint64_t h, const void* data, size_t n) {
   for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ULL;
   return h;
 }
-std::uint64_t run_hash(std::uint64_t seed) {
-  Params p;  // the paper's default case
+std::uint64_t run_hash(std::uint64_t seed, Params p = Params{}) {  // default: the paper's default case
   p.seed = seed;
   Engine e(p);
   e.advance_collisions(100000);
@@ -46,10 +45,35 @@ TEST_CASE("determinism hash of the reference run") {
   // Changed in session 6 (docs/PERFORMANCE.md, "Sixth round"): the fifth root without a division rounds r
   // differently (1e-16 relative: other trajectories from there on; hash 3439427991953149960), then the
   // rising-plate bound of the plate search takes other steps, so roots are found at other points within ftol.
+  // The scaled t_c and the contact model lasting left it unchanged: at 1e-4 g the scaled t_c is the old fixed
+  // 1e-5 s, and in these 1e5 collisions no collision came within t_c of another, so no contact model acted.
+  // Their change shows at g (below).
   constexpr std::uint64_t kReferenceHash = 8747875766590671658ULL;
   const std::uint64_t h = run_hash(1);
   MESSAGE("determinism hash: " << h);
   CHECK(h == kReferenceHash);
+}
+
+TEST_CASE("determinism hash at g (CRC, N = 30, Gamma = 2): the scaled t_c and contact model lasting") {
+  // A dense column at g, where the guard acts. Its hash changed when t_c became scaled with the time unit
+  // (1e-7 s at g, was 1e-5 s) and the default contact model became lasting (was merge): the old default,
+  // rebuilt from the options, must give another run.
+  Params p;
+  p.n = 30;
+  p.law = Law::Crc;
+  p.gamma = 2;
+  p.g_scale = 1;
+  constexpr std::uint64_t kReferenceHashAtG = 6016898545185199468ULL;
+  const std::uint64_t h = run_hash(1, p);
+  MESSAGE("determinism hash at g: " << h);
+  CHECK(h == kReferenceHashAtG);
+  Params old = p;
+  old.contact = Contact::Merge;
+  old.set_tc(1e-5);
+  CHECK(run_hash(1, old) != h);
+  Params elastic = p;
+  elastic.contact = Contact::Elastic;
+  CHECK(run_hash(1, elastic) == h);  // the default acts as pure TC here (never engaged)
 }
 
 TEST_CASE("scheduler: the top is the minimum, ties go to the lower slot, in both structures") {

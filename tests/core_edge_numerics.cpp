@@ -19,7 +19,7 @@ Params column(int n, Law law, double r, double gamma, double g_scale) {
   p.r_c = r;
   p.gamma = gamma;
   p.g_scale = g_scale;
-  p.tc = 1e-5 / std::sqrt(g_scale);  // scaled like the time unit sqrt(d/g)
+  p.set_tc(1e-5 / std::sqrt(g_scale));  // scaled like the time unit sqrt(d/g)
   p.validate = true;
   return p;
 }
@@ -166,7 +166,7 @@ TEST_CASE("edge: phase precision after 1e8 cycles: a bouncing rod's orbit is the
   // same height above the plate, once at t = 0.125 and once at t = 1e8 + 0.125 cycles. The dynamics depend
   // on the phase only, so the two runs must agree to round-off.
   Params p = column(1, Law::Crc, 0.92, 0.5, 1.0);
-  p.tc = 0;
+  p.set_tc(0);
   Engine a(p), b(p);
   const double t0 = 0.125, big = 1e8;  // both exactly representable: the same phase
   const double zp = plate_exact(p, t0);

@@ -16,7 +16,7 @@ struct Impact {
 };
 // Run a single rod until `count` plate impacts have been seen after `skip` impacts.
 std::vector<Impact> impacts(Params p, int skip, int count, bool launch = false) {
-  p.tc = 0;  // no guard: impacts here are a period apart
+  p.set_tc(0);  // no guard: impacts here are a period apart
   Engine e(p);
   if (launch) {
     // Start near the period-1 orbit: leave the plate at the orbit's phase with 1% more than its speed.
@@ -80,7 +80,7 @@ TEST_CASE("CRC rod: the period-1 window's edges") {
   // Just above Γ1 the orbit exists and is stable; below it the rod cannot keep up and comes to rest.
   CHECK(spread(g1 + 0.03) < 1e-6);
   Params below = scenario::single_rod(Law::Crc, e_r, g1 - 0.02, 1.0);
-  below.tc = 1e-5;
+  below.set_tc(1e-5);
   Engine e(below);
   for (int k = 0; k < 2'000'000 && e.n_resting() == 0; ++k)
     if (e.step() == EventKind::None) break;

@@ -15,7 +15,7 @@ Params one_rod(double gamma, double gs) {
   p.r_c = 0.9;
   p.gamma = gamma;
   p.g_scale = gs;
-  p.tc = 0;
+  p.set_tc(0);
   return p;
 }
 // First plate collision time (s) from a free rod at (z, v) at time t0 (s), or -1 if none up to `horizon_s`.

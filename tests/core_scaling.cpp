@@ -18,7 +18,7 @@ Params base_crc(double gs) {
   p.g_scale = gs;
   p.warmup = 2000;
   p.cycles = 600;
-  p.tc = 1e-5 * std::sqrt(1.0 / gs);  // t_c scaled like the time unit sqrt(d/g)
+  // t_c: the default rule, scaled like the time unit sqrt(d/g)
   return p;
 }
 }  // namespace
@@ -56,7 +56,7 @@ TEST_CASE("fluidised VDRC (Gamma = 10, 1e-4 g): no dependence on t_c over two de
   RunResult ref;
   bool first = true;
   for (double tc : {1e-6, 1e-5, 1e-4}) {
-    p.tc = tc;
+    p.set_tc(tc);
     const RunResult r = run_protocol(p);
     CAPTURE(tc);
     if (first) {
@@ -65,6 +65,29 @@ TEST_CASE("fluidised VDRC (Gamma = 10, 1e-4 g): no dependence on t_c over two de
       continue;
     }
     CHECK(std::fabs(r.lambda - ref.lambda) < k_sigma(r.lambda_err, ref.lambda_err));
+    CHECK(std::fabs(r.tau_d_f - ref.tau_d_f) < k_sigma(r.tau_d_f_err, ref.tau_d_f_err));
+    CHECK(r.tc_elastic_fraction < 0.01);
+  }
+}
+
+TEST_CASE("fluidised VDRC at g (Gamma = 10): no dependence on t_c over two decades either") {
+  Params p;
+  p.g_scale = 1;
+  p.warmup = 2000;
+  p.cycles = 800;
+  RunResult ref;
+  bool first = true;
+  for (double tc : {1e-8, 1e-7, 1e-6}) {  // the default at g is 1e-7 s
+    p.set_tc(tc);
+    const RunResult r = run_protocol(p);
+    CAPTURE(tc);
+    if (first) {
+      ref = r;
+      first = false;
+      continue;
+    }
+    CHECK(std::fabs(r.lambda - ref.lambda) < k_sigma(r.lambda_err, ref.lambda_err));
+    CHECK(std::fabs(r.zbar - ref.zbar) < k_sigma(r.zbar_err, ref.zbar_err));
     CHECK(std::fabs(r.tau_d_f - ref.tau_d_f) < k_sigma(r.tau_d_f_err, ref.tau_d_f_err));
     CHECK(r.tc_elastic_fraction < 0.01);
   }

@@ -41,7 +41,7 @@ std::string frame_json(const Frame& f) {
                  {"r_c", p.r_c},     {"eps", p.eps},
                  {"v_c", p.v_c},     {"gamma", p.gamma},
                  {"g_scale", p.g_scale}, {"a0_d", p.a0},
-                 {"tc_s", p.tc},     {"seed", p.seed},
+                 {"tc_s", p.tc_s()},     {"seed", p.seed},
                  {"samples_per_cycle", p.samples_per_cycle}};
   if (p.law == Law::Random) j["params"]["r_pdf"] = {{"edges", p.r_pdf_edges}, {"density", p.r_pdf_density}};
   j["t_cycles"] = s.t_cycles;

@@ -270,8 +270,9 @@ void Simulator::apply(const Command& c) {
       change(p, buf, false);
       break;
     case Cmd::Tc:
-      p.tc = std::clamp(p.tc > 0 ? p.tc * c.value : 1e-5, 1e-9, 1e-2);
-      change(p, "t_c -> " + fmt_num(p.tc, 2) + " s", false);
+      // From the t_c in force (scaled by default), fixed in seconds from then on.
+      p.set_tc(std::clamp(p.tc_s() > 0 ? p.tc_s() * c.value : kTcRef, 1e-9, 1e-2));
+      change(p, "t_c -> " + fmt_num(p.tc_s(), 2) + " s", false);
       break;
     case Cmd::Speed:
       speed_ = next_speed(speed_, c.value >= 0 ? 1 : -1);

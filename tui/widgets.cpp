@@ -432,7 +432,7 @@ std::string status_text(const Frame& f, bool utf8) {
   s += sep;
   s += "g=" + g_label(p.g_scale) + " g0";
   s += sep;
-  s += "tc=" + fmt_num(p.tc, 2) + "s";
+  s += "tc=" + fmt_num(p.tc_s(), 2) + "s";
   s += sep;
   std::snprintf(buf, sizeof buf, "t=%.1f cyc", f.snap.t_cycles);
   s += buf;

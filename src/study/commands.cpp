@@ -20,7 +20,7 @@ using nlohmann::json;
 namespace {
 
 // Run options that may be grid axes, in grid order (the last varies fastest).
-const char* kAxisOrder[] = {"law", "n", "g-scale", "r", "eps", "vc", "a0", "tc", "cycles", "warmup",
+const char* kAxisOrder[] = {"law", "n", "g-scale", "r", "eps", "vc", "a0", "tc", "lasting-span", "lasting-count", "lasting-rate", "lasting-off-rate", "cycles", "warmup",
                             "samples-per-cycle", "r-bins", "v-bins", "v-range", "gamma", "seed"};
 // Always grid axes when given (even with one value), so their column is labelled in the output.
 const std::set<std::string> kAlwaysAxis = {"gamma", "g-scale", "law", "n", "r", "seed"};

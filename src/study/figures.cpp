@@ -432,7 +432,7 @@ missing. PNGs are written only when the executable has the renderer (see plots.j
     o.common = {{"quick", quick}, {"cycles", c.cycles}, {"warmup_collisions_per_rod", c.warmup},
                 {"samples_per_cycle", 10}, {"seeds", c.seeds}, {"r_bins", c.r_bins},
                 {"spectrum_cycles", c.spectrum_cycles}, {"max_wall_s_per_run", c.max_wall_s},
-                {"tc_s", Params{}.tc}, {"eps", 0.92}, {"a0_d", 1.0}, {"fig7_gammas", c.gammas7}};
+                {"tc_s_at_1e-4_g", Params{}.tc_s()}, {"tc_rule", std::string(tc_rule_name(Params{}.tc_rule))}, {"eps", 0.92}, {"a0_d", 1.0}, {"fig7_gammas", c.gammas7}};
 
     // ---- Stage 1: every run that does not need another run's output.
     section = "Stage 1";

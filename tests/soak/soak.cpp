@@ -70,8 +70,7 @@ std::vector<Point> make_grid(bool quick) {
           p.law = law;
           p.gamma = gam;
           p.g_scale = g;
-          // t_c scaled like the time unit sqrt(d/g) (PHYSICS.md §5), so every g sees the same guard.
-          p.tc = 1e-5 / std::sqrt(g);
+          // t_c: the default rule, scaled like the time unit sqrt(d/g), so every g sees the same guard.
           p.r_c = (seed % 3 == 0) ? 0.5 : 0.92;
           p.validate = true;
           p.seed = seed++;

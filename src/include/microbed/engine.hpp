@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "microbed/fastmath.hpp"
 #include "microbed/laws.hpp"
 #include "microbed/memory.hpp"
 #include "microbed/params.hpp"
@@ -56,14 +57,19 @@ struct Counters {
   std::uint64_t stack = 0;           // rod on the resting stack (counted as rod-rod)
   std::uint64_t tc_elastic = 0;      // collisions the TC guard made elastic
   std::uint64_t resting = 0;         // landings that ended in resting contact
-  std::uint64_t sticky = 0;          // free pairs merged in lasting contact (TC and slow)
+  std::uint64_t sticky = 0;          // free pairs merged in lasting contact
   std::uint64_t releases = 0;        // release events of the resting stack
   std::uint64_t search_steps = 0;    // conservative-advancement steps of the plate search
   std::uint64_t lookahead = 0;       // pair events that found the next event ahead (long columns only)
   double w_plate_net = 0;            // net work of the plate (incl. on resting rods), J/kg
   double d_pair = 0;                 // dissipated in rod-rod collisions (free pairs), J/kg
   double d_plate = 0;                // dissipated against the plate and the resting stack, J/kg
+  // The parts of d_pair + d_plate that went through the contact model's own paths, J/kg:
+  double d_merge = 0;                // merges of free bodies into clusters (part of d_pair)
+  double d_rest = 0;                 // landings that ended in rest (part of d_plate)
+  double d_stack = 0;                // bounces on the resting stack (part of d_plate)
   double rest_time_rods = 0;         // ∫ n_rest dt, rod·s (committed part)
+  double lasting_time_s = 0;         // time with contact model lasting engaged (the windows it was on in), s
 };
 
 class ValidationError : public std::runtime_error {
@@ -136,6 +142,10 @@ class Engine {
     double z = 0, v = 0, t = 0;  // reference state: position (m), velocity (m/s) at time t (s since epoch)
     double t_last = -std::numeric_limits<double>::infinity();  // time of its last collision (TC guard)
     std::uint8_t same = 0;  // collisions of the rod at the instant t_last
+    // Time spanned by the rod's current chain of collisions each within t_c of its previous one, in units of
+    // t_c (0 after a collision that was not within t_c): contact model lasting's measure of a lasting contact.
+    float span = 0;
+    std::uint8_t chain = 0;  // collisions in that chain (saturating at 255)
     std::uint8_t bond = 0;  // rods k and k+1 move as one rigid cluster (stored on rod k)
   };
   // Slots of the scheduler: 0 = base event of the lowest free rod (plate or stack top),
@@ -161,9 +171,12 @@ class Engine {
     for (auto& r : rods_) {
       r.t_last = -std::numeric_limits<double>::infinity();
       r.same = 0;
+      r.span = 0;
+      r.chain = 0;
       r.bond = 0;
     }
   }
+  fastmath::SinCos plate_sincos(double ph) const;
   double plate_z_at(double t) const;
   double plate_v_at(double t) const;
   double plate_a_at(double t) const;
@@ -220,7 +233,21 @@ class Engine {
   double release_phase_, landing_phase_;  // asin(1/Γ) and π - asin(1/Γ) (Γ > 1), rad
   double k3_;  // A0ω³/6: bound of the plate's Taylor remainder after the s² term, per s³
   double inv_omega_ = 0;  // 1/ω (0 for a still plate)
-  bool merge_ = true;
+  Contact contact_ = Contact::Lasting;
+  float lasting_span_ = 8;   // contact model lasting: the span (units of t_c) that makes a contact lasting
+  double inv_tc_ = 0;        // 1/t_c (0 without a guard)
+  int lasting_count_ = 32;   // contact model lasting: the chain length (collisions) that makes a contact lasting
+  // Contact model lasting engages only while the column collides faster than pure TC can get through: the
+  // rate over the last window of at least one cycle, in collisions per rod per cycle, above lasting_rate_
+  // switches it on, below lasting_off_rate_ off (checked on flagged collisions only, the only ones it
+  // acts on).
+  double lasting_rate_ = 3e4, lasting_off_rate_ = 30;
+  bool lasting_on_ = false;
+  double win_t0_ = 0;             // start of the rate window, s since epoch
+  std::uint64_t win_c0_ = 0;      // collisions at its start
+  void lasting_window(double t);  // close the window if a cycle has passed; switch lasting on or off
+  bool rest_tc_ = true;      // resting rule tc (else: only the round-off floor)
+  bool fast_trig_ = true;    // fastmath::sincos for the plate (else libm)
   RestitutionLaw law_;
   Rng rng_;
   std::vector<Rod, BigAllocator<Rod>> rods_;

@@ -44,23 +44,28 @@ class RestitutionLaw {
   explicit RestitutionLaw(const Params& p);
   // r for an impact at relative speed v (m/s); rng is used by the random law only.
   double operator()(double v, Rng& rng) const {
-    switch (law_) {
-      case Law::Crc: return rc_;
-      case Law::Vdrc:
+    switch (kind_) {
+      case Kind::Crc: return rc_;
+      case Kind::Vdrc:
         // 1 - (1-ε)(v/vc)^(1/5), the constant (1-ε) vc^(-1/5) folded into the root's exponent table (w5_):
         // no multiplication before or after the root on the collision's path.
         if (!(v < vc_)) return eps_;
         return v >= 0x1p-1000 ? 1.0 - fastmath::root5_scaled(v, w5_.data())
                               : 1.0 - one_m_eps_ * fastmath::root5(v * inv_vc_);
-      case Law::Bizon: {
+      case Kind::Bizon: {
         if (!(v < vc_)) return eps_;
         const double s = std::sqrt(v * inv_vc_);
         return 1.0 - one_m_eps_ * s * std::sqrt(s);  // x^(3/4) = sqrt(x) sqrt(sqrt(x))
       }
-      case Law::McNamaraFalcon:
+      case Kind::McNamaraFalcon:
         return v < vc_ ? 1.0 - one_m_eps_ * fastmath::root5(v * inv_vc_)
                        : eps_ / std::sqrt(std::sqrt(v * inv_vc_));
-      case Law::Random: return pdf_.sample(rng.uniform());
+      case Kind::Random: return pdf_.sample(rng.uniform());
+      // --fast-math off: the definitions through libm's pow.
+      case Kind::VdrcLibm: return v < vc_ ? 1.0 - one_m_eps_ * std::pow(v * inv_vc_, 0.2) : eps_;
+      case Kind::BizonLibm: return v < vc_ ? 1.0 - one_m_eps_ * std::pow(v * inv_vc_, 0.75) : eps_;
+      case Kind::McNamaraFalconLibm:
+        return v < vc_ ? 1.0 - one_m_eps_ * std::pow(v * inv_vc_, 0.2) : eps_ * std::pow(v * inv_vc_, -0.25);
     }
     return rc_;
   }
@@ -68,7 +73,10 @@ class RestitutionLaw {
   const PiecewisePdf& pdf() const { return pdf_; }
 
  private:
+  // The law and its arithmetic (fast roots, or libm's pow with Params::fast_math off).
+  enum class Kind { Crc, Vdrc, Bizon, McNamaraFalcon, Random, VdrcLibm, BizonLibm, McNamaraFalconLibm };
   Law law_ = Law::Crc;
+  Kind kind_ = Kind::Crc;
   double rc_ = 0.92, eps_ = 0.92, one_m_eps_ = 0.08, vc_ = 1, inv_vc_ = 1, expo_ = 0.2;
   PiecewisePdf pdf_;
   std::vector<double> w5_;  // VDRC: (1-ε) vc^(-1/5) 2^((e-1023)/5) for every biased exponent e

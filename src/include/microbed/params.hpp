@@ -1,7 +1,7 @@
 #pragma once
 // Run parameters: one plain "def" struct with defaults (the paper's default case) and one validate()
 // that returns every problem in words. The CLI, presets, the TUI, the renderer and the tests all build
-// this same struct. Units are in the names' doc comments. See ../shared/docs/PHYSICS.md §1–§2.
+// this same struct. Units are in the names' doc comments. The model and every definition: docs/PHYSICS.md.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -17,10 +17,24 @@ inline constexpr double kPi = 3.14159265358979323846;
 enum class Law { Crc, Vdrc, Bizon, McNamaraFalcon, Random };
 std::string_view law_name(Law law);
 std::optional<Law> parse_law(std::string_view s);
-// What a collision flagged by the TC guard (within t_c of the last one) does.
-//  merge:   lasting contact: free bodies merge into a rigid cluster, a body on the pushing base rests on it
-//  elastic: the pure TC model of Luding & McNamara (r = 1)
-enum class Contact { Merge, Elastic };
+// What a collision flagged by the TC guard (within t_c of the last one) does (docs/MODEL.md).
+//  lasting: elastic as in pure TC, unless the contact lasts: a chain of a rod's collisions, each within t_c of
+//           the previous, spanning Params::lasting_span · t_c, makes a flagged collision a rigid merge (free bodies)
+//           or a rest (on a pushing base). The default.
+//  merge:   every flagged collision is a lasting contact (merge or rest); kept for comparison
+//  elastic: the pure TC model of Luding & McNamara (r = 1), no merging
+enum class Contact { Lasting, Merge, Elastic };
+std::string_view contact_name(Contact c);
+std::optional<Contact> parse_contact(std::string_view s);
+inline constexpr Contact kAllContacts[] = {Contact::Lasting, Contact::Merge, Contact::Elastic};
+// How t_c is chosen. scaled: kTcRef s at 1e-4 g, scaled like the column's time unit sqrt(d/g), so that CRC
+// is exactly g-invariant at fixed Γ; fixed: Params::tc seconds; off: no guard.
+enum class TcRule { Scaled, Fixed, Off };
+std::string_view tc_rule_name(TcRule r);
+inline constexpr double kTcRef = 1e-5;       // t_c at 1e-4 g under the scaled rule, s
+// When a landing on the base comes to rest (docs/MODEL.md). tc: when the rebound would come back within t_c
+// (or is slower than the round-off floor); off: only at the round-off floor (an ablation switch).
+enum class Resting { Tc, Off };
 inline constexpr Law kAllLaws[] = {Law::Crc, Law::Vdrc, Law::Bizon, Law::McNamaraFalcon, Law::Random};
 
 struct Params {
@@ -35,12 +49,22 @@ struct Params {
   double cycles = 5000;          // measurement length T, plate cycles
   double warmup = 30000;         // warm-up, collisions per particle
   int samples_per_cycle = 10;    // samples per plate cycle
-  double tc = 1e-5;              // TC-model contact duration t_c, s (>= 0; 0 disables the guard)
+  TcRule tc_rule = TcRule::Scaled;  // how t_c is chosen (tc_s() is the value in force)
+  double tc = 0;                 // t_c in s when tc_rule is Fixed (set_tc() sets both)
   std::uint64_t seed = 1;        // RNG seed (initial state, law random)
   std::string r_pdf;             // CSV file with P(r) for law random
   std::vector<double> r_pdf_edges;    // alternatively, the PDF itself: bin edges (size k+1) ...
   std::vector<double> r_pdf_density;  // ... and densities (size k); filled from r_pdf when read
-  Contact contact = Contact::Merge;  // contact model for TC-flagged collisions (see Contact)
+  Contact contact = Contact::Lasting;  // contact model for TC-flagged collisions (see Contact)
+  // Contact model lasting: the time, in units of t_c, that a rod's chain of collisions (each within t_c of
+  // its previous one) must span before its flagged collisions are lasting contacts (docs/MODEL.md).
+  double lasting_span = 8;
+  int lasting_count = 32;  // ... or that holds this many collisions
+  // ... and only while the column collides faster than this, per rod per plate cycle (pure TC below it).
+  double lasting_rate = 3e4;
+  double lasting_off_rate = 30;  // ... and disengages once the rate has fallen below this
+  Resting resting = Resting::Tc;       // resting rule on the base (see Resting)
+  bool fast_math = true;               // fast sin/cos and fifth root (false: libm; an ablation switch)
   bool validate = false;         // check invariants after every event
   int r_bins = 200;              // bins of the r PDFs over [0,1]
   int v_bins = 500;              // bins of the velocity PDF (0.04 A0 ω each over the automatic range)
@@ -56,6 +80,13 @@ struct Params {
   double period() const { return 1.0 / freq(); }               // s
   double vc() const;                                            // m/s
   double a0_gamma() const { return a0_m() * gamma; }           // A0 Γ = (A0 ω)²/g, m
+  // The TC model's contact duration in force, s (0: no guard).
+  double tc_s() const;
+  // Fix t_c in seconds (0 turns the guard off).
+  void set_tc(double seconds) {
+    tc = seconds;
+    tc_rule = seconds > 0 ? TcRule::Fixed : TcRule::Off;
+  }
 
   // Every problem in words (empty when valid). Each message names the value and what is allowed.
   std::vector<std::string> validate_all() const;

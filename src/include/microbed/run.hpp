@@ -1,5 +1,5 @@
 #pragma once
-// The measurement protocol of PHYSICS.md §2 for one parameter point, and its result.
+// The measurement protocol (docs/PHYSICS.md, "Protocol") for one parameter point, and its result.
 #include <functional>
 #include <memory>
 #include <string>
@@ -22,6 +22,11 @@ struct RunResult {
   std::uint64_t collisions = 0, pair_collisions = 0, plate_collisions = 0, stack_collisions = 0;
   std::uint64_t tc_elastic = 0, resting_events = 0, merges = 0, samples = 0, warmup_collisions = 0;
   double tc_elastic_fraction = 0, contact_time_fraction = 0;
+  // Share of the dissipated energy that went through the contact model's own paths (merges, landings that
+  // ended in rest, bounces on the resting stack), and its parts (J/kg over the measurement).
+  double guard_dissipation_fraction = 0, d_merge = 0, d_rest = 0, d_stack = 0;
+  // Share of the measurement during which contact model lasting was engaged (0: pure TC throughout).
+  double lasting_engaged_fraction = 0;
   double sim_time_s = 0, wall_s = 0, collisions_per_s = 0;
   double worst_ledger_error = 0;
   // Length of the batches behind the error bars (cycles), and the factor by which those error bars are
