@@ -104,7 +104,9 @@ TEST_CASE("simulator: a parameter change applies, keeps the rods, restarts stati
   CHECK(p.n == 12);
   CHECK(sim.frame()->snap.z.size() == 12);
   CHECK(p.eps == doctest::Approx(0.90));
-  CHECK(p.tc == doctest::Approx(1e-4));
+  // T multiplies the t_c in force (scaled: 1e-6 s at 1e-2 g) by 10 and fixes it from then on.
+  CHECK(p.tc_rule == TcRule::Fixed);
+  CHECK(p.tc_s() == doctest::Approx(1e-5));
 }
 
 TEST_CASE("simulator: every law, random from the measured r histogram") {
