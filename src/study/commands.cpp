@@ -1,6 +1,7 @@
 // `microbed sweep` and `microbed merge`. See docs/STUDY.md.
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <set>
 #include <thread>
@@ -9,6 +10,7 @@
 
 #include "microbed/cli.hpp"
 #include "microbed/io.hpp"
+#include "microbed/slurm.hpp"
 #include "microbed/study.hpp"
 #include "microbed/sweep.hpp"
 
@@ -39,6 +41,8 @@ end, DIR/results.csv and DIR/results.jsonl (one row per point, every observable 
 Rerunning the same command resumes: finished points are kept, unfinished ones recomputed. Without --out
 the CSV table goes to stdout. --shard K/M runs the K-th of M round-robin parts (index % M == K-1);
 `microbed merge DIR... --out FILE` joins the parts into the table of the unsharded sweep.
+--slurm-script FILE (--slurm-submit) writes (and submits) a Slurm job array of M shards (--slurm-tasks M)
+and its merge step instead of running here; see docs/STUDY.md.
 Exit status: 0 all points done, 1 some point failed, 2 usage error, 130 interrupted (resumable).)";
 
 std::string join_args(int argc, char** argv) {
@@ -75,6 +79,8 @@ int sweep_main(int argc, char** argv) {
   app.add_flag("--quiet,-q", quiet, "no progress on stderr");
   app.add_flag("--dry-run", dry_run, "list the points of this shard (index, hash, label) and stop");
   (void)keep_going;
+  SlurmArgs slurm;
+  add_slurm_options(app, slurm);
   app.footer(kSweepFooter);
   if (auto rc = cli::parse(app, argc, argv, "sweep")) return *rc;
 
@@ -96,6 +102,13 @@ int sweep_main(int argc, char** argv) {
     if (point_dirs && out.empty()) throw cli::UsageError("--point-dirs needs --out DIR");
     if (jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0 (0 = all cores)", jobs));
     const auto all = expand_grid(base, axes);
+    check_slurm_args(slurm);
+    if (slurm.active()) {  // a Slurm job array of shards instead of running here
+      if (app.count("--shard") || dry_run || !csv_file.empty() || !jsonl_file.empty())
+        throw cli::UsageError("--shard, --dry-run, --csv and --jsonl do not go with --slurm-script/--slurm-submit (the "
+                              "array makes the shards; its merge step writes --out's results.csv and results.jsonl)");
+      return slurm_main(sweep_slurm_job(app, slurm, out, jobs, all.size()), slurm);
+    }
     std::vector<SweepPoint> mine;
     for (const auto& p : all)
       if (in_shard(p.index, shard)) mine.push_back(p);
@@ -221,6 +234,19 @@ int merge_main(int argc, char** argv) {
       for (std::size_t k = 0; k < std::min<std::size_t>(missing.size(), 20); ++k) list += " " + std::to_string(missing[k]);
       std::fprintf(stderr, "microbed merge: %zu of %zu points missing:%s%s\n", missing.size(), total, list.c_str(),
                    missing.size() > 20 ? " ..." : "");
+      // When the folders are shards of one M-way split, say which shards hold the missing points (a
+      // shard K/M, or array task K of a Slurm array, to rerun).
+      std::set<int> ms;
+      for (const auto& s : shards) ms.insert(s.find('/') == std::string::npos ? 0 : std::atoi(s.c_str() + s.find('/') + 1));
+      if (ms.size() == 1 && *ms.begin() > 1) {
+        const int m = *ms.begin();
+        std::set<std::size_t> ks;
+        for (std::size_t i : missing) ks.insert(i % static_cast<std::size_t>(m) + 1);
+        std::string kl;
+        for (std::size_t k : ks) kl += fmt::format("{}{}/{}", kl.empty() ? "" : ", ", k, m);
+        std::fprintf(stderr, "microbed merge: the missing points are in shard%s %s\n", ks.size() == 1 ? "" : "s",
+                     kl.c_str());
+      }
       if (!allow_partial) return 1;
     }
     std::vector<json> rows;
