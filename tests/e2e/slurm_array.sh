@@ -1,0 +1,119 @@
+#!/usr/bin/env bash
+# `microbed sweep --slurm-submit --wait` on a private one-node Slurm cluster that this test starts
+# (tests/e2e/lib/slurm_cluster.sh: munged, slurmctld, slurmd, every file in a temporary folder, every
+# address 127.0.0.1, stopped by their pids at exit, failure included). Checks:
+#   1. the merged table of a 4-task array equals the unsharded sweep's, row for row (timing columns aside),
+#      and stdout is the one line "submitted array JOBID, merge JOBID";
+#   2. after `scancel` of one array task mid-run, the merge job (and so --wait) exits 1 naming exactly
+#      the points that task had not finished, and the task's finished points stay on disk;
+#   3. `sbatch --array=K SCRIPT` (that task alone; it resumes) then `sbatch SCRIPT.merge` gives the table.
+# Exit 77 (reported by ctest as skipped) only when the daemons cannot start here, saying why. The Slurm
+# and munge packages not installed is a failure: scripts/setup installs them.
+# $1 = microbed binary, $2 = source dir.
+set -euo pipefail
+M=$1
+SRC=$2
+fail() { echo "FAIL: $*" >&2; exit 1; }
+for p in munged mungekey slurmctld slurmd sbatch scontrol squeue scancel sinfo python3; do
+  command -v "$p" >/dev/null || fail "$p not installed (scripts/setup installs slurmctld slurmd slurm-client munge)"
+done
+# A test run inside a Slurm job must not hand that job's settings to this cluster's jobs.
+while read -r v; do unset "$v"; done < <(compgen -e | grep '^SLURM_' || true)
+
+W=$(mktemp -d)
+chmod 755 "$W"
+# shellcheck source=lib/slurm_cluster.sh
+source "$SRC/tests/e2e/lib/slurm_cluster.sh"
+cleanup() {
+  local rc=$?
+  slurm_cluster_stop
+  if [ "$rc" -ne 0 ] && [ "$rc" -ne 77 ]; then  # show what the cluster said
+    tail -n 5 "$W"/cluster/slurmctld.log "$W"/cluster/slurmd.log "$W"/*/slurm/logs/* 2>/dev/null >&2 || true
+  fi
+  rm -rf "$W"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+if ! slurm_cluster_start "$W/cluster"; then
+  echo "SKIP: a private Slurm cluster cannot start on this machine: $SLURM_CLUSTER_WHY"
+  exit 77
+fi
+
+# 24 points, ~0.3-1 s each; 4 tasks of 6 points, one CPU each, 2 at a time on a 2-core node.
+GRID=(--law vdrc,crc --g-scale 1,1e-4 --gamma log:3:30:3 --seed 1,2 --cycles 30000 --warmup 3000)
+"$M" sweep "${GRID[@]}" --out "$W/all" -j 2 -q
+
+same_table() {  # same_table A.csv B.csv: identical rows and columns, timing columns aside
+  python3 - "$1" "$2" <<'PY'
+import csv, sys
+T = ("wall_s", "collisions_per_s")
+def load(p):
+    rows = list(csv.DictReader(open(p)))
+    for r in rows:
+        for k in T: r.pop(k, None)
+    return rows
+a, b = load(sys.argv[1]), load(sys.argv[2])
+assert len(a) == 24, (sys.argv[1], len(a))
+assert list(csv.reader(open(sys.argv[1])))[0] == list(csv.reader(open(sys.argv[2])))[0], "headers differ"
+for ra, rb in zip(a, b):
+    assert ra == rb, f"row {ra['index']} differs: " + str({k: (ra[k], rb.get(k)) for k in ra if ra[k] != rb.get(k)})
+assert len(a) == len(b), (len(a), len(b))
+PY
+}
+
+# 1. The whole path: generate, submit the array and the merge, wait.
+rc=0
+"$M" sweep "${GRID[@]}" -j 1 --slurm-tasks 4 --slurm-submit --wait --out "$W/ok" >"$W/ok.out" 2>"$W/ok.err" || rc=$?
+[ "$rc" -eq 0 ] || { cat "$W/ok.err" >&2; fail "sweep --slurm-submit --wait exited $rc"; }
+[ "$(wc -l <"$W/ok.out")" -eq 1 ] && grep -Eqx 'submitted array [0-9]+, merge [0-9]+' "$W/ok.out" ||
+  { cat "$W/ok.out" >&2; fail "stdout is not the one line 'submitted array JOBID, merge JOBID'"; }
+[ -f "$W/ok/slurm/sweep.sbatch" ] && [ -f "$W/ok/slurm/sweep.sbatch.merge" ] || fail "scripts not under --out/slurm/"
+same_table "$W/all/results.csv" "$W/ok/results.csv" || fail "the Slurm table differs from the unsharded sweep"
+echo "1. array of 4 + merge: 24 rows identical to the unsharded sweep"
+
+# 2. Cancel task 4 once it has finished a point (5 of its 6 points, ~3 s of work, are still to do then).
+"$M" sweep "${GRID[@]}" -j 1 --slurm-tasks 4 --slurm-submit --wait --out "$W/c" >"$W/c.out" 2>"$W/c.err" &
+bg=$!
+for _ in $(seq 1 600); do grep -q submitted "$W/c.out" 2>/dev/null && break; sleep 0.1; done
+A=$(sed -n 's/^submitted array \([0-9]*\), merge \([0-9]*\)$/\1/p' "$W/c.out")
+[ -n "$A" ] || fail "no array job id in: $(cat "$W/c.out" "$W/c.err")"
+for _ in $(seq 1 1200); do
+  [ -n "$(ls "$W/c/shard-4/points" 2>/dev/null)" ] && break
+  sleep 0.1
+done
+[ -n "$(ls "$W/c/shard-4/points" 2>/dev/null)" ] || fail "task 4 finished no point within 120 s"
+scancel "${A}_4"
+set +e
+wait "$bg"
+rc=$?
+set -e
+[ "$rc" -eq 1 ] || { cat "$W/c.err" >&2; fail "--wait exited $rc after a cancelled task; expected the merge job's 1"; }
+python3 - "$W/c" "$W/c.err" <<'PY'
+import json, os, re, sys
+d, err = sys.argv[1], open(sys.argv[2]).read()
+mine = {p["index"] for p in json.load(open(f"{d}/shard-4/sweep.json"))["points"]}
+done = {int(f[1:7]) for f in os.listdir(f"{d}/shard-4/points") if f.startswith("p")}
+missing = sorted(mine - done)
+assert mine == set(range(3, 24, 4)), mine
+assert done and missing, f"the cancel came too late or too early: finished {sorted(done)} of {sorted(mine)}"
+m = re.search(r"microbed merge: (\d+) of 24 points missing:([ \d]*)\n", err)
+assert m, "the merge job's log does not name the missing points:\n" + err
+named = [int(x) for x in m.group(2).split()]
+assert named == missing, (named, missing)
+assert "the missing points are in shard 4/4" in err, err
+print(f"2. task 4 cancelled after {len(done)} of 6 points: merge exit 1 naming points {named}")
+PY
+[ ! -f "$W/c/results.csv" ] || fail "a failed merge wrote the table"
+
+# 3. Resubmit task 4 alone (it resumes), then the merge step.
+J=$(sbatch --parsable --array=4 "$W/c/slurm/sweep.sbatch")
+st=$(slurm_wait_job "$J")
+[ "$st" = "COMPLETED 0:0" ] || fail "resubmitted task 4: $st"
+grep -q "points already finished" "$W"/c/slurm/logs/microbed-sweep-"${J}"_4.out ||
+  fail "the resubmitted task did not resume: $(cat "$W"/c/slurm/logs/microbed-sweep-"${J}"_4.out)"
+J2=$(sbatch --parsable "$W/c/slurm/sweep.sbatch.merge")
+st=$(slurm_wait_job "$J2")
+[ "$st" = "COMPLETED 0:0" ] || fail "merge after the resubmission: $st"
+same_table "$W/all/results.csv" "$W/c/results.csv" || fail "the table after the resubmission differs"
+echo "3. task 4 resubmitted (resumed), merge: 24 rows identical to the unsharded sweep"
+echo ok
