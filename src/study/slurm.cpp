@@ -168,7 +168,7 @@ int wait_for_job(const std::string& cmd, const std::string& id, const std::strin
         throw std::runtime_error(fmt::format("lost track of merge job {}: scontrol: {}", id, first_line(c.out)));
     } else {
       failures = 0;
-      if (state != last_state) {
+      if (state != last_state && !terminal_state(state)) {
         const std::string reason = field(c.out, "Reason");
         std::fprintf(stderr, "microbed %s: merge job %s %s%s\n", cmd.c_str(), id.c_str(), state.c_str(),
                      reason.empty() || reason == "None" ? "" : (" (" + reason + ")").c_str());
@@ -181,12 +181,12 @@ int wait_for_job(const std::string& cmd, const std::string& id, const std::strin
         const int sig = colon == std::string::npos ? 0 : std::atoi(ec.c_str() + colon + 1);
         const int rc = code != 0 ? code : sig != 0 ? 128 + sig : state == "COMPLETED" ? 0 : 1;
         if (rc == 0) {
-          std::fprintf(stderr, "microbed %s: merge job %s exited 0; table in %s\n", cmd.c_str(), id.c_str(),
+          std::fprintf(stderr, "microbed %s: merge job %s COMPLETED, exit 0; table in %s\n", cmd.c_str(), id.c_str(),
                        table.c_str());
         } else {
           const std::string log = field(c.out, "StdOut");
-          std::fprintf(stderr, "microbed %s: merge job %s exited %d (%s); its log %s:\n", cmd.c_str(), id.c_str(), rc,
-                       state.c_str(), log.c_str());
+          std::fprintf(stderr, "microbed %s: merge job %s %s, exit %d; its log %s:\n", cmd.c_str(), id.c_str(),
+                       state.c_str(), rc, log.c_str());
           std::string text;
           try {
             text = io::read_file(log);
@@ -198,9 +198,10 @@ int wait_for_job(const std::string& cmd, const std::string& id, const std::strin
         return rc;
       }
     }
-    // Poll every second at first, then more rarely (at most every 15 s): kind to a busy controller.
+    // Poll every second at first, then more rarely (every 2 s after a minute, at most every 15 s): kind
+    // to a busy controller, and a job's end is seen within a few percent of its run time.
     const double el = std::chrono::duration<double>(clock::now() - t0).count();
-    std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<int>(1000 * std::min(15.0, 1.0 + el / 20))));
+    std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<int>(1000 * std::min(15.0, 1.0 + el / 60))));
   }
 }
 
@@ -262,11 +263,14 @@ std::vector<std::string> given_words(const CLI::App& app, const std::set<std::st
     } else if (o->get_expected_max() == 0) {  // a flag
       const std::string& v = res.empty() ? std::string("true") : res.back();
       w.push_back(v == "false" || v == "0" || v == "off" ? flag + "=false" : flag);
-    } else if (o->get_type_size_max() <= 1) {
-      for (const auto& r : res) w.push_back(flag + "=" + r);
+    } else if (const int n = o->get_items_expected_max(); n > 1 && n == o->get_items_expected_min()) {
+      // Exactly n values an occurrence (e.g. --range LO HI): --name v1 .. vn per occurrence.
+      for (std::size_t i = 0; i < res.size(); ++i) {
+        if (i % static_cast<std::size_t>(n) == 0) w.push_back(flag);
+        w.push_back(res[i]);
+      }
     } else {
-      w.push_back(flag);
-      w.insert(w.end(), res.begin(), res.end());
+      for (const auto& r : res) w.push_back(flag + "=" + r);
     }
   }
   return w;
@@ -364,7 +368,7 @@ SlurmPlan plan_slurm(const SlurmJob& job, const SlurmArgs& sa) {
   m += fmt::format("out={} tasks={}\n", qout, p.tasks);
   m += "shards=() absent=()\n";
   m += "for k in $(seq 1 \"$tasks\"); do\n";
-  m += "  if [ -f \"$out/shard-$k/sweep.json\" ]; then shards+=(\"$out/shard-$k\"); else absent+=(\"$k\"); fi\n";
+  m += "  if [ -f \"$out/shard-$k/" + job.started_marker + "\" ]; then shards+=(\"$out/shard-$k\"); else absent+=(\"$k\"); fi\n";
   m += "done\n";
   m += "[ ${#absent[@]} -eq 0 ] || echo \"merge step: array tasks that never started (no shard folder): ${absent[*]}\" >&2\n";
   m += "if [ ${#shards[@]} -eq 0 ]; then\n";

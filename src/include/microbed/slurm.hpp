@@ -40,7 +40,7 @@ const std::set<std::string>& slurm_option_names();
 void check_slurm_args(const SlurmArgs& sa);
 
 // The parsed command line as words, in the order of the app's options: `--name=value` per value given
-// (`--name v1 v2` for an option that takes several values at once), `--name` for a flag set
+// (`--name v1 v2` for an option that takes exactly several values at once), `--name` for a flag set
 // (`--name=false` for one cleared), positionals as their values. Options whose long name (without
 // dashes) is in `drop` are left out, and so is --help.
 std::vector<std::string> given_words(const CLI::App& app, const std::set<std::string>& drop);
@@ -58,6 +58,9 @@ struct SlurmJob {
   std::size_t points = 0;               // points in the whole grid
   int jobs = 0;                         // --jobs of the command: threads per task = --cpus-per-task (0: 1)
   std::string table;                    // the merge step's main output, named in messages (e.g. OUT/results.csv)
+  std::string started_marker = "sweep.json";  // a file a task writes into its folder first: the merge step
+                                              // merges the folders that have it, and names the tasks that
+                                              // never started
 };
 
 // Everything a Slurm run needs, resolved and checked (UsageError on bad input), nothing written.
