@@ -39,8 +39,8 @@ if ! slurm_cluster_start "$W/cluster"; then
   exit 77
 fi
 
-# 24 points, ~0.3-1 s each; 4 tasks of 6 points, one CPU each, 2 at a time on a 2-core node.
-GRID=(--law vdrc,crc --g-scale 1,1e-4 --gamma log:3:30:3 --seed 1,2 --cycles 30000 --warmup 3000)
+# 24 points, ~0.2 s of CPU each; 4 tasks of 6 points, one CPU each, 2 at a time on a 2-core node.
+GRID=(--law vdrc,crc --g-scale 1,1e-4 --gamma log:3:30:3 --seed 1,2 --cycles 50000 --warmup 3000)
 "$M" sweep "${GRID[@]}" --out "$W/all" -j 2 -q
 
 same_table() {  # same_table A.csv B.csv: identical rows and columns, timing columns aside
@@ -71,31 +71,37 @@ rc=0
 same_table "$W/all/results.csv" "$W/ok/results.csv" || fail "the Slurm table differs from the unsharded sweep"
 echo "1. array of 4 + merge: 24 rows identical to the unsharded sweep"
 
-# 2. Cancel task 4 once it has finished a point (5 of its 6 points, ~3 s of work, are still to do then).
-"$M" sweep "${GRID[@]}" -j 1 --slurm-tasks 4 --slurm-submit --wait --out "$W/c" >"$W/c.out" 2>"$W/c.err" &
-bg=$!
-for _ in $(seq 1 600); do grep -q submitted "$W/c.out" 2>/dev/null && break; sleep 0.1; done
-A=$(sed -n 's/^submitted array \([0-9]*\), merge \([0-9]*\)$/\1/p' "$W/c.out")
-[ -n "$A" ] || fail "no array job id in: $(cat "$W/c.out" "$W/c.err")"
-for _ in $(seq 1 1200); do
-  [ -n "$(ls "$W/c/shard-4/points" 2>/dev/null)" ] && break
-  sleep 0.1
+# 2. Cancel task 4 once it has finished a point (5 of its 6 points are still to do then). scancel takes
+# effect a moment later; should task 4 have finished all its points by then (a loaded machine), the
+# cancellation did not happen mid-run: try again in a fresh folder (at most 3 times).
+for try in 1 2 3; do
+  C="$W/c$try"
+  "$M" sweep "${GRID[@]}" -j 1 --slurm-tasks 4 --slurm-submit --wait --out "$C" >"$C.out" 2>"$C.err" &
+  bg=$!
+  for _ in $(seq 1 600); do grep -q submitted "$C.out" 2>/dev/null && break; sleep 0.1; done
+  A=$(sed -n 's/^submitted array \([0-9]*\), merge \([0-9]*\)$/\1/p' "$C.out")
+  [ -n "$A" ] || fail "no array job id in: $(cat "$C.out" "$C.err")"
+  for _ in $(seq 1 2400); do
+    [ -n "$(ls "$C/shard-4/points" 2>/dev/null)" ] && break
+    sleep 0.05
+  done
+  [ -n "$(ls "$C/shard-4/points" 2>/dev/null)" ] || fail "task 4 finished no point within 120 s"
+  scancel "${A}_4"
+  rc=0
+  wait "$bg" || rc=$?
+  [ "$(ls "$C/shard-4/points" | wc -l)" -lt 6 ] && break
+  echo "   (task 4 had finished all 6 points when the cancellation took effect; again)"
+  [ "$try" -lt 3 ] || fail "task 4 finished before scancel took effect, 3 times"
 done
-[ -n "$(ls "$W/c/shard-4/points" 2>/dev/null)" ] || fail "task 4 finished no point within 120 s"
-scancel "${A}_4"
-set +e
-wait "$bg"
-rc=$?
-set -e
-[ "$rc" -eq 1 ] || { cat "$W/c.err" >&2; fail "--wait exited $rc after a cancelled task; expected the merge job's 1"; }
-python3 - "$W/c" "$W/c.err" <<'PY'
+[ "$rc" -eq 1 ] || { cat "$C.err" >&2; fail "--wait exited $rc after a cancelled task; expected the merge job's 1"; }
+python3 - "$C" "$C.err" <<'PY'
 import json, os, re, sys
 d, err = sys.argv[1], open(sys.argv[2]).read()
 mine = {p["index"] for p in json.load(open(f"{d}/shard-4/sweep.json"))["points"]}
 done = {int(f[1:7]) for f in os.listdir(f"{d}/shard-4/points") if f.startswith("p")}
 missing = sorted(mine - done)
 assert mine == set(range(3, 24, 4)), mine
-assert done and missing, f"the cancel came too late or too early: finished {sorted(done)} of {sorted(mine)}"
+assert done and missing, (sorted(done), sorted(mine))
 m = re.search(r"microbed merge: (\d+) of 24 points missing:([ \d]*)\n", err)
 assert m, "the merge job's log does not name the missing points:\n" + err
 named = [int(x) for x in m.group(2).split()]
@@ -103,17 +109,17 @@ assert named == missing, (named, missing)
 assert "the missing points are in shard 4/4" in err, err
 print(f"2. task 4 cancelled after {len(done)} of 6 points: merge exit 1 naming points {named}")
 PY
-[ ! -f "$W/c/results.csv" ] || fail "a failed merge wrote the table"
+[ ! -f "$C/results.csv" ] || fail "a failed merge wrote the table"
 
 # 3. Resubmit task 4 alone (it resumes), then the merge step.
-J=$(sbatch --parsable --array=4 "$W/c/slurm/sweep.sbatch")
+J=$(sbatch --parsable --array=4 "$C/slurm/sweep.sbatch")
 st=$(slurm_wait_job "$J")
 [ "$st" = "COMPLETED 0:0" ] || fail "resubmitted task 4: $st"
-grep -q "points already finished" "$W"/c/slurm/logs/microbed-sweep-"${J}"_4.out ||
-  fail "the resubmitted task did not resume: $(cat "$W"/c/slurm/logs/microbed-sweep-"${J}"_4.out)"
-J2=$(sbatch --parsable "$W/c/slurm/sweep.sbatch.merge")
+grep -q "points already finished" "$C"/slurm/logs/microbed-sweep-"${J}"_4.out ||
+  fail "the resubmitted task did not resume: $(cat "$C"/slurm/logs/microbed-sweep-"${J}"_4.out)"
+J2=$(sbatch --parsable "$C/slurm/sweep.sbatch.merge")
 st=$(slurm_wait_job "$J2")
 [ "$st" = "COMPLETED 0:0" ] || fail "merge after the resubmission: $st"
-same_table "$W/all/results.csv" "$W/c/results.csv" || fail "the table after the resubmission differs"
+same_table "$W/all/results.csv" "$C/results.csv" || fail "the table after the resubmission differs"
 echo "3. task 4 resubmitted (resumed), merge: 24 rows identical to the unsharded sweep"
 echo ok
