@@ -39,9 +39,10 @@ if ! slurm_cluster_start "$W/cluster"; then
   exit 77
 fi
 
-# 24 points, ~0.2 s of CPU each; 4 tasks of 6 points, one CPU each, 2 at a time on a 2-core node.
-GRID=(--law vdrc,crc --g-scale 1,1e-4 --gamma log:3:30:3 --seed 1,2 --cycles 50000 --warmup 3000)
+# 24 points, ~0.15 s of CPU each; 4 tasks of 6 points, one CPU each, 2 at a time on a 2-core node.
+GRID=(--law vdrc,crc --g-scale 1,1e-4 --gamma log:3:30:3 --seed 1,2 --cycles 30000 --warmup 3000)
 "$M" sweep "${GRID[@]}" --out "$W/all" -j 2 -q
+echo "0. cluster up, unsharded sweep done (at ${SECONDS} s)"
 
 same_table() {  # same_table A.csv B.csv: identical rows and columns, timing columns aside
   python3 - "$1" "$2" <<'PY'
@@ -69,7 +70,7 @@ rc=0
   { cat "$W/ok.out" >&2; fail "stdout is not the one line 'submitted array JOBID, merge JOBID'"; }
 [ -f "$W/ok/slurm/sweep.sbatch" ] && [ -f "$W/ok/slurm/sweep.sbatch.merge" ] || fail "scripts not under --out/slurm/"
 same_table "$W/all/results.csv" "$W/ok/results.csv" || fail "the Slurm table differs from the unsharded sweep"
-echo "1. array of 4 + merge: 24 rows identical to the unsharded sweep"
+echo "1. array of 4 + merge: 24 rows identical to the unsharded sweep (at ${SECONDS} s)"
 
 # 2. Cancel task 4 once it has finished a point (5 of its 6 points are still to do then). scancel takes
 # effect a moment later; should task 4 have finished all its points by then (a loaded machine), the
@@ -107,8 +108,9 @@ assert m, "the merge job's log does not name the missing points:\n" + err
 named = [int(x) for x in m.group(2).split()]
 assert named == missing, (named, missing)
 assert "the missing points are in shard 4/4" in err, err
-print(f"2. task 4 cancelled after {len(done)} of 6 points: merge exit 1 naming points {named}")
+print(f"2. task 4 cancelled after {len(done)} of 6 points: merge exit 1 naming points {named}", end="")
 PY
+echo " (at ${SECONDS} s)"
 [ ! -f "$C/results.csv" ] || fail "a failed merge wrote the table"
 
 # 3. Resubmit task 4 alone (it resumes), then the merge step.
@@ -121,5 +123,5 @@ J2=$(sbatch --parsable "$C/slurm/sweep.sbatch.merge")
 st=$(slurm_wait_job "$J2")
 [ "$st" = "COMPLETED 0:0" ] || fail "merge after the resubmission: $st"
 same_table "$W/all/results.csv" "$C/results.csv" || fail "the table after the resubmission differs"
-echo "3. task 4 resubmitted (resumed), merge: 24 rows identical to the unsharded sweep"
+echo "3. task 4 resubmitted (resumed), merge: 24 rows identical to the unsharded sweep (at ${SECONDS} s)"
 echo ok
