@@ -62,7 +62,7 @@ void print_summary(std::FILE* out, const RunResult& r) {
 }
 
 int run_main(int argc, char** argv) {
-  CLI::App app{"microbed run: one parameter point with the paper's protocol (PHYSICS.md §2)", "microbed run"};
+  CLI::App app{"microbed run: one parameter point with the paper's protocol (docs/PHYSICS.md §5)", "microbed run"};
   cli::RunArgs args;
   cli::add_run_options(app, args);
   bool json = false, quiet = false;

@@ -1,4 +1,4 @@
-// Conservation and the energy ledger (PHYSICS.md §1, §5).
+// Conservation and the energy ledger (docs/PHYSICS.md §3, §7, §9).
 #include <doctest/doctest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Validating-mode runs over the grid of PHYSICS.md / issue 2: every invariant after every event.
+// Validating-mode runs over a grid of laws, Γ and g: every invariant after every event.
 #include <doctest/doctest.h>
 
 #include "core_helpers.hpp"

@@ -1,4 +1,4 @@
-// Single-rod checks with known answers (PHYSICS.md §5): the period-1 orbit of a CRC rod and its
+// Single-rod checks with known answers (docs/PHYSICS.md §9): the period-1 orbit of a CRC rod and its
 // stability window, and the completely inelastic rod's take-off and period-1 locking.
 #include <doctest/doctest.h>
 

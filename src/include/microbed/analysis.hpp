@@ -1,5 +1,5 @@
 #pragma once
-// Analysis of runs for the paper's study (PHYSICS.md §3): autocorrelation and power spectrum of the
+// Analysis of runs for the paper's study (docs/PHYSICS.md §6): autocorrelation and power spectrum of the
 // sequence of restitution coefficients (FFTW, O(n log n), zero-padded), dominant periods, the CRC
 // expectation of paper eq. 2 (λ_exp = ∫ λ_c(r) P_vd(r) dr) with its error, tail and grid-refinement
 // diagnostics, and least-squares fits (Eigen).

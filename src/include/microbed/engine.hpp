@@ -4,7 +4,7 @@
 // State is kept lazily: each free rod stores a reference (z, v, t) and is evaluated at any time by
 // free flight; a collision touches only the rods involved and re-predicts at most four event slots
 // (O(log N) each in the block-minimum scheduler of long columns). Rods resting on the plate (the "resting stack",
-// rods 0..n_rest-1) ride the plate rigidly: see docs/MODEL.md and PHYSICS.md §1.
+// rods 0..n_rest-1) ride the plate rigidly: see docs/MODEL.md and docs/PHYSICS.md §4.
 //
 // Time is stored relative to an epoch that is a whole number of plate cycles; the epoch is moved
 // forward every kRebaseCycles cycles, so the plate phase ωt is never evaluated at a huge argument.
@@ -88,7 +88,7 @@ class Engine {
   // New parameters. The rods keep their state when N is unchanged (positions are kept, the stack is
   // released), otherwise the column is re-initialised. Counters restart.
   void reconfigure(const Params& p);
-  // The initial stacked column with small random velocities (PHYSICS.md §2.1), at t = 0.
+  // The initial stacked column with small random velocities (docs/PHYSICS.md §5), at t = 0.
   void reset(std::uint64_t seed);
 
   // Put every rod in free flight at (z, v) at time t (plate cycles since the start). The rods must be

@@ -1,5 +1,5 @@
 #pragma once
-// Restitution laws r(v), v = |relative normal speed| at impact (PHYSICS.md §1), and the
+// Restitution laws r(v), v = |relative normal speed| at impact (docs/PHYSICS.md §2), and the
 // deterministic RNG used by the random law and the initial state.
 #include <cmath>
 #include <cstdint>

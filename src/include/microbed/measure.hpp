@@ -1,6 +1,6 @@
 #pragma once
 // Observers of a run: they see every collision and every sample and never change the state.
-// Measurement accumulates everything PHYSICS.md §3 defines over a measurement window, with error bars
+// Measurement accumulates everything docs/PHYSICS.md §6 defines over a measurement window, with error bars
 // from batch means (samples are correlated, so the naive standard error would be too small).
 #include <algorithm>
 #include <cmath>
@@ -104,7 +104,7 @@ class Measurement : public CollisionObserver {
   void clear();
 
   const Params& params() const { return p_; }
-  // Observables (PHYSICS.md §3), valid after at least one sample.
+  // Observables (docs/PHYSICS.md §6), valid after at least one sample.
   double lambda() const;
   double lambda_err() const;
   double zbar() const;
