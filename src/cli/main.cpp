@@ -29,6 +29,7 @@ const char* kUsage =
     "  sweep     a grid of points in parallel, resumable (--out DIR), shardable (--shard K/M)\n"
     "  merge     combine shard outputs of a sweep into one table\n"
     "  figures   the data (and plots) of the paper's figures 3-8 (--quick for CI)\n"
+    "  map       the (Γ, g) phase map: λ, Z̄, τ_D f, regime; heat maps (resumable, shardable)\n"
     "  render    headless OSMesa frames, frame sequences and space-time plots (PNG)\n"
     "  explore   the live ncurses dashboard beside a running column\n"
     "  bench     collisions per second of the engine (--json)\n"
@@ -40,7 +41,7 @@ const char* kUsage =
 int main(int argc, char** argv) {
   using namespace microbed;
 #ifdef MICROBED_HAVE_RENDER
-  study::install_render_plot_hook();  // `figures` writes PNGs through the renderer
+  study::install_render_plot_hook();  // `figures` and `map` write PNGs through the renderer
 #endif
   if (argc >= 2) {
     const std::string_view cmd = argv[1];
@@ -57,6 +58,7 @@ int main(int argc, char** argv) {
     if (cmd == "sweep") return study::sweep_main(argc - 1, argv + 1);
     if (cmd == "merge") return study::merge_main(argc - 1, argv + 1);
     if (cmd == "figures") return study::figures_main(argc - 1, argv + 1);
+    if (cmd == "map") return study::map_main(argc - 1, argv + 1);
 #ifdef MICROBED_HAVE_RENDER
     if (cmd == "render") return render::cli_main(argc - 1, argv + 1);
 #endif
@@ -64,7 +66,7 @@ int main(int argc, char** argv) {
     if (cmd == "explore") return tui::explore_main(argc - 1, argv + 1);
 #endif
     std::fprintf(stderr,
-                 "microbed: unknown command '%s'; allowed: run, sweep, merge, figures, render, explore, "
+                 "microbed: unknown command '%s'; allowed: run, sweep, merge, figures, map, render, explore, "
                  "bench (see microbed --help)\n",
                  argv[1]);
     return 2;

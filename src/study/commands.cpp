@@ -9,6 +9,7 @@
 
 #include "microbed/cli.hpp"
 #include "microbed/io.hpp"
+#include "microbed/map.hpp"
 #include "microbed/study.hpp"
 #include "microbed/sweep.hpp"
 
@@ -185,6 +186,7 @@ int merge_main(int argc, char** argv) {
       ->check(CLI::IsMember({"csv", "jsonl"}));
   app.add_flag("--allow-partial", allow_partial, "write the table even when points of the grid are missing");
   if (auto rc = cli::parse(app, argc, argv, "merge")) return *rc;
+  if (is_map_folder(dirs.front())) return merge_map_main(dirs, out, allow_partial);  // map shard folders
   return cli::guarded_main("merge", [&]() -> int {
     cli::usable_out_file("--out", out);  // before reading the folders, not after
     if (format.empty()) format = fs::path(out).extension() == ".jsonl" ? "jsonl" : "csv";

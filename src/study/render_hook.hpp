@@ -1,7 +1,9 @@
 #pragma once
-// The PNG hook of `microbed figures` for an executable built with the renderer. Header-only and not part
+// The PNG hooks of `microbed figures` and `microbed map` for an executable built with the renderer. Header-only and not part
 // of the core library (the core must not depend on render): include it from src/cli/main.cpp under
 // MICROBED_HAVE_RENDER and call install_render_plot_hook() once at the start of main().
+#include "microbed/map.hpp"
+#include "microbed/render/heatmap.hpp"
 #include "microbed/render/render.hpp"
 #include "microbed/sweep.hpp"
 
@@ -30,8 +32,33 @@ inline render::PlotSpec to_plot_spec(const PlotDesc& d) {
   return s;
 }
 
+inline render::HeatmapSpec to_heatmap_spec(const HeatmapDesc& d) {
+  render::HeatmapSpec s;
+  s.title = d.title;
+  s.xlabel = d.xlabel;
+  s.ylabel = d.ylabel;
+  s.zlabel = d.zlabel;
+  s.x = d.x;
+  s.y = d.y;
+  s.logx = d.logx;
+  s.logy = d.logy;
+  for (const auto& p : d.panels) s.panels.push_back({p.title, p.z, p.flagged});
+  s.flag_label = d.flag_label;
+  s.scale = d.scale == HeatmapDesc::Scale::Diverging     ? render::HeatmapSpec::Scale::Diverging
+            : d.scale == HeatmapDesc::Scale::Categorical ? render::HeatmapSpec::Scale::Categorical
+                                                         : render::HeatmapSpec::Scale::Sequential;
+  s.log_z = d.log_z;
+  s.centre = d.centre;
+  s.contours = d.contours;
+  s.categories = d.categories;
+  s.text = d.text;
+  return s;
+}
+
 inline void install_render_plot_hook() {
   set_plot_hook([](const PlotDesc& d, const std::string& png) { render::write_plot_png(to_plot_spec(d), png); });
+  set_heatmap_hook(
+      [](const HeatmapDesc& d, const std::string& png) { render::write_heatmap_png(to_heatmap_spec(d), png); });
 }
 
 }  // namespace microbed::study
