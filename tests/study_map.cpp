@@ -262,7 +262,29 @@ TEST_CASE("map regimes on real runs whose regime is known") {
     p.law = Law::Crc;
     p.gamma = 0.5;
     p.g_scale = 1;
-    p.contact = Contact::Merge;
-    CHECK(regime_of(p) == "locked");
+    cli::apply_option(p, "contact", "merge");
+    CHECK(regime_of(p) == "locked");  // λ = 0, 100 % of the rod-time resting
+  }
+  // The contact model and t_c are named: the regimes below are what the guard and merge make of them.
+  cli::apply_option(p, "contact", "merge");
+  cli::apply_option(p, "tc", "1e-5");
+  SUBCASE("condensed: CRC, N = 10, Γ = 1.5 at 1e-4 g, below the condensed-to-fluidised crossover") {
+    p.law = Law::Crc;
+    p.gamma = 1.5;
+    p.g_scale = 1e-4;
+    CHECK(regime_of(p) == "condensed");  // λ ≈ 0.10 (seeds 1-3), 10 % TC-flagged, 8 % resting
+  }
+  SUBCASE("guard-set: the same column at g with t_c fixed at 1e-5 s") {
+    p.law = Law::Crc;
+    p.gamma = 1.5;
+    p.g_scale = 1;
+    CHECK(regime_of(p) == "guard-set");  // 43 % of the collisions TC-flagged
+  }
+  SUBCASE("guard-set: N = 30, Γ = 1.5 at 1e-4 g (fig 7's left-out point)") {
+    p.law = Law::Crc;
+    p.n = 30;
+    p.gamma = 1.5;
+    p.g_scale = 1e-4;
+    CHECK(regime_of(p) == "guard-set");  // 67 % TC-flagged
   }
 }
