@@ -627,8 +627,12 @@ CollectedMap collect_map_folders(const std::vector<std::string>& dirs, const cha
     if (!shards.insert(m.value("shard", "")).second)
       std::fprintf(stderr, "microbed %s: note: shard %s given twice\n", command, m.value("shard", "").c_str());
     std::map<std::string, json> recs;
-    for (auto& r : read_point_records(d))
-      recs[r.value("hash", "") + "#" + std::to_string(r.value("index", std::size_t{0}))] = std::move(r);
+    for (auto& r : read_point_records(d)) {
+      // The key first: json's operator= takes its argument by value, and C++17 evaluates the right side
+      // of an assignment first, so `recs[key(r)] = std::move(r)` would read a moved-from r.
+      const std::string key = r.value("hash", "") + "#" + std::to_string(r.value("index", std::size_t{0}));
+      recs[key] = std::move(r);
+    }
     for (const auto& p : m.value("points", json::array())) {
       const std::size_t idx = p.at("index");
       const std::string h = p.at("hash");
