@@ -402,8 +402,8 @@ std::string gtext(double g) { return g == 1 ? "g₀" : format_number(g) + " g₀
 
 // The paper's claims checked over the plane: in the fluidised state λ converges to a constant and
 // τ_D f ∝ Γ (per law, N, g: power-law exponents of λ and τ_D f against Γ over the fluidised rows with
-// Γ >= 5), and where VDRC and CRC part (λ_VDRC / λ_CRC per g: largest ratio, the Γ where it first
-// exceeds 1.1).
+// Γ >= 5), and where VDRC and CRC part (λ_VDRC / λ_CRC per g over the cells where both are fluidised: the
+// largest ratio and the Γ where it exceeds 1.1).
 json map_claims(const MapGrid& grid, const std::vector<MapRow>& rows) {
   json out = json::object();
   json fl = json::array();
@@ -431,22 +431,24 @@ json map_claims(const MapGrid& grid, const std::vector<MapRow>& rows) {
   json part = json::array();
   for (int n : grid.ns)
     for (double g : grid.g_scales) {
-      double best = NAN, best_gamma = NAN, first_gamma = NAN;
+      // Only cells where both laws are fluidised: a condensed or guard-set λ near 0 makes any ratio large.
+      double best = NAN, best_gamma = NAN;
+      std::vector<double> parted;
       for (double gm : grid.gammas) {
         const MapRow *v = nullptr, *c = nullptr;
         for (const auto& r : rows)
-          if (r.n == n && r.g_scale == g && r.gamma == gm) {
+          if (r.n == n && r.g_scale == g && r.gamma == gm && r.regime == "fluidised") {
             if (r.law == "vdrc") v = &r;
             if (r.law == "crc") c = &r;
           }
         if (!v || !c || !(c->lambda > 0)) continue;
         const double q = v->lambda / c->lambda;
         if (!(q <= best)) best = q, best_gamma = gm;
-        if (q > 1.1 && !std::isfinite(first_gamma)) first_gamma = gm;
+        if (q > 1.1) parted.push_back(gm);
       }
       if (std::isfinite(best))
-        part.push_back({{"n", n}, {"g_scale", g}, {"max_ratio", best}, {"max_ratio_gamma", best_gamma},
-                        {"first_gamma_ratio_above_1.1", std::isfinite(first_gamma) ? json(first_gamma) : json()}});
+        part.push_back({{"n", n}, {"g_scale", g}, {"max_ratio_fluidised", best}, {"max_ratio_gamma", best_gamma},
+                        {"gammas_ratio_above_1.1", parted}});
     }
   out["vdrc_over_crc"] = part;
   return out;
