@@ -15,6 +15,7 @@
 #include "microbed/analysis.hpp"
 #include "microbed/cli.hpp"
 #include "microbed/io.hpp"
+#include "microbed/map.hpp"
 #include "microbed/study.hpp"
 #include "microbed/sweep.hpp"
 
@@ -901,6 +902,17 @@ missing. PNGs are written only when the executable has the renderer (see plots.j
                params_to_json(spec_params(Law::Vdrc, c.g_micro)), hashes_of(used), wall_of(used), res);
     }
 
+    // ---- fig 9, beyond the paper: the (Γ, g) phase map (map.hpp), through the same cache.
+    section = "fig 9";
+    json map_results;
+    const SweepOutcome s3 = run_map_figure(o.dir / "fig9_map", so.out, quick, jobs, quiet, map_results);
+    errors.insert(errors.end(), s3.errors.begin(), s3.errors.end());
+    if (s3.interrupted) {
+      std::fprintf(stderr, "microbed figures: interrupted; rerun the same command to resume\n");
+      return 130;
+    }
+    o.summary["fig9_map"] = map_results;
+
     // ---- Top-level files.
     section = "Top-level files.";
     const double wall = std::chrono::duration<double>(clock::now() - t0).count();
@@ -909,10 +921,10 @@ missing. PNGs are written only when the executable has the renderer (see plots.j
     summary["version"] = MICROBED_VERSION;
     summary["statistics"] = o.common;
     summary["wall_s"] = wall;
-    summary["runs"] = reg.points.size() + reg2.points.size();
-    summary["runs_computed"] = s1.computed + s2.computed;
-    summary["runs_reused"] = s1.reused + s2.reused;
-    summary["collisions_computed"] = s1.collisions + s2.collisions;
+    summary["runs"] = reg.points.size() + reg2.points.size() + s3.records.size();
+    summary["runs_computed"] = s1.computed + s2.computed + s3.computed;
+    summary["runs_reused"] = s1.reused + s2.reused + s3.reused;
+    summary["collisions_computed"] = s1.collisions + s2.collisions + s3.collisions;
     summary["jobs"] = jobs > 0 ? jobs : static_cast<int>(std::thread::hardware_concurrency());
     summary["errors"] = errors;
     summary["pngs_written"] = static_cast<bool>(plot_hook()) && o.png_failures.empty();
@@ -921,7 +933,8 @@ missing. PNGs are written only when the executable has the renderer (see plots.j
     io::write_atomic(o.dir / "summary.json", summary.dump(2) + "\n");
     if (!quiet) {
       std::fprintf(stderr, "figures: %zu runs (%zu computed, %zu cached) in %.1f s -> %s\n",
-                   reg.points.size() + reg2.points.size(), s1.computed + s2.computed, s1.reused + s2.reused, wall,
+                   reg.points.size() + reg2.points.size() + s3.records.size(), s1.computed + s2.computed + s3.computed,
+                   s1.reused + s2.reused + s3.reused, wall,
                    o.dir.c_str());
       if (!plot_hook())
         std::fprintf(stderr,

@@ -57,6 +57,14 @@ assert {r["n"] for r in f7} == {"10", "30"}
 assert all(r["lambda_exp"] and r["lambda_rand"] for r in f7), "missing lambda_exp or lambda_rand"
 peaks = list(csv.DictReader(open(os.path.join(d, "fig8_spectrum", "peaks.csv"))))
 assert any(p["curve"] == "vdrc_1e-4g" for p in peaks)
+# fig9_map: the quick (Γ, g) map, a map folder (tests/e2e/study_map.sh checks its content).
+m9 = json.load(open(os.path.join(d, "fig9_map", "manifest.json")))
+assert m9["figure"] == "fig9_map" and m9["quick"] is True and m9["points"] == m9["total_points"], m9
+r9 = list(csv.DictReader(open(os.path.join(d, "fig9_map", "map.csv"))))
+assert len(r9) == m9["rows"] > 0 and all(r["regime"] for r in r9)
+assert "fig9_map" in summary["figures"]
+for png in ("ratio.png", "regime.png", "lambda_vdrc.png"):
+    assert os.path.getsize(os.path.join(d, "fig9_map", png)) > 0, png
 print("figures --quick outputs ok:", len(figs), "figures,", summary["runs"], "runs")
 PY
 "$M" figures --quick --out "$W/fig" -j 2 2> "$W/again.log"
