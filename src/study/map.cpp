@@ -105,6 +105,8 @@ std::string join_args(int argc, char** argv) {
 // ---------------------------------------------------------------------------------------------
 void add_map_options(CLI::App& app, MapArgs& a) {
   cli::add_run_options(app, a.run);
+  // The grid quantities' run options stay (plan_map refuses them naming the grid option) but are not listed.
+  for (const char* o : {"--n", "--law", "--gamma", "--g-scale", "--seed"}) app.get_option(o)->group("");
   auto list_opt = [&app](const char* name, std::string& value, bool& given, const std::string& help) {
     app.add_option_function<std::string>(
            name,
@@ -724,7 +726,7 @@ int map_main(int argc, char** argv) {
       ->check(cli::non_empty("an integer >= 0 (0 = all cores)"));
   app.add_option("--shard", shard_text, "run only the K-th of M disjoint parts of the grid (default 1/1)")->type_name("K/M");
   app.add_option("--from", from, "build the map folder from these shard folders instead of running")
-      ->type_name("DIR...")
+      ->type_name("DIR")
       ->expected(1, -1);
   app.add_flag("--allow-partial", allow_partial, "with --from: write the map even when points are missing");
   app.add_flag("--quiet,-q", quiet, "no progress on stderr");
