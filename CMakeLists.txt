@@ -13,6 +13,10 @@ option(MICROBED_SANITIZE "Build with ASan+UBSan" OFF)
 option(MICROBED_FUZZ "Build libFuzzer targets (clang only)" OFF)
 option(MICROBED_WITH_RENDER "Build the OSMesa renderer" ON)
 option(MICROBED_WITH_TUI "Build the ncurses dashboard" ON)
+# The engine's test-only fault-injection hook (src/engine_fault.cpp) in the library and the binary, so
+# `microbed run --validate` can be shown to fail on an injected fault (tests/e2e/core_validate_faults.sh).
+# ON in the sanitize preset; OFF in release, whose event loop then has no trace of it.
+option(MICROBED_FAULT_INJECTION "Compile the test-only fault-injection hook into the engine" OFF)
 # Profile-guided optimisation of the event loop (src/engine.cpp only; docs/PERFORMANCE.md): GENERATE
 # builds it instrumented, a training run writes profiles to MICROBED_PGO_DIR, USE rebuilds with them.
 # scripts/build does all three for the release preset. Layout and branch decisions only: the same bits.

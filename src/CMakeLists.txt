@@ -7,6 +7,9 @@ target_include_directories(microbed_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_compile_definitions(microbed_core PUBLIC
   MICROBED_VERSION="${PROJECT_VERSION}"
   MICROBED_ASSETS_DIR="${MICROBED_ASSETS_DIR}")
+if(MICROBED_FAULT_INJECTION)
+  target_compile_definitions(microbed_core PUBLIC MICROBED_FAULT_INJECTION=1)
+endif()
 target_link_libraries(microbed_core
   PUBLIC nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
   PRIVATE fmt::fmt PkgConfig::TOMLPP PkgConfig::FFTW Eigen3::Eigen)

@@ -68,7 +68,12 @@ std::string join_lines(const std::vector<std::string>& v) {
 }
 }  // namespace
 
-Engine::Engine(const Params& p) { reconfigure(p); }
+Engine::Engine(const Params& p) {
+  reconfigure(p);
+#ifdef MICROBED_FAULT_INJECTION  // test builds only (engine_fault.cpp)
+  fault_from_env();
+#endif
+}
 
 void Engine::reconfigure(const Params& p) {
   const auto errs = p.validate_all();
@@ -623,6 +628,11 @@ EventKind Engine::step() {
   now_ = t;
   ++c_.events;
   EventKind kind;
+#ifdef MICROBED_FAULT_INJECTION  // test builds only (engine_fault.cpp)
+  if (fault_.kind != Fault::None && fault_skip_event(slot, t)) {
+    kind = EventKind::Search;
+  } else
+#endif
   if (slot == kBase) {
     kind = do_base(t);
   } else if (slot == kRelease) {
@@ -633,6 +643,9 @@ EventKind Engine::step() {
     kind = EventKind::Pair;
   }
   if (now_ > kRebaseCycles * period_) rebase();
+#ifdef MICROBED_FAULT_INJECTION  // test builds only (engine_fault.cpp)
+  if (fault_.kind != Fault::None) fault_after_event();
+#endif
   if (p_.validate) validate_after(now_);
   return kind;
 }

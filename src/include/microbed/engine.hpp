@@ -71,6 +71,21 @@ class ValidationError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Test-only fault injection, compiled in only with -DMICROBED_FAULT_INJECTION (tests, the sanitize preset;
+// never the release preset, whose event loop has no trace of it). Each fault corrupts one event the way a
+// bug would, so the tests can show the validating mode catches it (tests/fault_injection.cpp,
+// tests/e2e/core_validate_faults.sh):
+//   MissedRoot    a due collision with the base is skipped (the search goes on 1e-3 cycles later)
+//   SwappedOrder  the base slot is re-keyed to a time before the event just processed
+//   LedgerNudge   the top rod's velocity is changed by 1 % (plus 1e-3 sqrt(g d)) with no ledger entry
+//   BelowPlate    rod 0 is moved 1e-6 m below the plate
+enum class Fault : std::uint8_t { None, MissedRoot, SwappedOrder, LedgerNudge, BelowPlate };
+#ifdef MICROBED_FAULT_INJECTION
+inline constexpr bool kHaveFaultInjection = true;
+#else
+inline constexpr bool kHaveFaultInjection = false;
+#endif
+
 class Engine {
  public:
   static constexpr int kRebaseCycles = 64;
@@ -128,6 +143,16 @@ class Engine {
   void check_invariants() const;
   // Largest relative energy-ledger error seen by the validating mode.
   double worst_ledger_error() const { return worst_ledger_; }
+
+#ifdef MICROBED_FAULT_INJECTION
+  // Arm one fault: it corrupts the first event at which it applies, from the `at`-th event after this
+  // call on (events counted from 1, search steps included). Fault::None disarms.
+  void inject_fault(Fault f, std::uint64_t at);
+  // The event (counted as above) the fault was injected at, 0 while it has not fired; its time in cycles.
+  std::uint64_t fault_fired_event() const { return fault_.fired; }
+  double fault_fired_cycles() const { return fault_.fired_cycles; }
+  static Fault parse_fault(const std::string& name);  // missed-root, swapped-order, ledger, below-plate
+#endif
 
  private:
   // Everything the hot path reads about a rod in one record (a collision touches rods i-1..j+1: one or
@@ -245,6 +270,16 @@ class Engine {
   static constexpr int kLookaheadMinSlots = 1 << 16, kLookaheadOn = 32, kLookaheadMax = 63;
   bool allow_lookahead_ = true, lookahead_ = false;
   int la_score_ = 0;
+#ifdef MICROBED_FAULT_INJECTION
+  struct FaultState {
+    Fault kind = Fault::None;
+    std::uint64_t at = 0, seen = 0, fired = 0;
+    double fired_cycles = 0;
+  } fault_;
+  void fault_from_env();                    // MICROBED_FAULT=KIND@EVENT arms a fault (run --validate)
+  bool fault_skip_event(int slot, double t);  // before an event: true if the fault replaces it
+  void fault_after_event();                 // after an event, before the validating mode looks
+#endif
 };
 
 // Scenario builders shared by tests, benchmarks, the TUI and the renderer.

@@ -1,0 +1,167 @@
+// The validating mode is itself tested: each injected fault (Fault in engine.hpp, compiled into this test's
+// own copy of the engine) must be caught by it, at the event where it happens, with a message naming the
+// violation; without the validating mode the same run goes on (the validator, not some other check, is
+// what fires); without a fault the validated run is clean. Every "no violation under validation" test of
+// the suite leans on this one.
+#include <doctest/doctest.h>
+
+#include <cstdint>
+#include <string>
+
+#include "microbed/engine.hpp"
+
+using namespace microbed;
+
+namespace {
+
+Params validated(int n, double gamma, double g_scale, std::uint64_t seed) {
+  Params p;
+  p.n = n;
+  p.gamma = gamma;
+  p.g_scale = g_scale;
+  p.seed = seed;
+  p.contact = Contact::Merge;  // named explicitly: the default contact model may change
+  p.validate = true;
+  return p;
+}
+
+struct Caught {
+  bool thrown = false;
+  std::string what;
+  std::uint64_t event = 0;  // events stepped since arming, the throwing one included
+  double t_cycles = 0;      // the engine's clock when it threw
+};
+
+Caught step_until_caught(Engine& e, std::uint64_t max_events) {
+  Caught c;
+  for (std::uint64_t k = 1; k <= max_events; ++k) {
+    try {
+      e.step();
+    } catch (const ValidationError& err) {
+      c.thrown = true;
+      c.what = err.what();
+      c.event = k;
+      c.t_cycles = e.time_cycles();
+      return c;
+    }
+  }
+  return c;
+}
+
+bool contains(const std::string& s, const char* part) { return s.find(part) != std::string::npos; }
+
+// The cases: the paper's default (10 rods, fluidised at 1e-4 g), a dense column at g (N = 30, Γ = 4) and
+// a single rod (the plate only); each from a few injection points (early, in and after the transient).
+struct Case {
+  int n;
+  double gamma, g_scale;
+};
+constexpr Case kCases[] = {{10, 10, 1e-4}, {30, 4, 1}, {1, 10, 1e-4}};
+constexpr std::uint64_t kAt[] = {1, 700, 20000};
+// A fault waits for an event it applies to (the rod flying, no cluster): far fewer than this.
+constexpr std::uint64_t kMaxWait = 200000;
+
+}  // namespace
+
+TEST_CASE("without a fault the validated runs of these cases are clean") {
+  for (const Case& k : kCases) {
+    Engine e(validated(k.n, k.gamma, k.g_scale, 3));
+    const Caught c = step_until_caught(e, kAt[2] + 5000);
+    CAPTURE(k.n);
+    CHECK_MESSAGE(!c.thrown, c.what);
+  }
+}
+
+TEST_CASE("a velocity change outside the ledger is caught at its own event") {
+  for (const Case& k : kCases)
+    for (std::uint64_t at : kAt) {
+      CAPTURE(k.n);
+      CAPTURE(at);
+      Engine e(validated(k.n, k.gamma, k.g_scale, 3));
+      e.inject_fault(Fault::LedgerNudge, at);
+      const Caught c = step_until_caught(e, at + kMaxWait);
+      REQUIRE(e.fault_fired_event() >= at);
+      REQUIRE(c.thrown);
+      CHECK(c.event == e.fault_fired_event());
+      CHECK_MESSAGE(contains(c.what, "energy ledger off"), c.what);
+    }
+}
+
+TEST_CASE("a rod moved below the plate is caught at its own event") {
+  for (const Case& k : kCases)
+    for (std::uint64_t at : kAt) {
+      CAPTURE(k.n);
+      CAPTURE(at);
+      Engine e(validated(k.n, k.gamma, k.g_scale, 3));
+      e.inject_fault(Fault::BelowPlate, at);
+      const Caught c = step_until_caught(e, at + kMaxWait);
+      REQUIRE(e.fault_fired_event() >= at);
+      REQUIRE(c.thrown);
+      CHECK(c.event == e.fault_fired_event());
+      CHECK_MESSAGE(contains(c.what, "rod 0 below the plate"), c.what);
+    }
+}
+
+TEST_CASE("an event delivered out of order is caught when it is delivered") {
+  for (const Case& k : kCases)
+    for (std::uint64_t at : kAt) {
+      CAPTURE(k.n);
+      CAPTURE(at);
+      Engine e(validated(k.n, k.gamma, k.g_scale, 3));
+      e.inject_fault(Fault::SwappedOrder, at);
+      const Caught c = step_until_caught(e, at + kMaxWait);
+      REQUIRE(e.fault_fired_event() >= at);
+      REQUIRE(c.thrown);
+      // The event after the corrupted one is the one from the past: refused before it is processed.
+      CHECK(c.event == e.fault_fired_event() + 1);
+      CHECK_MESSAGE(contains(c.what, "event order violated"), c.what);
+    }
+}
+
+TEST_CASE("a missed plate or stack root is caught before the search resumes") {
+  for (const Case& k : kCases)
+    for (std::uint64_t at : kAt) {
+      CAPTURE(k.n);
+      CAPTURE(at);
+      Engine e(validated(k.n, k.gamma, k.g_scale, 3));
+      e.inject_fault(Fault::MissedRoot, at);
+      const Caught c = step_until_caught(e, at + kMaxWait);
+      REQUIRE(e.fault_fired_event() >= at);
+      REQUIRE(c.thrown);
+      CAPTURE(c.what);
+      // The rod passes through its base from the missed root on; the search resumes 1e-3 cycles later
+      // with the rod below it, so the violation is seen at the latest then (the 1e-9 allows for the
+      // conversion of the time to cycles).
+      CHECK(c.event > e.fault_fired_event());
+      CHECK(c.t_cycles <= e.fault_fired_cycles() + 1e-3 + 1e-9);
+      CHECK((contains(c.what, "below the plate") || contains(c.what, "overlap of rods")));
+    }
+}
+
+TEST_CASE("the same faults without the validating mode are not reported (the validator is what fires)") {
+  for (Fault f : {Fault::LedgerNudge, Fault::BelowPlate}) {
+    Params p = validated(10, 10, 1e-4, 3);
+    p.validate = false;
+    Engine e(p);
+    e.inject_fault(f, 700);
+    const Caught c = step_until_caught(e, 5000);
+    CHECK(e.fault_fired_event() >= 700);
+    CHECK_MESSAGE(!c.thrown, c.what);
+    // check_invariants() is the validating mode's check on demand: it sees the ledger broken.
+    if (f == Fault::LedgerNudge) CHECK_THROWS_AS(e.check_invariants(), ValidationError);
+  }
+}
+
+TEST_CASE("fault names parse, and a bad one is refused naming the allowed ones") {
+  CHECK(Engine::parse_fault("missed-root") == Fault::MissedRoot);
+  CHECK(Engine::parse_fault("swapped-order") == Fault::SwappedOrder);
+  CHECK(Engine::parse_fault("ledger") == Fault::LedgerNudge);
+  CHECK(Engine::parse_fault("below-plate") == Fault::BelowPlate);
+  try {
+    Engine::parse_fault("typo");
+    FAIL("no exception");
+  } catch (const std::invalid_argument& err) {
+    CHECK(contains(err.what(), "'typo'"));
+    CHECK(contains(err.what(), "missed-root, swapped-order, ledger, below-plate"));
+  }
+}
