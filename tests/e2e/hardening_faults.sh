@@ -20,6 +20,8 @@ cleanup() {
 trap cleanup EXIT
 cd "$tmp"
 fails=0
+skipped=""  # parts that could not run here: the test then exits 77 (ctest: skipped) unless something failed
+skip() { echo "SKIP $*"; skipped="$skipped${skipped:+; }$*"; }
 fail() { echo "FAIL $*"; fails=$((fails + 1)); }
 ok() { echo "ok   $*  [${SECONDS}s]"; }
 has_render=0; "$bin" render frames --help >/dev/null 2>&1 && has_render=1
@@ -83,33 +85,51 @@ core_signal() {  # exit statuses of core-dumping signals: SIGQUIT ILL ABRT BUS F
 }
 
 # ---- kill -9 during sweep --out ------------------------------------------------------------------
-for delay in 0.5 1.5; do
-  d="sweep-$delay"
+# Wait (generously, up to 120 s: the machine may be loaded) until $2 holds at least $3 visible files
+# matching $4, or process $1 ends. The kill then comes while work exists, whatever the machine's speed.
+wait_for_files() {
+  local pid="$1" dir="$2" want="$3" pat="$4" waited=0
+  while [ "$(find "$dir" -type f -name "$pat" ! -name '.*' 2>/dev/null | wc -l)" -lt "$want" ] && kill -0 "$pid" 2>/dev/null \
+    && [ $waited -lt 1200 ]; do sleep 0.1; waited=$((waited + 1)); done
+}
+# Killed once just after the first finished point, once after a few (points of different lengths are
+# being written then).
+for want in 1 4; do
+  d="sweep-$want"
   "$bin" sweep --out "$d" --gamma 2:20:4 --cycles 100:40000:6 --n 10 --warmup 300 -j 2 -q >/dev/null 2>&1 &
   pid=$!
-  sleep "$delay"
+  wait_for_files $pid "$d" $want 'p[0-9]*.json'  # finished point files
+  alive=0; kill -0 $pid 2>/dev/null && alive=1
   kill -9 $pid 2>/dev/null
   wait $pid 2>/dev/null
-  if check_complete "$d" "sweep killed after ${delay}s"; then
-    ok "sweep killed -9 after ${delay}s: $(find "$d" -type f ! -name '.*' | wc -l) visible files, all complete"
+  nvis=$(find "$d" -type f ! -name '.*' 2>/dev/null | wc -l)
+  npts=$(find "$d" -type f -name 'p[0-9]*.json' 2>/dev/null | wc -l)
+  if [ $alive = 0 ]; then fail "sweep: finished before the kill (workload too small)"
+  elif [ "$npts" -lt $want ]; then fail "sweep: only $npts finished points after 120 s, no work to check"
+  elif check_complete "$d" "sweep killed after $want points"; then
+    ok "sweep killed -9 with work done: $nvis visible files, all complete"
   fi
 done
 
 # ---- kill -9 during render frames --out -----------------------------------------------------------
 if [ $has_render = 1 ]; then
-  for delay in 0.5 1.5; do
-    d="frames-$delay"
+  for want in 1 5; do
+    d="frames-$want"
     "$bin" render frames --out "$d" --frames 100000 --every 0.05 --size 320x180 --n 5 >/dev/null 2>&1 &
     pid=$!
-    sleep "$delay"
+    wait_for_files $pid "$d" $want '*.png'
+    alive=0; kill -0 $pid 2>/dev/null && alive=1
     kill -9 $pid 2>/dev/null
     wait $pid 2>/dev/null
-    if check_complete "$d" "render frames killed after ${delay}s"; then
-      ok "render frames killed -9 after ${delay}s: $(find "$d" -name '*.png' ! -name '.*' | wc -l) visible PNGs, all complete"
+    npng=$(find "$d" -name '*.png' ! -name '.*' 2>/dev/null | wc -l)
+    if [ $alive = 0 ]; then fail "render frames: finished before the kill"
+    elif [ "$npng" -lt $want ]; then fail "render frames: only $npng PNGs after 120 s, no work to check"
+    elif check_complete "$d" "render frames killed after $want frames"; then
+      ok "render frames killed -9 with work done: $npng visible PNGs, all complete"
     fi
   done
 else
-  echo "skip render frames kill -9: no renderer in this build"
+  skip "render frames kill -9: no renderer in this build"
 fi
 
 # ---- full disk: run --out on a 64 KiB tmpfs ------------------------------------------------------
@@ -133,7 +153,7 @@ if mount -t tmpfs -o size=64k tmpfs full 2>/dev/null; then
   no_temp_left full "full disk"
   umount "$mnt" && mnt=""
 else
-  echo "skip full-disk test: cannot mount a tmpfs here (needs root / CAP_SYS_ADMIN)"
+  skip "full-disk test: cannot mount a tmpfs here (needs root / CAP_SYS_ADMIN)"
 fi
 
 # ---- SIGINT in every command ----------------------------------------------------------------------
@@ -146,9 +166,10 @@ sigint() {  # label, delay, out dir to check, command...
   if ! kill -0 $pid 2>/dev/null; then fail "$label: finished before SIGINT (test workload too small)"; wait $pid; return; fi
   kill -INT $pid 2>/dev/null
   local waited=0
-  while kill -0 $pid 2>/dev/null && [ $waited -lt 100 ]; do sleep 0.1; waited=$((waited + 1)); done
+  # Generous (60 s): a clean exit takes well under a second, but the machine may be loaded.
+  while kill -0 $pid 2>/dev/null && [ $waited -lt 600 ]; do sleep 0.1; waited=$((waited + 1)); done
   if kill -0 $pid 2>/dev/null; then
-    fail "$label: still running 10 s after SIGINT"
+    fail "$label: still running 60 s after SIGINT"
     kill -9 $pid
     wait $pid 2>/dev/null
     return
@@ -191,8 +212,9 @@ if [ $has_tui = 1 ] && command -v tmux >/dev/null; then
     [ -d "$tmp/explore-out" ] && no_temp_left "$tmp/explore-out" "explore"
   fi
 else
-  echo "skip explore SIGINT: no dashboard in this build or no tmux"
+  skip "explore SIGINT: no dashboard in this build or no tmux"
 fi
 
 if [ $fails -ne 0 ]; then echo "hardening_faults: $fails FAIL"; exit 1; fi
+if [ -n "$skipped" ]; then echo "SKIP hardening_faults: everything else passed; not run here: $skipped"; exit 77; fi
 echo "hardening_faults: all passed"
