@@ -193,13 +193,14 @@ check_row() {  # prints one result line: PASS/FAIL/XFAIL/XPASS
   reason=$(xfail_reason "$key")
   local out err rc
   if [ "$cmd" = explore ]; then
-    # A terminal (explore refuses to start without one); 2.5 s is far more than an error needs.
-    out=$(TERM=xterm timeout -s KILL 2.5 script -qec "$bin explore $args 2>$PWD/err" /dev/null </dev/null 2>/dev/null)
+    # A terminal (explore refuses to start without one). The limit only ends a dashboard that accepted
+    # the value (it would run forever); a refusal takes milliseconds, so 30 s is generous on a loaded box.
+    out=$(TERM=xterm timeout -s KILL 30 script -qec "$bin explore $args 2>$PWD/err" /dev/null </dev/null 2>/dev/null)
     rc=$?
     err=$(cat "$PWD/err" 2>/dev/null); rm -f "$PWD/err"
   else
     eval "set -- $args"
-    err=$(timeout -s KILL 3 "$bin" $cmd "$@" </dev/null 2>&1 >/dev/null)
+    err=$(timeout -s KILL 30 "$bin" $cmd "$@" </dev/null 2>&1 >/dev/null)  # as above: only ends an accepted run
     rc=$?
   fi
   local lines problem=""
