@@ -24,6 +24,28 @@ Params quick() {
   p.g_scale = 1.0;                          // short periods: many cycles per test second
   return p;
 }
+// Run the simulator (without its thread) in short slices until `done(frame)` holds. No verdict depends on
+// how fast the machine is: the deadline (60 s of wall time, ~1000 times what an idle machine needs) only
+// turns a hang into a failure.
+template <class Pred>
+bool run_until(Simulator& sim, Pred done, double deadline_s = 60) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!done(*sim.frame())) {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > deadline_s) return false;
+    sim.run_for(0.02);
+  }
+  return true;
+}
+// The same for the simulator's own thread: poll its frames.
+template <class Pred>
+bool poll_until(const Simulator& sim, Pred done, double deadline_s = 60) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!done(*sim.frame())) {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > deadline_s) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return true;
+}
 }  // namespace
 
 TEST_CASE("command rules: g ladder, law cycle, speed ladder") {
@@ -58,9 +80,9 @@ TEST_CASE("simulator: runs, samples at sample times, publishes observables") {
   auto f0 = sim.frame();
   REQUIRE(f0);
   CHECK(f0->snap.t_cycles == 0);
-  sim.run_for(0.3);
+  REQUIRE(run_until(sim, [](const Frame& f) { return f.snap.samples > 50 && f.series.size() > 10; }));
   auto f = sim.frame();
-  CHECK(f->snap.t_cycles > 5);
+  CHECK(f->snap.t_cycles > 5);  // 10 samples per cycle
   CHECK(f->snap.samples > 50);
   CHECK(f->trace.size() > 50);
   CHECK(f->series.size() > 10);
@@ -80,10 +102,10 @@ TEST_CASE("simulator: a parameter change applies, keeps the rods, restarts stati
   SimOptions o;
   o.speed = 0;
   Simulator sim(quick(), o);
-  sim.run_for(0.2);
+  REQUIRE(run_until(sim, [](const Frame& f) { return f.snap.samples > 20; }));
   const auto before = sim.frame();
   sim.post({Cmd::Gamma, 1.0});
-  sim.run_for(0.01);
+  sim.run_for(0.0);  // applies the pending command
   const auto after = sim.frame();
   CHECK(after->snap.params.gamma == doctest::Approx(11.0));
   CHECK(after->message.find("Gamma -> 11.00") != std::string::npos);
@@ -98,7 +120,7 @@ TEST_CASE("simulator: a parameter change applies, keeps the rods, restarts stati
   sim.post({Cmd::N, 2});
   sim.post({Cmd::Restitution, -0.02});
   sim.post({Cmd::Tc, 10});
-  sim.run_for(0.05);
+  sim.run_for(0.0);
   const auto p = sim.frame()->snap.params;
   CHECK(p.g_scale == 1e-2);
   CHECK(p.n == 12);
@@ -111,12 +133,13 @@ TEST_CASE("simulator: every law, random from the measured r histogram") {
   SimOptions o;
   o.speed = 0;
   Simulator sim(quick(), o);
-  sim.run_for(0.2);
-  REQUIRE(sim.frame()->snap.r_hist.total > 0);
+  const auto have_r = [](const Frame& f) { return f.snap.r_hist.total > 0; };
+  REQUIRE(run_until(sim, have_r));
   std::vector<Law> seen;
   for (int k = 0; k < 5; ++k) {
     sim.post({Cmd::Law, 1});
-    sim.run_for(0.05);
+    sim.run_for(0.0);
+    REQUIRE(run_until(sim, have_r));  // random needs a measured r histogram to draw from
     seen.push_back(sim.frame()->snap.params.law);
     CHECK(sim.frame()->error.empty());
   }
@@ -145,13 +168,15 @@ TEST_CASE("simulator: pause, one event, one cycle, reset, new seed, speed") {
   CHECK(t1 > 0);
   CHECK(sim.frame()->message.find("one event") != std::string::npos);
   sim.post({Cmd::StepCycle});
-  sim.run_for(0.2);
-  CHECK(sim.frame()->snap.t_cycles == doctest::Approx(1.0));
+  // To the next whole cycle (t = 1), then paused again: wait until the clock gets there.
+  REQUIRE(run_until(sim, [](const Frame& f) { return f.snap.t_cycles >= 1.0 - 1e-9; }));
+  sim.run_for(0.05);  // paused now: the clock must not move any further
+  CHECK(sim.frame()->snap.t_cycles == doctest::Approx(1.0).epsilon(1e-9));
   CHECK(sim.frame()->paused);
   sim.post({Cmd::TogglePause});
-  sim.run_for(0.1);
+  sim.run_for(0.0);
   CHECK_FALSE(sim.frame()->paused);
-  CHECK(sim.frame()->snap.t_cycles > 1.0);
+  REQUIRE(run_until(sim, [](const Frame& f) { return f.snap.t_cycles > 1.0; }));
   sim.post({Cmd::ResetStats});
   sim.run_for(0.0);
   CHECK(sim.frame()->message.find("reset - statistics restarted") != std::string::npos);
@@ -171,18 +196,22 @@ TEST_CASE("simulator: pause, one event, one cycle, reset, new seed, speed") {
   CHECK(sim.frame()->speed == 10);
 }
 
-TEST_CASE("simulator: speed limit holds, and the thread answers a command within 100 ms flat out") {
+TEST_CASE("simulator thread: never ahead of its speed limit, and answers every command flat out") {
   {
     SimOptions o;
     o.speed = 20;
     Simulator sim(quick(), o);
+    const auto t0 = std::chrono::steady_clock::now();
     sim.start();
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    // It runs: one cycle gets done, however loaded the machine (the deadline only catches a hang).
+    const bool ran = poll_until(sim, [](const Frame& f) { return f.snap.t_cycles > 1; });
     const double t = sim.frame()->snap.t_cycles;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     sim.stop();
-    // Never ahead of the target (20 cyc/s x 0.5 s, plus a little); behind only on a starved machine.
-    CHECK(t > 1);
-    CHECK(t < 12);
+    CHECK(ran);
+    // Never ahead of the target: 20 cycles per wall second since start, plus one cycle of slack (the
+    // limiter paces per frame). One-sided: a loaded machine only falls behind, which this allows.
+    CHECK(t <= 20 * wall + 1);
   }
   SimOptions o;
   o.speed = 0;
@@ -190,21 +219,15 @@ TEST_CASE("simulator: speed limit holds, and the thread answers a command within
   p.n = 30;  // dense and busy
   Simulator sim(p, o);
   sim.start();
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  double worst = 0;
-  std::vector<double> lat;
+  REQUIRE(poll_until(sim, [](const Frame& f) { return f.snap.t_cycles > 0; }));
+  // Five commands while the thread runs flat out: each is applied and announced (its latency is a speed
+  // number: tests/bench/bench_tui_latency.cpp measures it, docs/TUI.md records it).
   for (int k = 0; k < 5; ++k) {
-    const auto t0 = std::chrono::steady_clock::now();
     const auto id = sim.frame()->message_id;
     sim.post({Cmd::Gamma, 0.1});
-    while (sim.frame()->message_id == id) std::this_thread::sleep_for(std::chrono::microseconds(200));
-    lat.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    worst = std::max(worst, lat.back());
+    CHECK(poll_until(sim, [id](const Frame& f) { return f.message_id != id; }));
   }
-  std::sort(lat.begin(), lat.end());
-  MESSAGE("command latency flat out: median " << lat[2] * 1e3 << " ms, worst " << worst * 1e3 << " ms");
-  CHECK(lat[2] < 0.1);  // the median: the worst of 5 on a shared, oversubscribed machine is scheduling noise
-  CHECK(sim.frame()->snap.params.gamma == doctest::Approx(10.5));
+  CHECK(sim.frame()->snap.params.gamma == doctest::Approx(10.5).epsilon(1e-12));
   sim.stop();
 }
 
@@ -212,7 +235,7 @@ TEST_CASE("save: JSON and CSV of the current frame") {
   SimOptions o;
   o.speed = 0;
   Simulator sim(quick(), o);
-  sim.run_for(0.2);
+  REQUIRE(run_until(sim, [](const Frame& f) { return !f.series.empty() && f.snap.r_hist.total > 0; }));
   const auto f = sim.frame();
   const auto dir = std::filesystem::temp_directory_path() / "microbed-tui-save-test";
   std::filesystem::remove_all(dir);
