@@ -58,7 +58,7 @@ import json, sys, os, struct
 txt = open(sys.argv[1]).read()
 j = json.loads(txt)
 assert txt.strip().count('\n') == 0, "more than one line of JSON"
-keys = "lambda zbar zcm_d tau_d_f tau_d_f_err mean_energy mean_energy_err power_in power_diss power_diss_err tau_d_f_err_energy_only energy_diss_batch_correlation v_out_of_range_fraction v_min v_max mean_r mean_r_pair mean_r_plate collisions pair_collisions plate_collisions tc_elastic resting_events samples sim_time_s wall_s collisions_per_s".split()
+keys = "lambda zbar zcm_d tau_d_f tau_d_f_err mean_energy mean_energy_err power_in power_diss power_diss_err tau_d_f_err_energy_only energy_diss_batch_correlation v_out_of_range_fraction v_min v_max mean_r mean_r_pair mean_r_plate collisions pair_collisions plate_collisions tc_elastic merges contact_time_fraction resting_events samples sim_time_s wall_s collisions_per_s".split()
 missing = [k for k in keys if k not in j]
 assert not missing, f"missing keys {missing}"
 p = j["params"]

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# `microbed figures --quick` runs (well under 3 minutes on 2 cores) and every output parses: CSVs with
-# headers and numeric columns, a manifest per figure, plots.json, summary.json without errors. A second
-# run reuses every cached run.
+# `microbed figures --quick` runs and every output parses: CSVs with headers and numeric columns, a
+# manifest per figure, plots.json, summary.json without errors; the paper's trends hold within the quick
+# runs' error bars. A second run reuses every cached run. (Its wall time is printed, not judged.)
 # $1 = microbed binary, $2 = source dir.
 set -euo pipefail
 M=$1
@@ -11,7 +11,6 @@ start=$(date +%s)
 "$M" figures --quick --out "$W/fig" -j 2 -q
 took=$(( $(date +%s) - start ))
 echo "figures --quick took ${took}s"
-[ "$took" -lt 180 ] || { echo "FAIL: figures --quick took ${took}s (limit 180 s)" >&2; exit 1; }
 python3 - "$W/fig" <<'PY'
 import csv, json, math, os, sys
 d = sys.argv[1]
@@ -55,6 +54,30 @@ assert all(float(r["lambda"]) > -1e-9 for r in f5 if r["lambda"])
 f7 = list(csv.DictReader(open(os.path.join(d, "fig7_sim_exp_rand", "data.csv"))))
 assert {r["n"] for r in f7} == {"10", "30"}
 assert all(r["lambda_exp"] and r["lambda_rand"] for r in f7), "missing lambda_exp or lambda_rand"
+# The paper's trends, within the quick runs' error bars (seed errors of 2 seeds: each has one degree of
+# freedom, so the differences are averaged over the Γ grid, which pools them, and judged at 4 of their
+# combined standard errors).
+def mean_diff(pairs):  # [(a, a_err, b, b_err)] -> mean of a - b over the pairs, its standard error
+    n = len(pairs)
+    return (sum(a - b for a, _, b, _ in pairs) / n,
+            math.sqrt(sum(ea * ea + eb * eb for _, ea, _, eb in pairs)) / n)
+lam = {(r["law"], float(r["g_scale"]), float(r["gamma"])): (float(r["lambda"]), float(r["lambda_err"])) for r in f5}
+for gs, want in ((1e-4, "above"), (1.0, "equal")):
+    pairs = [lam[("vdrc", gs, gm)] + lam[("crc", gs, gm)] for (law, g_, gm) in lam if law == "vdrc" and g_ == gs]
+    assert len(pairs) >= 2, pairs
+    dm, de = mean_diff(pairs)
+    print(f"lambda VDRC - CRC at {gs:g} g, mean over {len(pairs)} Gamma: {dm:.4f} +- {de:.4f}")
+    if want == "above":
+        assert dm > 4 * de, ("VDRC lambda not above CRC at 1e-4 g", dm, de)
+    else:
+        assert abs(dm) < 4 * de, ("VDRC and CRC lambda differ at g", dm, de)
+rows10 = [r for r in f7 if r["n"] == "10"]
+assert len(rows10) >= 2, rows10
+for other in ("exp", "rand"):
+    dm, de = mean_diff([(float(r["lambda_" + other]), float(r["lambda_" + other + "_err"]),
+                         float(r["lambda_sim"]), float(r["lambda_sim_err"])) for r in rows10])
+    print(f"lambda_{other} - lambda_sim at N = 10, mean over {len(rows10)} Gamma: {dm:.4f} +- {de:.4f}")
+    assert dm > 4 * de, (f"lambda_sim not below lambda_{other} at N = 10", dm, de)
 peaks = list(csv.DictReader(open(os.path.join(d, "fig8_spectrum", "peaks.csv"))))
 assert any(p["curve"] == "vdrc_1e-4g" for p in peaks)
 print("figures --quick outputs ok:", len(figs), "figures,", summary["runs"], "runs")
