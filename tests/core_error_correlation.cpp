@@ -10,19 +10,26 @@
 #include <string>
 #include <vector>
 
+#include "core_helpers.hpp"
 #include "microbed/measure.hpp"
 #include "microbed/run.hpp"
 
 using namespace microbed;
+using microbed::testing::rel;
 
 TEST_CASE("correlation_error_factor: limits") {
   CHECK(correlation_error_factor(100, 0) == 1.0);
   CHECK(correlation_error_factor(0, 5) == 1.0);
-  // L >> tau: 1 + tau / (2L); L << tau: sqrt(2 tau / L).
-  CHECK(correlation_error_factor(1000, 1) == doctest::Approx(1 + 0.0005).epsilon(1e-6));
-  CHECK(correlation_error_factor(1, 1e4) == doctest::Approx(std::sqrt(2e4)).epsilon(1e-4));
-  // The small-x series and the closed form meet smoothly.
-  CHECK(correlation_error_factor(0.999e-3, 1) == doctest::Approx(correlation_error_factor(1.001e-3, 1)).epsilon(1e-3));
+  // x = L / tau = 1000: f = 1 - (1 - e^-1000)/1000 = 0.999 exactly in doubles, factor 1/sqrt(0.999)
+  // (1 + tau/(2L) to 4e-7); round-off in expm1, the division and sqrt: a few 1e-16.
+  CHECK(rel(correlation_error_factor(1000, 1), 1 / std::sqrt(0.999), 1e-14));
+  // x = 1e-4 (small-x series): f = x/2 (1 - x/3 + x²/12), factor = sqrt(2/x) (1 + x/6) to O(x³) = 1e-12.
+  CHECK(rel(correlation_error_factor(1, 1e4), std::sqrt(2e4) * (1 + 1e-4 / 6), 1e-11));
+  // The small-x series and the closed form meet at x = 1e-3 without a step: evaluated 1e-12 (relative)
+  // either side, they differ by the series' truncation (x³/24 next term x⁴/120: x³/60 relative in f, half
+  // that in the factor, 8e-12), the closed form's cancellation (1 - 0.9995: 2e-16 × 2000 = 4e-13) and the
+  // true change (1e-12): 3e-11 bounds all three; a dropped series term would be x/3 = 3e-4 off.
+  CHECK(rel(correlation_error_factor(1e-3 * (1 - 1e-12), 1), correlation_error_factor(1e-3 * (1 + 1e-12), 1), 3e-11));
   double prev = 1;
   for (double tau = 0.1; tau < 1e3; tau *= 2) {  // grows with tau at fixed L
     const double f = correlation_error_factor(10, tau);
@@ -34,7 +41,7 @@ TEST_CASE("correlation_error_factor: limits") {
 TEST_CASE("correlation_error_factor predicts how much too small batch means are for an AR(1) series") {
   // x_t = phi x_{t-1} + noise with phi = e^{-1/tau}: exponential autocorrelation, tau samples. 100000
   // samples give 48 batches of 2048 (L/tau = 1.02): the factor is 1.64. Over M replicas the scatter of the
-  // means has a relative standard error 1/sqrt(2M) (5 % at M = 200); 3.5 of those is the tolerance.
+  // means has a relative standard error 1/sqrt(2M) (5 % at M = 200); 4 of those is the tolerance.
   const double tau = 2000, phi = std::exp(-1 / tau), k = std::sqrt(1 - phi * phi);
   constexpr int kM = 200;
   constexpr std::uint64_t kN = 100000;
@@ -57,10 +64,13 @@ TEST_CASE("correlation_error_factor predicts how much too small batch means are 
   const double factor = correlation_error_factor(L, tau);
   MESSAGE("AR(1), tau = " << tau << ", batches of " << L << ": scatter / batch-means error = " << sd / rms
                           << ", model factor " << factor);
-  const double tol = 3.5 / std::sqrt(2.0 * kM);
-  CHECK(factor == doctest::Approx(1.64).epsilon(0.02));
+  const double tol = 4 / std::sqrt(2.0 * kM);
+  // 1 / sqrt(1 - (1 - e^-x)/x) at x = 2048/2000 = 1.024: 1 / sqrt(1 - 0.64084/1.024) = 1.63479.
+  const double x = L / tau;
+  CHECK(rel(factor, 1 / std::sqrt(1 - (1 - std::exp(-x)) / x), 1e-12));
+  CHECK(rel(factor, 1.63479, 1e-5));
   CHECK(std::fabs(sd / (rms * factor) - 1) < tol);
-  CHECK(sd / rms > 1 + 2 * tol);  // the uncorrected error is too small, measurably
+  CHECK(sd / rms * (1 - tol) > 1);  // the uncorrected error is too small, by more than 4 standard errors
 }
 
 namespace {
@@ -100,8 +110,10 @@ SeedScatter over_seeds(Params p, int seeds) {
   }
   return out;
 }
-// Over M seeds the seed sd has a relative standard error 1/sqrt(2(M-1)) (0.11 for 40); 2.5 of those.
-double tol(int seeds) { return 2.5 / std::sqrt(2.0 * (seeds - 1)); }
+// Over M seeds the seed sd has a relative standard error 1/sqrt(2(M-1)) (0.11 for 40; the rms error bar
+// over M runs scatters far less, 1/sqrt(2 · 49 batches · M) = 0.016); 4 of those, so a re-rolled
+// trajectory fails a check by chance with p ≈ 6e-5 per check.
+double tol(int seeds) { return 4 / std::sqrt(2.0 * (seeds - 1)); }
 constexpr int kSeeds = 40;
 const double kTol = tol(kSeeds);
 }  // namespace
@@ -119,7 +131,9 @@ TEST_CASE("near-elastic CRC (r = 0.99): error bars too small by the predicted fa
   CHECK(s.warned == s.runs);
   CHECK(s.factor > kErrorCorrelationWarn);
   for (int q = 0; q < 2; ++q) {  // λ and Z̄ (τ_D f's paired error, printed above, is not the factor's)
-    CHECK(s.ratio_raw[q] > 1 / (1 - kTol));  // the plain error bars are too small
+    // The plain error bars are too small by the predicted factor (1.9: 40 seeds resolve it from 1 at 4
+    // standard errors only as a ratio to the factor, |raw/factor - 1| < 0.45 implies raw > 1.04).
+    CHECK(std::fabs(s.ratio_raw[q] / s.factor - 1) < kTol);
     CHECK(std::fabs(s.ratio_corrected[q] - 1) < kTol);
   }
 }
@@ -130,7 +144,8 @@ TEST_CASE("the default VDRC column: batches much longer than τ_D f, error bars 
                              << s.ratio_raw[1] << ", " << s.ratio_raw[2]);
   CHECK(s.warned == 0);
   CHECK(s.factor < 1.1);
-  for (int q = 0; q < 3; ++q) CHECK(std::fabs(s.ratio_raw[q] - 1) < kTol + 0.1);  // + the factor's ~6 % bias
+  // The seed scatter is the error bar times the (small) predicted factor, within 4 standard errors.
+  for (int q = 0; q < 3; ++q) CHECK(std::fabs(s.ratio_raw[q] / s.factor - 1) < kTol);
 }
 
 TEST_CASE("a short default run: λ's error bar too small by the factor, and the warning says so") {

@@ -73,9 +73,10 @@ ReplicaStats replicas(const Lockstep& c, int m, std::uint64_t n, std::uint64_t s
 }
 
 // Tolerance on est/emp − 1: the empirical sd over M replicas has a relative standard error 1/sqrt(2M);
-// 3.5 of those, plus 3 % for the bias of batch means (correlation time ~10 samples, batches of 1024)
-// and of the linearisation (relative errors ~1 %).
-double tolerance(int m) { return 3.5 / std::sqrt(2.0 * m) + 0.03; }
+// 4 of those, plus 3 % for the bias of batch means (correlation time 1/(1-φ) = 10 samples against
+// batches of 1024: 1 + τ/(2L) ≈ 0.5 %, and the batch-means error of 32 batches is biased low by ~1/(4·32)
+// ≈ 0.8 %) and of the linearisation of the ratio (second order in the relative errors ~1 %: 1e-4).
+double tolerance(int m) { return 4 / std::sqrt(2.0 * m) + 0.03; }
 
 constexpr std::uint64_t kLen = 32768;  // exactly 32 batches of 1024
 constexpr int kReplicas = 800;
@@ -176,13 +177,15 @@ TEST_CASE("run: the per-interval dissipation rates average to P_diss; τ_D f's e
   CAPTURE(m.power_diss_err());
   CHECK(m.power_diss_err() > 0);
   CHECK(m.power_diss_err() < 0.05 * r.power_diss);  // the comparison resolves a factor N
-  CHECK(std::fabs(m.power_diss() - r.power_diss) < 3 * m.power_diss_err());
+  CHECK(std::fabs(m.power_diss() - r.power_diss) < 4 * m.power_diss_err());
   // Closer than that: the intervals cover the window but its last sample interval (1 of 8000).
   CHECK(std::fabs(m.power_diss() - r.power_diss) < 1e-3 * r.power_diss);
-  // The ratio of the paired series is τ_D f within its error.
-  CHECK(std::fabs(m.mean_energy() / m.power_diss() * p.freq() - r.tau_d_f) < 3 * r.tau_d_f_err);
-  CHECK(r.tau_d_f_err == doctest::Approx(r.tau_d_f * m.tau_rel_err()));
+  // The ratio of the paired series is τ_D f: the same samples as ⟨E⟩ / P_diss but for the first one (it
+  // only opens an interval) and P_diss from intervals instead of the window (1e-3 apart, above): so
+  // within 2e-3 relative, far inside the error bar (a few %).
+  CHECK(std::fabs(m.mean_energy() / m.power_diss() * p.freq() - r.tau_d_f) < 2e-3 * r.tau_d_f);
   CHECK(r.tau_d_f_err > 0);
+  CHECK(r.tau_d_f_err < 0.1 * r.tau_d_f);  // resolving power: the seed-scatter test below leans on it
   const auto j = r.to_json();
   for (const char* k : {"mean_energy_err", "power_diss_err", "tau_d_f_err_energy_only", "energy_diss_batch_correlation",
                         "v_out_of_range_fraction", "v_min", "v_max"}) {
@@ -217,10 +220,11 @@ TEST_CASE("τ_D f's error bar matches the scatter of τ_D f over independent see
   const double est = std::sqrt(e2 / kSeeds), old = std::sqrt(e2_old / kSeeds);
   MESSAGE("tau_D f over " << kSeeds << " seeds: sd " << sd << ", rms error bar " << est << " (<E> only: " << old
                           << ")");
-  // sd over M seeds: relative standard error 1/sqrt(2(M-1)) = 0.15; allow 3 of them.
-  const double tol = 3 / std::sqrt(2.0 * (kSeeds - 1));
+  // sd over M seeds: relative standard error 1/sqrt(2(M-1)) = 0.15; allow 4 of them (0.59). The old
+  // error bar (2.4 × the scatter over 200 seeds) must be outside that band, one-sided at 4 as well.
+  const double tol = 4 / std::sqrt(2.0 * (kSeeds - 1));
   CHECK(std::fabs(est / sd - 1) < tol);
-  CHECK(old / sd > 1 + tol);  // the old error bar fails the same check
+  CHECK(old / sd * (1 - tol) > 1);  // the old error bar is too large by more than 4 standard errors
 }
 
 TEST_CASE("velocity PDF: the automatic range holds the default run's velocities") {

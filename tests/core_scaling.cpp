@@ -2,6 +2,7 @@
 // on t_c. Short runs; tolerances from the runs' own batch-means error bars.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core_helpers.hpp"
@@ -32,11 +33,21 @@ TEST_CASE("CRC at fixed Gamma: the same trajectory in scaled units for g and 1e-
   a.state(za, va);
   b.state(zb, vb);
   const double vs = std::sqrt(1e-4);  // velocities scale like sqrt(g)
-  CHECK(a.time_cycles() == doctest::Approx(b.time_cycles()).epsilon(1e-9));
+  // Relative to the scales of the problem (doctest's Approx would compare these small numbers absolutely):
+  // positions to the column's extent N d, velocities to the 1e-4 g column's A0ω. After 30 collisions the
+  // two differ by round-off grown through the chaos: 1e-16 (z) and 7e-16 (v) of the scale measured here;
+  // 1e-12 leaves a factor 1000 for another trajectory's growth, and a wrong scaling is off by O(1).
+  const double z_scale = za.size() * kD, v_scale = base_crc(1e-4).a0_m() * base_crc(1e-4).omega();
+  CHECK(std::fabs(a.time_cycles() - b.time_cycles()) < 1e-12 * a.time_cycles());
+  double dz = 0, dv = 0;
   for (size_t i = 0; i < za.size(); ++i) {
-    CHECK(za[i] == doctest::Approx(zb[i]).epsilon(1e-8));
-    CHECK(va[i] * vs == doctest::Approx(vb[i]).epsilon(1e-6));
+    CAPTURE(i);
+    CHECK(std::fabs(za[i] - zb[i]) < 1e-12 * z_scale);
+    CHECK(std::fabs(va[i] * vs - vb[i]) < 1e-12 * v_scale);
+    dz = std::max(dz, std::fabs(za[i] - zb[i]) / z_scale);
+    dv = std::max(dv, std::fabs(va[i] * vs - vb[i]) / v_scale);
   }
+  MESSAGE("largest deviation: z " << dz << " of N d, v " << dv << " of A0w");
 }
 
 TEST_CASE("CRC at fixed Gamma: lambda, Zbar, tau_D f equal for g and 1e-4 g within error") {
@@ -70,13 +81,25 @@ TEST_CASE("fluidised VDRC (Gamma = 10, 1e-4 g): no dependence on t_c over two de
   }
 }
 
-TEST_CASE("steady state: P_in equals P_diss within the drift of <E>") {
+TEST_CASE("steady state: P_in equals P_diss within the change of E over the window") {
   Params p;
   p.warmup = 2000;
   p.cycles = 800;
-  const RunResult r = run_protocol(p);
+  RunOptions o;
+  o.keep_series = true;
+  const RunResult r = run_protocol(p, o);
   const double t = p.cycles * p.period();
-  // |P_in - P_diss| T is the change of E over the window: bounded by a few times the spread of E.
-  CHECK(std::fabs(r.power_in - r.power_diss) * t < 20 * r.mean_energy);
+  // (P_in - P_diss) T = E(end) - E(start) exactly (the ledger). The window (800 cycles) is ~70 τ_D long,
+  // so E(end) and E(start) are two independent draws of the stationary E, sd σ_E each: ΔE has sd √2 σ_E,
+  // and 4 of those bound it. σ_E from the sampled E.
+  const auto& s = r.measurement->series;
+  REQUIRE(s.size() > 100);
+  double m1 = 0, m2 = 0;
+  for (const auto& row : s) m1 += row.energy / s.size(), m2 += row.energy * row.energy / s.size();
+  const double sd_e = std::sqrt(m2 - m1 * m1);
+  MESSAGE("(P_in - P_diss) T = " << (r.power_in - r.power_diss) * t << " J/kg, sd of E " << sd_e << ", <E> "
+                                  << r.mean_energy);
+  CHECK(sd_e > 0);
+  CHECK(std::fabs(r.power_in - r.power_diss) * t < 4 * std::sqrt(2.0) * sd_e);
   CHECK(r.power_diss > 0);
 }

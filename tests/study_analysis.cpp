@@ -72,10 +72,15 @@ TEST_CASE("spectrum of a periodic sequence peaks at its period") {
     CHECK(std::abs(peaks[0].freq - 1.0 / period) < df);
     CHECK(peaks[0].period_cycles == doctest::Approx(peaks[0].period_collisions / cpc));
     CHECK(peaks[0].prominence > 100);
-    // Parseval: Σ S Δf = variance.
+    // Parseval: Σ S Δf = variance, relative (the variance is 3.3e-4: doctest's Approx with its scale 1
+    // would compare it absolutely). One segment: exact up to round-off over 2e5 terms (sqrt(2e5) × 1e-16
+    // ≈ 5e-14; 1.3e-14 measured): 1e-12.
+    // Welch segments of 4096: each segment's windowed power scatters by ~ sqrt(2/4096) = 2 % around the
+    // variance for the noise part, 1/sqrt(48 segments) of that averaged (0.3 %), plus the removed per-
+    // segment means and the window's edge loss for the sine (< 1 %): 2 % bounds them.
     double sum = 0;
     for (double p : s.power) sum += p * df;
-    CHECK(sum == doctest::Approx(s.variance).epsilon(seg ? 0.05 : 1e-6));
+    CHECK(std::fabs(sum / s.variance - 1) < (seg ? 0.02 : 1e-12));
   }
 }
 
@@ -153,9 +158,25 @@ TEST_CASE("weighted line and power-law fits") {
   }
   auto f = fit_line(x, y, e);
   REQUIRE(f.ok);
-  CHECK(f.slope == doctest::Approx(2.0).epsilon(0.01));
-  CHECK(f.intercept == doctest::Approx(0.5).epsilon(0.05));
-  CHECK(f.slope_err > 0);
+  // The exact least-squares answer (equal weights): slope = Σ(x-x̄)(y-ȳ)/Σ(x-x̄)², intercept = ȳ - slope x̄,
+  // errors σ/sqrt(Sxx) and σ sqrt(1/n + x̄²/Sxx), χ² = Σ residual²/σ². Here the ±0.01 alternation tilts the
+  // line to slope 2 - 0.03/17.5 and intercept 0.506. Round-off of a QR solve of 6 rows: ~1e-15; 1e-12.
+  {
+    double xm = 0, ym = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) xm += x[i] / 6, ym += y[i] / 6;
+    double sxx = 0, sxy = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) sxx += (x[i] - xm) * (x[i] - xm), sxy += (x[i] - xm) * (y[i] - ym);
+    const double slope = sxy / sxx, icpt = ym - slope * xm;
+    double chi2 = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) chi2 += std::pow((y[i] - icpt - slope * x[i]) / 0.01, 2);
+    CHECK(std::fabs(slope - (2 - 0.03 / 17.5)) < 1e-12);
+    CHECK(std::fabs(icpt - 0.506) < 1e-12);
+    CHECK(std::fabs(f.slope - slope) < 1e-12 * slope);
+    CHECK(std::fabs(f.intercept - icpt) < 1e-12 * icpt);
+    CHECK(std::fabs(f.slope_err - 0.01 / std::sqrt(sxx)) < 1e-12 * f.slope_err);
+    CHECK(std::fabs(f.intercept_err - 0.01 * std::sqrt(1.0 / 6 + xm * xm / sxx)) < 1e-12 * f.intercept_err);
+    CHECK(std::fabs(f.chi2 - chi2) < 1e-9 * chi2);
+  }
   CHECK(f.dof == 4);
   std::vector<double> py;
   for (double v : x) py.push_back(3.0 * std::pow(v, 1.5));
