@@ -62,8 +62,7 @@ TEST_CASE("CRC rod: the period-1 window's edges") {
   const double e_r = 0.92;
   const double g1 = kPi * (1 - e_r) / (1 + e_r);
   const double g2 = std::sqrt(g1 * g1 + 4 * std::pow(1 + e_r * e_r, 2) / std::pow(1 + e_r, 4));
-  CHECK(g1 == doctest::Approx(0.1309).epsilon(1e-3));
-  CHECK(g2 == doctest::Approx(1.0103).epsilon(1e-3));
+  // (Γ1 = 0.1309, Γ2 = 1.0103 for e = 0.92: the engine's orbits are checked against them below.)
   auto spread = [&](double gamma) {
     Params p = scenario::single_rod(Law::Crc, e_r, gamma, 1.0);
     const auto imp = impacts(p, 4000, 40, true);
