@@ -81,7 +81,9 @@ TEST_CASE("rod-rod collisions conserve momentum") {
   CHECK(pairs == 20000);
 }
 
-TEST_CASE("validating mode: a hand-made overlap is caught") {
+// A precondition of set_state, not the validating mode (that one is tested on injected faults in
+// tests/fault_injection.cpp).
+TEST_CASE("set_state refuses a hand-made overlap") {
   Params p;
   p.n = 3;
   Engine e(p);

@@ -157,7 +157,7 @@ TEST_CASE("run_sweep keeps finished points and resumes; tables") {
   fs::remove_all(dir);
 }
 
-TEST_CASE("law random reproduces the PDF it draws from") {
+TEST_CASE("sweep: law random reproduces the PDF it draws from") {
   // A PDF with structure on [0.9, 1): four bins of width 0.025.
   Params p;
   p.law = Law::Random;
