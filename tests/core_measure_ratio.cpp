@@ -220,11 +220,13 @@ TEST_CASE("τ_D f's error bar matches the scatter of τ_D f over independent see
   const double est = std::sqrt(e2 / kSeeds), old = std::sqrt(e2_old / kSeeds);
   MESSAGE("tau_D f over " << kSeeds << " seeds: sd " << sd << ", rms error bar " << est << " (<E> only: " << old
                           << ")");
-  // sd over M seeds: relative standard error 1/sqrt(2(M-1)) = 0.15; allow 4 of them (0.59). The old
-  // error bar (2.4 × the scatter over 200 seeds) must be outside that band, one-sided at 4 as well.
+  // sd over M seeds: relative standard error 1/sqrt(2(M-1)) = 0.15; allow 4 of them (0.59).
   const double tol = 4 / std::sqrt(2.0 * (kSeeds - 1));
   CHECK(std::fabs(est / sd - 1) < tol);
-  CHECK(old / sd * (1 - tol) > 1);  // the old error bar is too large by more than 4 standard errors
+  // The old error bar is 2.4 × the scatter over 200 seeds: 24 seeds cannot show that against sd at 4
+  // standard errors (2.4 × (1 - 0.59) < 1), but the two error bars come from the same runs, so their
+  // ratio hardly scatters (2.2 here and over 200 seeds): the old one is more than 1.5 × the right one.
+  CHECK(old / est > 1.5);
 }
 
 TEST_CASE("velocity PDF: the automatic range holds the default run's velocities") {
