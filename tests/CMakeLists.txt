@@ -30,6 +30,18 @@ endif()
 # An e2e script exits 77 when it cannot run on this machine (ctest reports it as skipped, not passed).
 # Scripts that test the deployment rather than the code run in the release suite only, not again under
 # the sanitizers: slurm_array (a private Slurm cluster).
+# The validating mode's own test: an engine compiled again with the fault-injection hook (in every build:
+# the library under test is a copy, so the release library's event loop stays without the hook).
+set(core_src ${PROJECT_SOURCE_DIR}/src)
+add_library(microbed_fault_engine STATIC
+  ${core_src}/engine.cpp ${core_src}/engine_fault.cpp ${core_src}/laws.cpp ${core_src}/params.cpp)
+target_include_directories(microbed_fault_engine PUBLIC ${core_src}/include)
+target_compile_definitions(microbed_fault_engine PUBLIC MICROBED_FAULT_INJECTION=1)
+target_link_libraries(microbed_fault_engine PUBLIC fmt::fmt)
+add_executable(microbed_fault_tests doctest_main.cpp fault_injection.cpp)
+target_link_libraries(microbed_fault_tests PRIVATE microbed_fault_engine doctest::doctest)
+doctest_discover_tests(microbed_fault_tests TEST_PREFIX "fault: " PROPERTIES TIMEOUT 900)
+# End-to-end scripts exit 77 for "skipped" (printing SKIP and the reason), which ctest reports as such.
 file(GLOB e2e CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*.sh)
 set(MICROBED_E2E_RELEASE_ONLY slurm_array)
 foreach(s ${e2e})
@@ -39,6 +51,9 @@ foreach(s ${e2e})
   endif()
   add_test(NAME e2e.${n} COMMAND bash ${s} $<TARGET_FILE:microbed> ${CMAKE_SOURCE_DIR})
   set_tests_properties(e2e.${n} PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+  if(MICROBED_FAULT_INJECTION)
+    set_tests_properties(e2e.${n} PROPERTIES ENVIRONMENT "MICROBED_FAULT_INJECTION=1")
+  endif()
 endforeach()
 add_subdirectory(bench)
 if(MICROBED_FUZZ)
