@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 
 #include "core_helpers.hpp"
 #include "microbed/run.hpp"
@@ -60,38 +61,21 @@ TEST_CASE("CRC at fixed Gamma: lambda, Zbar, tau_D f equal for g and 1e-4 g with
   CHECK(a.lambda_err < 0.1 * a.lambda);  // the test has resolving power
 }
 
-TEST_CASE("fluidised VDRC (Gamma = 10, 1e-4 g): no dependence on t_c over two decades") {
-  Params p;  // paper default, shorter
-  p.warmup = 2000;
-  p.cycles = 800;
-  RunResult ref;
-  bool first = true;
-  for (double tc : {1e-6, 1e-5, 1e-4}) {
-    p.set_tc(tc);
-    const RunResult r = run_protocol(p);
-    CAPTURE(tc);
-    if (first) {
-      ref = r;
-      first = false;
-      continue;
-    }
-    CHECK(std::fabs(r.lambda - ref.lambda) < k_sigma(r.lambda_err, ref.lambda_err));
-    CHECK(std::fabs(r.tau_d_f - ref.tau_d_f) < k_sigma(r.tau_d_f_err, ref.tau_d_f_err));
-    CHECK(r.tc_elastic_fraction < 0.01);
-  }
-}
-
-TEST_CASE("fluidised VDRC at g (Gamma = 10): no dependence on t_c over two decades either") {
+namespace {
+// λ, Z̄ and τ_D f of the fluidised paper-default column (shorter) at the given g do not change over the three
+// t_c (a decade either side of the middle one), within the runs' combined errors; the guard flags < 1 %.
+void check_tc_independent(double g_scale, std::initializer_list<double> tcs) {
   Params p;
-  p.g_scale = 1;
+  p.g_scale = g_scale;
   p.warmup = 2000;
   p.cycles = 800;
   RunResult ref;
   bool first = true;
-  for (double tc : {1e-8, 1e-7, 1e-6}) {  // the default at g is 1e-7 s
+  for (double tc : tcs) {
     p.set_tc(tc);
     const RunResult r = run_protocol(p);
     CAPTURE(tc);
+    CHECK(r.tc_elastic_fraction < 0.01);
     if (first) {
       ref = r;
       first = false;
@@ -100,8 +84,16 @@ TEST_CASE("fluidised VDRC at g (Gamma = 10): no dependence on t_c over two decad
     CHECK(std::fabs(r.lambda - ref.lambda) < k_sigma(r.lambda_err, ref.lambda_err));
     CHECK(std::fabs(r.zbar - ref.zbar) < k_sigma(r.zbar_err, ref.zbar_err));
     CHECK(std::fabs(r.tau_d_f - ref.tau_d_f) < k_sigma(r.tau_d_f_err, ref.tau_d_f_err));
-    CHECK(r.tc_elastic_fraction < 0.01);
   }
+}
+}  // namespace
+
+TEST_CASE("fluidised VDRC (Gamma = 10, 1e-4 g): no dependence on t_c over two decades") {
+  check_tc_independent(1e-4, {1e-6, 1e-5, 1e-4});
+}
+
+TEST_CASE("fluidised VDRC at g (Gamma = 10): no dependence on t_c over two decades either") {
+  check_tc_independent(1.0, {1e-8, 1e-7, 1e-6});  // the default at g is 1e-7 s
 }
 
 TEST_CASE("steady state: P_in equals P_diss within the change of E over the window") {
