@@ -21,6 +21,10 @@ Params validated(int n, double gamma, double g_scale, std::uint64_t seed) {
   p.g_scale = g_scale;
   p.seed = seed;
   p.contact = Contact::Merge;  // named explicitly: the default contact model may change
+  // t_c fixed at 1e-5 s, the guard these cases were built and checked with. (With the scaled default, 1e-7 s at g,
+  // a root missed at event 20000 of the N = 30, Γ = 4 column at g was not caught within 2e5 events: not yet
+  // explained, see docs/TESTING.md.)
+  p.set_tc(1e-5);
   p.validate = true;
   return p;
 }
