@@ -30,7 +30,7 @@ TEST_CASE("TC guard, merge: an impact through three touching rods; the middle ro
   p.r_c = 0.5;
   p.g_scale = 1e-4;
   p.contact = Contact::Merge;
-  p.tc = 1e-5;
+  p.set_tc(1e-5);
   Engine e(p);
   const double d = kD, v = 0.01;
   // Touching exactly: each gap z_{k+1} - z_k - d computed in doubles is <= 0 (at most an ulp of overlap,
@@ -74,7 +74,7 @@ TEST_CASE("TC guard, elastic: a replay of the rule over a dense run flags exactl
   p.gamma = 2;
   p.g_scale = 1e-4;
   p.contact = Contact::Elastic;
-  p.tc = 1e-3;
+  p.set_tc(1e-3);
   Engine e(p);
   Recorder rec;
   e.set_observer(&rec);
@@ -91,8 +91,8 @@ TEST_CASE("TC guard, elastic: a replay of the rule over a dense run flags exactl
     for (int q : {a, b}) {
       if (q < 0) continue;
       const double dt = t - last[static_cast<std::size_t>(q)];
-      if (std::fabs(dt - p.tc) < 1e-9 * p.tc) near = true;
-      if (dt < p.tc) want = true;
+      if (std::fabs(dt - p.tc_s()) < 1e-9 * p.tc_s()) near = true;
+      if (dt < p.tc_s()) want = true;
     }
     if (near)
       ++ambiguous;
