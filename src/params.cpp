@@ -80,6 +80,9 @@ std::vector<std::string> Params::validate_all() const {
     e.push_back(fmt::format("--warmup {}: the warm-up must be in [0, 1e9] collisions per rod", warmup));
   if (samples_per_cycle < 1 || samples_per_cycle > 100000)
     e.push_back(fmt::format("--samples-per-cycle {}: must be an integer in 1..100000", samples_per_cycle));
+  if (tc_rule != TcRule::Fixed && tc != 0)
+    e.push_back(fmt::format("t_c = {} s is set but the rule is '{}': fix t_c with set_tc() (--tc)", tc,
+                            tc_rule_name(tc_rule)));
   if (tc_rule == TcRule::Fixed && (!fin(tc) || tc <= 0 || tc > 1))
     e.push_back(fmt::format("--tc {}: t_c must be in [0, 1] s (0 turns the guard off)", tc));
   if (!fin(lasting_span) || lasting_span <= 0 || lasting_span > 1e6)
