@@ -1,4 +1,4 @@
-// Input readers at their edges (issue 7, hardening): the TOML config reader and the --r-pdf reader.
+// Input readers at their edges: the TOML config reader and the --r-pdf reader.
 // Each bad input is refused with UsageError naming the file; findings are skipped tests with a comment.
 #include <doctest/doctest.h>
 

@@ -1,4 +1,4 @@
-// Numerical edge cases (issue 7, hardening): each case either works, with an assertion that could fail,
+// Numerical edge cases: each case either works, with an assertion that could fail,
 // or is refused by Params::validate_all() with a reason. Engine API only.
 #include <doctest/doctest.h>
 

@@ -96,7 +96,7 @@ b=$("$bin" run --cycles 30 --warmup 200 --json --quiet | python3 -c 'import json
 "$bin" run --n 50 --gamma 1.5 --g-scale 1e-4 --law vdrc --cycles 200 --warmup 300 --json --quiet >"$tmp/h.json" 2>"$tmp/herr" || { echo "FAIL: hard regime"; fail=1; }
 grep -q "warning" "$tmp/herr" || { echo "FAIL: no warning in the hard regime"; fail=1; }
 python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert "contact_time_fraction" in d and d["tc_elastic"] > 0' "$tmp/h.json" || fail=1
-# microbed bench --json: the contract of issue 6 (one JSON object, a `cases` list with these keys), and
+# microbed bench --json: the bench contract (one JSON object, a `cases` list with these keys), and
 # --repeat's segments (their collisions add up to the case's, each rate positive, median inside the range).
 "$bin" bench --json --case n30 --seconds 0.05 --repeat 3 >"$tmp/b.json" 2>"$tmp/berr" || { echo "FAIL: bench --json"; cat "$tmp/berr"; fail=1; }
 python3 - "$tmp/b.json" <<'PY' || fail=1

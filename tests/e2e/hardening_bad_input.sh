@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Bad input, table-driven (issue 7): every option of every command with out-of-range, non-numeric,
+# Bad input, table-driven: every option of every command with out-of-range, non-numeric,
 # NaN/inf, empty and huge values must give ONE line on stderr that names the option, and exit status 2.
 #
 # The table: one row per line, fields separated by ' | ':

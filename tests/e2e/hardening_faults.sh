@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Faults (issue 7): kill -9 during `sweep --out` and `render frames --out` leaves no half-written file
+# Faults: kill -9 during `sweep --out` and `render frames --out` leaves no half-written file
 # visible (every visible file is complete; temporary names start with '.'); a full disk (a 64 KiB tmpfs)
 # makes `run --out` fail clearly (non-zero exit, one error line, no partial file, no temp file left);
 # SIGINT in run, sweep, figures, render frames and explore (under tmux) exits cleanly: no

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# CI fuzz step (issue 7): a short libFuzzer run of every target (scripts/fuzz --seconds 3) when clang++
+# CI fuzz step: a short libFuzzer run of every target (scripts/fuzz --seconds 3) when clang++
 # is available; otherwise it prints SKIP with the reason and exits 77 (ctest reports it as skipped). Uses the prebuilt clang folder build/fuzz when present
 # (MICROBED_FUZZ_BUILD overrides), otherwise configures it and builds only the fuzz targets.
 # usage: hardening_fuzz.sh MICROBED_BINARY SOURCE_DIR

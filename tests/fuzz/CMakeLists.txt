@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 7). Configure with clang and -DMICROBED_FUZZ=ON (see scripts/fuzz):
+# libFuzzer targets. Configure with clang and -DMICROBED_FUZZ=ON (see scripts/fuzz):
 #   CC=clang CXX=clang++ cmake -S . -B build/fuzz -G Ninja -DMICROBED_FUZZ=ON \
 #     -DMICROBED_WITH_RENDER=OFF -DMICROBED_WITH_TUI=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
 #   cmake --build build/fuzz --target microbed_fuzz_targets

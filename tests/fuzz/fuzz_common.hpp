@@ -1,5 +1,5 @@
 #pragma once
-// Shared helpers of the libFuzzer targets (issue 7): a per-process scratch file the input is written to
+// Shared helpers of the libFuzzer targets: a per-process scratch file the input is written to
 // (the readers under test take a path), and the one rule of every target: UsageError, CLI::ParseError and
 // std::invalid_argument are the documented ways to refuse input; any other exception escapes and
 // libFuzzer reports it as a crash ("deadly signal" after std::terminate).

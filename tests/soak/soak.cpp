@@ -1,5 +1,5 @@
 // microbed_soak: a long run of the engine in validating mode across a grid of parameter points
-// (issue 7). Not a unit test and not in CI: scripts/soak builds and runs it; docs/SOAK.md keeps its last
+// Not a unit test and not in CI: scripts/soak builds and runs it; docs/SOAK.md keeps its last
 // result.
 //
 // Every point: Engine with validate = true (every invariant checked after every event: order of events,
