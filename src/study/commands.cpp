@@ -232,23 +232,7 @@ int merge_main(int argc, char** argv) {
     for (std::size_t i = 0; i < total; ++i)
       if (!by_index.count(i)) missing.push_back(i);
     if (!missing.empty()) {
-      std::string list;
-      for (std::size_t k = 0; k < std::min<std::size_t>(missing.size(), 20); ++k) list += " " + std::to_string(missing[k]);
-      std::fprintf(stderr, "microbed merge: %zu of %zu points missing:%s%s\n", missing.size(), total, list.c_str(),
-                   missing.size() > 20 ? " ..." : "");
-      // When the folders are shards of one M-way split, say which shards hold the missing points (a
-      // shard K/M, or array task K of a Slurm array, to rerun).
-      std::set<int> ms;
-      for (const auto& s : shards) ms.insert(s.find('/') == std::string::npos ? 0 : std::atoi(s.c_str() + s.find('/') + 1));
-      if (ms.size() == 1 && *ms.begin() > 1) {
-        const int m = *ms.begin();
-        std::set<std::size_t> ks;
-        for (std::size_t i : missing) ks.insert(i % static_cast<std::size_t>(m) + 1);
-        std::string kl;
-        for (std::size_t k : ks) kl += fmt::format("{}{}/{}", kl.empty() ? "" : ", ", k, m);
-        std::fprintf(stderr, "microbed merge: the missing points are in shard%s %s\n", ks.size() == 1 ? "" : "s",
-                     kl.c_str());
-      }
+      report_missing_points("merge", missing, total, shards);
       if (!allow_partial) return 1;
     }
     std::vector<json> rows;

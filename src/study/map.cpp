@@ -1,5 +1,6 @@
 // `microbed map`: the (Γ, g) phase map on the sweep machinery. See map.hpp and docs/STUDY.md.
 #include "microbed/map.hpp"
+#include "microbed/slurm.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -400,7 +401,6 @@ double field(const MapRow& r, const std::string& k, bool err) {
 
 bool above_flag(double v, double e) { return std::isfinite(v) && std::isfinite(e) && std::fabs(e) > kFlagRelErr * std::fabs(v); }
 
-std::string gtext(double g) { return g == 1 ? "g₀" : format_number(g) + " g₀"; }
 
 // The paper's claims checked over the plane: in the fluidised state λ converges to a constant and
 // τ_D f ∝ Γ (per law, N, g: power-law exponents of λ and τ_D f against Γ over the fluidised rows with
@@ -651,12 +651,7 @@ CollectedMap collect_map_folders(const std::vector<std::string>& dirs, const cha
   for (std::size_t i = 0; i < c.total; ++i)
     if (!by_index.count(i)) missing.push_back(i);
   c.missing = missing.size();
-  if (!missing.empty()) {
-    std::string list;
-    for (std::size_t k = 0; k < std::min<std::size_t>(missing.size(), 20); ++k) list += " " + std::to_string(missing[k]);
-    std::fprintf(stderr, "microbed %s: %zu of %zu points missing:%s%s\n", command, missing.size(), c.total,
-                 list.c_str(), missing.size() > 20 ? " ..." : "");
-  }
+  if (!missing.empty()) report_missing_points(command, missing, c.total, shards);
   for (auto& [i, r] : by_index) c.records.push_back(std::move(r));
   return c;
 }
@@ -709,6 +704,31 @@ SweepOutcome run_map_figure(const fs::path& dir, const fs::path& cache, bool qui
   return res;
 }
 
+namespace {
+// The SlurmJob of `microbed map`: each task runs this command line as its shard into OUT/shard-K (which
+// writes map.json first); the merge step is `map --from` the shard folders into OUT (map.csv, PNGs).
+SlurmJob map_slurm_job(const CLI::App& app, const SlurmArgs& sa, const std::string& out, int jobs,
+                       std::size_t points) {
+  std::set<std::string> drop = slurm_option_names();
+  drop.insert({"out", "shard", "jobs", "from"});
+  SlurmJob job;
+  job.command = "map";
+  job.task_words = {"map"};
+  for (auto& w : given_words(app, drop)) job.task_words.push_back(std::move(w));
+  job.out = out;
+  job.points = points;
+  job.jobs = jobs;
+  std::error_code ec;
+  const fs::path o = fs::absolute(out, ec).lexically_normal();
+  std::vector<std::string> step = {"map", "--from", "{shards}", "--out", o.string()};
+  if (sa.allow_partial) step.push_back("--allow-partial");
+  job.merge_steps.push_back(step);
+  job.table = (o / "map.csv").string();
+  job.started_marker = "map.json";
+  return job;
+}
+}  // namespace
+
 int map_main(int argc, char** argv) {
   CLI::App app{"The (Γ, g) phase map: λ, Z̄, τ_D f and the regime over the plane, per law and N.", "microbed map"};
   MapArgs args;
@@ -716,7 +736,7 @@ int map_main(int argc, char** argv) {
   std::string out, shard_text = "1/1";
   std::vector<std::string> from;
   int jobs = 0;
-  bool quiet = false, allow_partial = false;
+  bool quiet = false;
   app.add_option("--out", out, "map folder: points/, map.json, map.csv, PNGs, manifest.json; resumes when it exists")
       ->required()
       ->type_name("DIR")
@@ -728,13 +748,18 @@ int map_main(int argc, char** argv) {
   app.add_option("--from", from, "build the map folder from these shard folders instead of running")
       ->type_name("DIR")
       ->expected(1, -1);
-  app.add_flag("--allow-partial", allow_partial, "with --from: write the map even when points are missing");
   app.add_flag("--quiet,-q", quiet, "no progress on stderr");
+  SlurmArgs slurm;  // its --allow-partial serves --from too
+  add_slurm_options(app, slurm);
+  app.get_option("--allow-partial")
+      ->description("with --from, or in the Slurm merge step: write the map even when points are missing");
   app.footer(R"(
 Every (law, N, Γ, g, seed) is a sweep point: DIR/points/ keeps each finished point (atomically), so rerunning
 the same command resumes and reuses every finished point. --shard K/M runs the points with index % M == K-1
 into its own folder; `microbed merge DIR_1 ... DIR_M --out FILE.csv` writes the map's table from the shard
 folders and `microbed map --from DIR_1 ... DIR_M --out DIR` the whole map folder (CSV, PNGs, manifest).
+--slurm-script FILE (--slurm-submit) writes (and submits) a Slurm job array of M shards (--slurm-tasks M)
+and its merge step (`map --from` the shard folders into DIR) instead of running here; see docs/STUDY.md.
 Regimes (guard-set, locked, condensed, fluidised) and every column: docs/STUDY.md.
 Exit status: 0 done, 1 some point failed or is missing, 2 usage error, 130 interrupted (resumable).)");
   if (auto rc = cli::parse(app, argc, argv, "map")) return *rc;
@@ -743,7 +768,12 @@ Exit status: 0 done, 1 some point failed or is missing, 2 usage error, 130 inter
     const auto t0 = clock::now();
     const std::string command = "microbed " + join_args(argc, argv);
     if (jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0 (0 = all cores)", jobs));
+    const bool allow_partial = slurm.allow_partial;
     if (!from.empty()) {
+      SlurmArgs rest = slurm;  // --allow-partial belongs to --from here; every other Slurm option does not
+      rest.allow_partial = false;
+      if (rest.active()) throw cli::UsageError("--from does not go with --slurm-script/--slurm-submit");
+      check_slurm_args(rest);
       const bool grid_given = args.gammas_given || args.g_scales_given || args.laws_given || args.ns_given || args.seeds_given || args.quick || !args.run.given.empty() ||
                               args.run.preset_given || args.run.config_given || shard_text != "1/1";
       if (grid_given)
@@ -764,8 +794,15 @@ Exit status: 0 done, 1 some point failed or is missing, 2 usage error, 130 inter
       for (const auto& f : mo.png_failures) std::fprintf(stderr, "microbed map: PNG failed: %s\n", f.c_str());
       return mo.png_failures.empty() ? 0 : 1;
     }
-    if (allow_partial) throw cli::UsageError("--allow-partial goes with --from");
+    if (allow_partial && !slurm.active())
+      throw cli::UsageError("--allow-partial goes with --from or with --slurm-script/--slurm-submit");
+    check_slurm_args(slurm);
     const MapPlan plan = plan_map(args);
+    if (slurm.active()) {
+      if (app.count("--shard"))
+        throw cli::UsageError("--shard does not go with --slurm-script/--slurm-submit (the array makes the shards)");
+      return slurm_main(map_slurm_job(app, slurm, out, jobs, plan.points.size()), slurm);
+    }
     const Shard shard = parse_shard(shard_text);
     std::vector<SweepPoint> mine;
     for (const auto& p : plan.points)

@@ -286,6 +286,24 @@ std::vector<SweepPoint> expand_grid(const Params& base, const std::vector<GridAx
   return pts;
 }
 
+void report_missing_points(const char* command, const std::vector<std::size_t>& missing, std::size_t total,
+                           const std::set<std::string>& shard_labels) {
+  std::string list;
+  for (std::size_t k = 0; k < std::min<std::size_t>(missing.size(), 20); ++k) list += " " + std::to_string(missing[k]);
+  std::fprintf(stderr, "microbed %s: %zu of %zu points missing:%s%s\n", command, missing.size(), total, list.c_str(),
+               missing.size() > 20 ? " ..." : "");
+  std::set<int> ms;
+  for (const auto& s : shard_labels) ms.insert(s.find('/') == std::string::npos ? 0 : std::atoi(s.c_str() + s.find('/') + 1));
+  if (ms.size() != 1 || *ms.begin() <= 1) return;
+  const int m = *ms.begin();
+  std::set<std::size_t> ks;
+  for (std::size_t i : missing) ks.insert(i % static_cast<std::size_t>(m) + 1);
+  std::string kl;
+  for (std::size_t k : ks) kl += fmt::format("{}{}/{}", kl.empty() ? "" : ", ", k, m);
+  std::fprintf(stderr, "microbed %s: the missing points are in shard%s %s\n", command, ks.size() == 1 ? "" : "s",
+               kl.c_str());
+}
+
 Shard parse_shard(const std::string& s) {
   const auto slash = s.find('/');
   auto bad = [&] { return cli::UsageError(fmt::format("--shard '{}': must be K/M with integers 1 <= K <= M", s)); };

@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
-# `microbed sweep --slurm-submit --wait` on a private one-node Slurm cluster that this test starts
+# `microbed sweep|map --slurm-submit --wait` on a private one-node Slurm cluster that this test starts
 # (tests/e2e/lib/slurm_cluster.sh: munged, slurmctld, slurmd, every file in a temporary folder, every
 # address 127.0.0.1, stopped by their pids at exit, failure included). Checks:
 #   1. the merged table of a 4-task array equals the unsharded sweep's, row for row (timing columns aside),
 #      and stdout is the one line "submitted array JOBID, merge JOBID";
 #   2. after `scancel` of one array task mid-run, the merge job (and so --wait) exits 1 naming exactly
 #      the points that task had not finished, and the task's finished points stay on disk;
-#   3. `sbatch --array=K SCRIPT` (that task alone; it resumes) then `sbatch SCRIPT.merge` gives the table.
+#   3. `sbatch --array=K SCRIPT` (that task alone; it resumes) then `sbatch SCRIPT.merge` gives the table;
+#   4. `map --quick --slurm-submit --wait` (3 tasks, merge = `map --from` the shards) writes the map.csv of
+#      the unsharded map, row for row, and the same PNGs.
 # Exit 77 (reported by ctest as skipped) only when the daemons cannot start here, saying why. The Slurm
 # and munge packages not installed is a failure: scripts/setup installs them.
 # $1 = microbed binary, $2 = source dir.
@@ -124,4 +126,31 @@ st=$(slurm_wait_job "$J2")
 [ "$st" = "COMPLETED 0:0" ] || fail "merge after the resubmission: $st"
 same_table "$W/all/results.csv" "$C/results.csv" || fail "the table after the resubmission differs"
 echo "3. task 4 resubmitted (resumed), merge: 24 rows identical to the unsharded sweep (at ${SECONDS} s)"
+
+# ---- map --quick through the array: the map folder (map.csv and its PNGs) equals the unsharded map's.
+"$M" map --quick --out "$W/map-all" -j 2 -q
+rc=0
+"$M" map --quick -j 1 --slurm-tasks 3 --slurm-submit --wait --out "$W/map-ok" >"$W/map.out" 2>"$W/map.err" || rc=$?
+[ "$rc" -eq 0 ] || { cat "$W/map.err" >&2; fail "map --slurm-submit --wait exited $rc"; }
+grep -Eqx 'submitted array [0-9]+, merge [0-9]+' "$W/map.out" || fail "map: stdout is not the submitted line: $(cat "$W/map.out")"
+[ -f "$W/map-ok/slurm/map.sbatch" ] && [ -f "$W/map-ok/slurm/map.sbatch.merge" ] || fail "map scripts not under --out/slurm/"
+[ "$(ls -d "$W"/map-ok/shard-* | wc -l)" -eq 3 ] || fail "map: expected 3 shard folders: $(ls "$W/map-ok")"
+python3 - "$W/map-all" "$W/map-ok" <<'PY'
+import csv, os, sys
+T = ("wall_s", "collisions_per_s")
+def load(d):
+    rows = list(csv.DictReader(open(os.path.join(d, "map.csv"))))
+    for r in rows:
+        for k in T: r.pop(k, None)
+    return rows
+a, b = load(sys.argv[1]), load(sys.argv[2])
+assert a and len(a) == len(b), (len(a), len(b))
+for ra, rb in zip(a, b):
+    assert ra == rb, {k: (ra[k], rb.get(k)) for k in ra if ra[k] != rb.get(k)}
+pa = sorted(f for f in os.listdir(sys.argv[1]) if f.endswith(".png"))
+pb = sorted(f for f in os.listdir(sys.argv[2]) if f.endswith(".png"))
+assert pa and pa == pb, (pa, pb)
+print(f"4. map --quick as an array of 3 + merge: {len(a)} rows identical to the unsharded map, {len(pb)} PNGs", end="")
+PY
+echo " (at ${SECONDS} s)"
 echo ok

@@ -98,4 +98,39 @@ bad "--slurm-opt needs" "${G[@]}" --slurm-opt time=1:00:00
 bad "--allow-partial needs" "${G[@]}" --allow-partial
 bad "do not go with --slurm-script" "${G[@]}" --slurm-script "$W/x.sbatch" --shard 1/2
 [ ! -e "$W/x.sbatch" ] && [ ! -e "$W/x.sbatch.merge" ] || fail "bad input wrote a script"
+# ---- map: the same array, its merge step `map --from` the shard folders into the map folder.
+MG=(--gammas 3,10 --g-scales 1e-4,1 --laws crc --seeds 1 --cycles 100 --warmup 500)  # 4 points
+"$M" map "${MG[@]}" --out "$W/mall" -j 2 -q
+"$M" map "${MG[@]}" -j 1 -q --slurm-script "$W/map.sbatch" --slurm-tasks 2 --out "$W/ms" 2>"$W/gen.err"
+grep -q "wrote $W/map.sbatch (array of 2 tasks, 1 CPU each, 4 points)" "$W/gen.err" || fail "map generation: $(cat "$W/gen.err")"
+grep -qxF -- '#SBATCH --job-name=microbed-map' "$W/map.sbatch" || fail "map array job name"
+grep -qF -- "--gammas=3,10 --g-scales=1e-4,1 --laws=crc" "$W/map.sbatch" && grep -qF -- "--shard=\"\$k/2\"" "$W/map.sbatch" ||
+  fail "map tasks do not run the map's shard k/2: $(tail -n 1 "$W/map.sbatch")"
+grep -qF -- "map --from \"\${shards[@]}\" --out $W/ms" "$W/map.sbatch.merge" || fail "map merge step is not map --from"
+SLURM_ARRAY_TASK_ID=1 bash "$W/map.sbatch" 2>/dev/null
+if bash "$W/map.sbatch.merge" 2>"$W/merge.err"; then fail "the map merge step succeeded without task 2"; fi
+grep -q "array tasks that never started (no shard folder): 2" "$W/merge.err" || fail "map: absent task not named: $(cat "$W/merge.err")"
+grep -q "microbed map: 2 of 4 points missing: 1 3$" "$W/merge.err" || fail "map: missing points not named: $(cat "$W/merge.err")"
+grep -q "the missing points are in shard 2/2" "$W/merge.err" || fail "map: shard not named: $(cat "$W/merge.err")"
+[ ! -e "$W/ms/map.csv" ] || fail "a failed map merge step wrote map.csv"
+SLURM_ARRAY_TASK_ID=2 bash "$W/map.sbatch" 2>/dev/null
+bash "$W/map.sbatch.merge" 2>"$W/merge.err" || fail "map merge step: $(cat "$W/merge.err")"
+python3 - "$W/mall/map.csv" "$W/ms/map.csv" <<'PY'
+import csv, sys
+T = ("wall_s", "collisions_per_s")
+def load(p):
+    rows = list(csv.DictReader(open(p)))
+    for r in rows:
+        for k in T: r.pop(k, None)
+    return rows
+a, b = load(sys.argv[1]), load(sys.argv[2])
+assert len(a) == 4 and a == b, "the map merge step's map.csv differs from the unsharded map"
+PY
+ls "$W"/ms/*.png >/dev/null 2>&1 || fail "the map merge step wrote no PNG"
+MGB=("$M" map "${MG[@]}" --out "$W/b")
+bad "--shard does not go with --slurm-script" "${MGB[@]}" --slurm-script "$W/x.sbatch" --shard 1/2
+bad "--slurm-tasks 5: must be 1..4" "${MGB[@]}" --slurm-script "$W/x.sbatch" --slurm-tasks 5
+bad "--allow-partial goes with --from or with --slurm-script" "${MGB[@]}" --allow-partial
+bad "--from does not go with --slurm-script" "$M" map --from "$W/mall" --out "$W/b" --slurm-script "$W/x.sbatch"
+[ ! -e "$W/x.sbatch" ] || fail "bad map input wrote a script"
 echo ok

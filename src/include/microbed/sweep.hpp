@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -65,6 +66,10 @@ struct Shard {
 Shard parse_shard(const std::string& s);
 // Points are dealt round-robin (index % m == k − 1): shards are disjoint, cover the grid, and each
 // gets a similar mix of cheap and expensive points.
+// Prints "microbed CMD: n of total points missing: i j k ..." on stderr and, when the folders' shard
+// labels ("K/M") are one M-way split, which shards hold them (a shard, or Slurm array task, to rerun).
+void report_missing_points(const char* command, const std::vector<std::size_t>& missing, std::size_t total,
+                           const std::set<std::string>& shard_labels);
 inline bool in_shard(std::size_t index, const Shard& s) {
   return static_cast<int>(index % static_cast<std::size_t>(s.m)) == s.k - 1;
 }
