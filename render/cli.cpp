@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,6 +24,7 @@
 #include "microbed/io.hpp"
 #include "microbed/measure.hpp"
 #include "microbed/run.hpp"
+#include "microbed/session.hpp"
 #include "microbed/snapshot.hpp"
 #include "microbed/render/frame_writer.hpp"
 #include "microbed/render/render.hpp"
@@ -80,32 +82,14 @@ void usable_file(const fs::path& file, const char* option) {
 
 bool have_ffmpeg() { return std::system("command -v ffmpeg >/dev/null 2>&1") == 0; }
 
-// The column after the protocol's warm-up, aligned to a whole cycle, with a running measurement.
-struct Column {
-  Params p;
-  Engine e;
-  Measurement m;
-  double t0 = 0;        // cycles: start of the picture window
-  double next_sample;   // cycles
-  explicit Column(const Params& params) : p(params), e(params), m(params), next_sample(0) {
-    e.advance_collisions(static_cast<std::uint64_t>(p.warmup * p.n));
-    t0 = std::ceil(e.time_cycles() - 1e-9);
-    e.advance_to_cycles(t0);
-    e.reset_counters();
-    e.set_observer(&m);
-    next_sample = t0;
+// The column after the protocol's warm-up, on its first whole cycle, measuring (Session does the protocol).
+std::unique_ptr<Session> warmed_session(const Params& p) {
+  auto s = std::make_unique<Session>(p);
+  while (!s->warm_up(std::numeric_limits<std::uint64_t>::max())) {
   }
-  // Advance to t (cycles), sampling the measurement on its grid on the way.
-  void advance(double t) {
-    const double dt = 1.0 / std::max(1, p.samples_per_cycle);
-    while (next_sample <= t + 1e-12) {
-      e.advance_to_cycles(next_sample);
-      m.sample(e);
-      next_sample += dt;
-    }
-    e.advance_to_cycles(t);
-  }
-};
+  s->begin_measurement();
+  return s;
+}
 
 struct FramesArgs {
   int frames = 60;
@@ -150,7 +134,7 @@ nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h,
       if (!pipe) throw UsageError("--mp4 " + a.mp4 + ": could not start ffmpeg");
     }
   }
-  Column col(p);
+  const auto col = warmed_session(p);
   Renderer r(w, h);
   FrameOptions fo;
   fo.width = w;
@@ -167,9 +151,9 @@ nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h,
   for (int f = 0; f < a.frames; ++f) {
     if (g_stop_signal.load() != 0) break;
     written = f + 1;
-    const double t = col.t0 + f * a.every;
-    col.advance(t);
-    const Snapshot s = make_snapshot(col.e, &col.m);
+    const double t = col->measure_start() + f * a.every;
+    col->advance_to(t);
+    const Snapshot s = col->snapshot();
     if (fo.scale == FrameOptions::Scale::Follow) {
       // Rise at once to keep every rod in view, come down slowly (no jitter between frames).
       FrameOptions probe = fo;
@@ -222,17 +206,17 @@ nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h,
 }
 
 SpaceTime record_spacetime(const Params& p, double cycles, int per_cycle) {
-  Column col(p);
+  const auto col = warmed_session(p);
   SpaceTime st;
   st.params = p;
   const long total = std::max(2L, static_cast<long>(std::llround(cycles * per_cycle)) + 1);
   std::vector<double> z, v;
   for (long k = 0; k < total; ++k) {
-    const double t = col.t0 + static_cast<double>(k) / per_cycle;
-    col.advance(t);
-    col.e.state(z, v);
+    const double t = col->measure_start() + static_cast<double>(k) / per_cycle;
+    col->advance_to(t);
+    col->engine().state(z, v);
     st.t_cycles.push_back(t);
-    st.plate_z.push_back(col.e.plate_z());
+    st.plate_z.push_back(col->engine().plate_z());
     st.z.push_back(z);
     st.v.push_back(v);
   }

@@ -6,13 +6,13 @@
 #include <exception>
 #include <limits>
 
+#include "microbed/session.hpp"
 #include "microbed/snapshot.hpp"
 #include "microbed/tui/widgets.hpp"
 
 namespace microbed::tui {
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr auto kChunkBudget = std::chrono::microseconds(4000);  // wall time per round of chunks
 }  // namespace
 
@@ -59,17 +59,16 @@ bool random_pdf_from(const Histogram& h, Params& p) {
 }
 
 Simulator::Simulator(const Params& p, const SimOptions& o) : opt_(o) {
-  e_ = std::make_unique<Engine>(p);
-  m_ = std::make_unique<Measurement>(e_->params());
-  e_->set_observer(m_.get());
+  SessionOptions so;
+  so.warm_up = false;  // a live column: measured from t = 0, every change restarts the statistics
+  s_ = std::make_unique<Session>(p, so);
+  s_->begin_measurement();
+  s_->on_sample = [this](const Session&) { record_sample(); };
   paused_ = o.paused;
   speed_ = o.speed;
   const auto now = Clock::now();
   anchor_wall_ = rate_wall_ = last_publish_ = now;
-  anchor_sim_ = rate_cycles_ = e_->time_cycles();
-  stats_t0_s_ = e_->time_s();
-  stats_t0_cycles_ = e_->time_cycles();
-  sync_sample_index();
+  anchor_sim_ = rate_cycles_ = s_->engine().time_cycles();
   say("started: " + std::string(law_name(p.law)) + ", N=" + std::to_string(p.n) + " - press ? for keys");
   publish(now);
 }
@@ -108,43 +107,31 @@ void Simulator::say(const std::string& msg) {
   ++message_id_;
 }
 
-void Simulator::sync_sample_index() {
-  const int spc = std::max(e_->params().samples_per_cycle, 1);
-  sample_k_ = static_cast<std::int64_t>(std::ceil(e_->time_cycles() * spc - 1e-9));
-}
-
-double Simulator::tau_d_f() const {
-  const auto& c = e_->counters();
-  const double dt = e_->time_s() - stats_t0_s_;
-  const double d = c.d_pair + c.d_plate;
-  if (!(dt > 0) || !(d > 0) || m_->samples() == 0) return kNaN;
-  const double p_diss = d / dt;
-  return m_->mean_energy() / p_diss * e_->params().freq();
-}
-
-void Simulator::take_sample() {
-  m_->sample(*e_);
+// After each of the Session's samples: the space-time trace and the running-value series.
+void Simulator::record_sample() {
+  const Engine& e = s_->engine();
   ++samples_since_reset_;
   TraceSample ts;
-  ts.t_cycles = e_->time_cycles();
-  ts.plate_z = e_->plate_z();
+  ts.t_cycles = e.time_cycles();
+  ts.plate_z = e.plate_z();
   std::vector<double> v;
-  e_->state(ts.z, v);
+  e.state(ts.z, v);
   trace_.push_back(std::move(ts));
   // Keep the copy published 25 times a second small for big columns (~200k heights at most).
-  const std::size_t cap = std::max<std::size_t>(64, std::min<std::size_t>(opt_.trace_len, 200000 / std::max(e_->n(), 1)));
+  const std::size_t cap = std::max<std::size_t>(64, std::min<std::size_t>(opt_.trace_len, 200000 / std::max(e.n(), 1)));
   while (trace_.size() > cap) trace_.pop_front();
   if (samples_since_reset_ % series_stride_ == 0) {
+    const Observables o = s_->observables();
     SeriesPoint sp;
-    sp.t_cycles = e_->time_cycles();
-    sp.lambda = m_->lambda();
-    sp.lambda_err = m_->lambda_err();
-    sp.zbar = m_->zbar();
-    sp.zbar_err = m_->zbar_err();
-    sp.tau_d_f = tau_d_f();
-    sp.tau_d_f_err_energy = std::fabs(sp.tau_d_f) * m_->energy_rel_err();
-    sp.tau_d_f_err = std::fabs(sp.tau_d_f) * m_->tau_rel_err_or_energy();
-    sp.err_factor = m_->error_correlation_factor(sp.tau_d_f);
+    sp.t_cycles = e.time_cycles();
+    sp.lambda = o.lambda;
+    sp.lambda_err = o.lambda_err;
+    sp.zbar = o.zbar;
+    sp.zbar_err = o.zbar_err;
+    sp.tau_d_f = o.tau_d_f;
+    sp.tau_d_f_err_energy = std::fabs(sp.tau_d_f) * s_->measurement().energy_rel_err();
+    sp.tau_d_f_err = o.tau_d_f_err;
+    sp.err_factor = s_->measurement().error_correlation_factor(sp.tau_d_f);
     series_.push_back(sp);
     if (series_.size() > opt_.series_len) {
       std::vector<SeriesPoint> kept;
@@ -156,17 +143,13 @@ void Simulator::take_sample() {
 }
 
 void Simulator::reset_stats(const std::string& why) {
-  coll_base_ += e_->counters().collisions;
-  e_->reset_counters();
-  m_->clear();
-  stats_t0_s_ = e_->time_s();
-  stats_t0_cycles_ = e_->time_cycles();
+  s_->reset_statistics();
   series_.clear();
   series_stride_ = 1;
   samples_since_reset_ = 0;
   ++stats_epoch_;
   char buf[64];
-  std::snprintf(buf, sizeof buf, " - statistics restarted at t=%.1f cyc", e_->time_cycles());
+  std::snprintf(buf, sizeof buf, " - statistics restarted at t=%.1f cyc", s_->engine().time_cycles());
   say(why + buf);
 }
 
@@ -176,24 +159,16 @@ void Simulator::change(Params np, const std::string& what, bool restart_column) 
     say("rejected (" + what + "): " + problems.front());
     return;
   }
-  const std::uint64_t coll_before = e_->counters().collisions;
-  const int n_before = e_->n();
+  const int n_before = s_->engine().n();
   try {
-    e_->reconfigure(np);  // validates first: on a throw nothing has changed
-    coll_base_ += coll_before;
-    e_->set_observer(nullptr);
-    if (restart_column) e_->reset(np.seed);
-    m_ = std::make_unique<Measurement>(e_->params());
-    e_->set_observer(m_.get());
+    s_->reconfigure(np, restart_column);  // validates first: on a throw nothing has changed
     if (restart_column || np.n != n_before) {
       trace_.clear();
-      anchor_sim_ = rate_cycles_ = e_->time_cycles();
+      anchor_sim_ = rate_cycles_ = s_->engine().time_cycles();
       anchor_wall_ = rate_wall_ = Clock::now();
-      rate_coll_ = coll_base_;
+      rate_coll_ = s_->total_collisions();
     }
     error_.clear();
-    sync_sample_index();
-    // Counters restart in reconfigure; the rest of the statistics too.
     reset_stats(what);
   } catch (const std::exception& ex) {
     say("rejected (" + what + "): " + ex.what());
@@ -201,13 +176,13 @@ void Simulator::change(Params np, const std::string& what, bool restart_column) 
 }
 
 void Simulator::apply(const Command& c) {
-  Params p = e_->params();
+  Params p = s_->params();
   char buf[96];
   switch (c.kind) {
     case Cmd::TogglePause:
       paused_ = !paused_;
       run_until_ = -1;
-      anchor_sim_ = e_->time_cycles();
+      anchor_sim_ = s_->engine().time_cycles();
       anchor_wall_ = Clock::now();
       say(paused_ ? "paused" : "running");
       break;
@@ -216,18 +191,17 @@ void Simulator::apply(const Command& c) {
       run_until_ = -1;
       if (error_.empty()) {
         try {
-          e_->step();
+          s_->step_event();
         } catch (const std::exception& ex) {
           error_ = ex.what();
         }
-        sync_sample_index();
-        std::snprintf(buf, sizeof buf, "one event: t=%.6f cyc", e_->time_cycles());
+        std::snprintf(buf, sizeof buf, "one event: t=%.6f cyc", s_->engine().time_cycles());
         say(buf);
       }
       break;
     case Cmd::StepCycle:
       paused_ = true;
-      run_until_ = std::floor(e_->time_cycles() + 1e-9) + 1.0;
+      run_until_ = std::floor(s_->engine().time_cycles() + 1e-9) + 1.0;
       std::snprintf(buf, sizeof buf, "one cycle: to t=%.0f cyc", run_until_);
       say(buf);
       break;
@@ -245,7 +219,7 @@ void Simulator::apply(const Command& c) {
     case Cmd::Law: {
       const int dir = c.value >= 0 ? 1 : -1;
       p.law = next_law(p.law, dir);
-      if (p.law == Law::Random && !random_pdf_from(m_->r_all, p)) {
+      if (p.law == Law::Random && !random_pdf_from(s_->measurement().r_all, p)) {
         p.law = next_law(p.law, dir);
         change(p, "law random skipped (no r histogram yet); law -> " + std::string(law_name(p.law)), false);
         break;
@@ -276,14 +250,14 @@ void Simulator::apply(const Command& c) {
       break;
     case Cmd::Speed:
       speed_ = next_speed(speed_, c.value >= 0 ? 1 : -1);
-      anchor_sim_ = e_->time_cycles();
+      anchor_sim_ = s_->engine().time_cycles();
       anchor_wall_ = Clock::now();
       lagging_ = false;
       say(speed_ > 0 ? "speed -> " + fmt_num(speed_) + " cycles per second" : std::string("speed -> as fast as possible"));
       break;
     case Cmd::FlatOut:
       speed_ = speed_ > 0 ? 0.0 : opt_.speed > 0 ? opt_.speed : 5.0;
-      anchor_sim_ = e_->time_cycles();
+      anchor_sim_ = s_->engine().time_cycles();
       anchor_wall_ = Clock::now();
       lagging_ = false;
       say(speed_ > 0 ? "speed -> " + fmt_num(speed_) + " cycles per second" : std::string("speed -> as fast as possible"));
@@ -302,29 +276,25 @@ void Simulator::apply(const Command& c) {
 
 void Simulator::publish(Clock::time_point now) {
   auto f = std::make_shared<Frame>();
-  f->snap = make_snapshot(*e_, m_.get());
-  const auto& c = e_->counters();
-  // Rates over the last >= 0.5 s.
+  f->snap = s_->snapshot();
+  const double t = s_->engine().time_cycles();
+  // Rates over the last >= 0.5 s of wall time (0 while paused).
   const double wall = std::chrono::duration<double>(now - rate_wall_).count();
-  const std::uint64_t coll_total = coll_base_ + c.collisions;
+  const std::uint64_t coll_total = s_->total_collisions();
   if (wall >= 0.5) {
     coll_per_s_ = static_cast<double>(coll_total - std::min(rate_coll_, coll_total)) / wall;
-    cycles_per_s_ = (e_->time_cycles() - rate_cycles_) / wall;
+    cycles_per_s_ = (t - rate_cycles_) / wall;
     rate_coll_ = coll_total;
-    rate_cycles_ = e_->time_cycles();
+    rate_cycles_ = t;
     rate_wall_ = now;
   }
   f->snap.collisions_per_s = paused_ && run_until_ < 0 ? 0.0 : coll_per_s_;
-  f->snap.tau_d_f = tau_d_f();
-  f->snap.collisions = c.collisions;
-  f->snap.tc_elastic = c.tc_elastic;
   f->trace.assign(trace_.begin(), trace_.end());
   f->series = series_;
-  f->stats_since_cycles = stats_t0_cycles_;
+  f->stats_since_cycles = s_->stats_since_cycles();
   f->stats_epoch = stats_epoch_;
-  const double dt = e_->time_s() - stats_t0_s_;
-  f->p_diss = dt > 0 ? (c.d_pair + c.d_plate) / dt : kNaN;
-  f->tc_fraction = c.collisions ? static_cast<double>(c.tc_elastic) / static_cast<double>(c.collisions) : 0.0;
+  f->p_diss = f->snap.power_diss;
+  f->tc_fraction = f->snap.tc_fraction;
   f->paused = paused_ && run_until_ < 0;
   f->speed = speed_;
   f->lagging = lagging_;
@@ -352,24 +322,21 @@ bool Simulator::iterate(Clock::time_point now) {
   }
   const bool running = error_.empty() && (!paused_ || run_until_ >= 0);
   if (running) {
-    const int spc = std::max(e_->params().samples_per_cycle, 1);
     double target = std::numeric_limits<double>::infinity();
     if (run_until_ >= 0) target = run_until_;
     else if (speed_ > 0) target = anchor_sim_ + speed_ * std::chrono::duration<double>(now - anchor_wall_).count();
     const auto budget_end = now + kChunkBudget;
+    const Engine& e = s_->engine();
     try {
-      while (e_->time_cycles() < target && Clock::now() < budget_end) {
-        const double t_sample = static_cast<double>(sample_k_) / spc;
-        const double next = std::min({t_sample, target, e_->time_cycles() + chunk_});
+      // Chunks of simulated time (adapted to a few ms of wall time each), never past the next sample:
+      // the Session samples on its grid on the way.
+      while (e.time_cycles() < target && Clock::now() < budget_end) {
+        const double next = std::min({s_->next_sample_time(), target, e.time_cycles() + chunk_});
         const auto c0 = Clock::now();
-        if (next > e_->time_cycles()) e_->advance_to_cycles(next);
+        if (next >= e.time_cycles()) s_->advance_to(next);
         const double used = std::chrono::duration<double>(Clock::now() - c0).count();
         if (used < 0.3e-3) chunk_ = std::min(chunk_ * 2, 1.0);
         else if (used > 1.5e-3) chunk_ = std::max(chunk_ * 0.5, 1e-9);
-        if (next >= t_sample) {
-          take_sample();
-          ++sample_k_;
-        }
       }
     } catch (const std::exception& ex) {
       error_ = ex.what();
@@ -378,17 +345,17 @@ bool Simulator::iterate(Clock::time_point now) {
       run_until_ = -1;
       changed = true;
     }
-    if (run_until_ >= 0 && e_->time_cycles() >= run_until_) {
+    if (run_until_ >= 0 && s_->engine().time_cycles() >= run_until_) {
       run_until_ = -1;
       paused_ = true;
       changed = true;
     }
     // Cannot keep up with the target speed: re-anchor instead of running behind forever.
     if (speed_ > 0 && run_until_ < 0 && std::isfinite(target)) {
-      const double behind = target - e_->time_cycles();
+      const double behind = target - s_->engine().time_cycles();
       if (behind > std::max(speed_ * 0.5, 0.05)) {
         lagging_ = true;
-        anchor_sim_ = e_->time_cycles();
+        anchor_sim_ = s_->engine().time_cycles();
         anchor_wall_ = Clock::now();
       } else if (behind <= 0) {
         lagging_ = false;
@@ -410,7 +377,7 @@ void Simulator::loop() {
     bool idle = !running;
     if (running && speed_ > 0 && run_until_ < 0) {
       const double target = anchor_sim_ + speed_ * std::chrono::duration<double>(Clock::now() - anchor_wall_).count();
-      idle = e_->time_cycles() >= target;
+      idle = s_->engine().time_cycles() >= target;
     }
     if (idle) {
       std::unique_lock lk(mu_);

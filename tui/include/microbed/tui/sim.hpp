@@ -1,5 +1,5 @@
 #pragma once
-// The simulation thread of the dashboard. It owns the Engine and the Measurement, advances the column
+// The simulation thread of the dashboard. It owns the column's Session, advances it
 // in short chunks (a few ms of wall time each, adapted to the event rate), takes samples at exact
 // sample times, checks its command queue between chunks (so a key takes effect within milliseconds
 // even when the engine runs flat out), and publishes an immutable Frame ~25 times per wall second.
@@ -14,6 +14,7 @@
 
 #include "microbed/engine.hpp"
 #include "microbed/measure.hpp"
+#include "microbed/session.hpp"
 #include "microbed/tui/frame.hpp"
 
 namespace microbed::tui {
@@ -82,15 +83,12 @@ class Simulator {
   void apply(const Command& c);
   void change(Params np, const std::string& what, bool restart_column);
   void reset_stats(const std::string& why);
-  void take_sample();
-  void sync_sample_index();
+  void record_sample();
   void publish(Clock::time_point now);
   void say(const std::string& msg);
-  double tau_d_f() const;
 
   SimOptions opt_;
-  std::unique_ptr<Engine> e_;
-  std::unique_ptr<Measurement> m_;
+  std::unique_ptr<Session> s_;  // the column, its protocol and observables
 
   // Thread, queue, published frame.
   std::thread thread_;
@@ -108,15 +106,12 @@ class Simulator {
   Clock::time_point anchor_wall_;
   bool lagging_ = false;
   double chunk_ = 1e-3;              // cycles per advance_to_cycles call (adapted)
-  std::int64_t sample_k_ = 0;        // next sample at sample_k_ / samples_per_cycle
-  double stats_t0_s_ = 0, stats_t0_cycles_ = 0;
   std::deque<TraceSample> trace_;
   std::vector<SeriesPoint> series_;
   std::uint64_t series_stride_ = 1, samples_since_reset_ = 0;
   std::string message_, error_;
   std::uint64_t message_id_ = 0, frame_id_ = 0, stats_epoch_ = 0;
   // Rates.
-  std::uint64_t coll_base_ = 0;      // collisions before the last counter reset
   std::uint64_t rate_coll_ = 0;
   double rate_cycles_ = 0;
   Clock::time_point rate_wall_, last_publish_;
