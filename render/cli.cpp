@@ -26,6 +26,7 @@
 #include "microbed/run.hpp"
 #include "microbed/session.hpp"
 #include "microbed/snapshot.hpp"
+#include "microbed/stop_signals.hpp"
 #include "microbed/render/frame_writer.hpp"
 #include "microbed/render/render.hpp"
 #include "microbed/render/scene.hpp"
@@ -98,25 +99,6 @@ struct FramesArgs {
   int samples = 0, fps = 30;
 };
 
-// SIGINT/SIGTERM during `render frames`: stop after the current frame, let the encoders finish their
-// (atomic) writes, write the manifest of what was written, exit 130. No temporary file is left behind.
-std::atomic<int> g_stop_signal{0};
-extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig); }
-struct StopSignals {
-  struct sigaction old_int {}, old_term {};
-  StopSignals() {
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &old_int);
-    sigaction(SIGTERM, &sa, &old_term);
-  }
-  ~StopSignals() {
-    sigaction(SIGINT, &old_int, nullptr);
-    sigaction(SIGTERM, &old_term, nullptr);
-  }
-};
-
 // Render a frame sequence into `dir`; returns the manifest.
 nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h, const fs::path& dir, bool quiet) {
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> pipe(nullptr, &pclose);
@@ -145,11 +127,13 @@ nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h,
   nlohmann::json frames = nlohmann::json::array();
   double cam_top = 0;  // the follow camera's smoothed top (d)
   const auto wall0 = std::chrono::steady_clock::now();
-  StopSignals stop_signals;
-  g_stop_signal.store(0);
+  // SIGINT/SIGTERM: stop after the current frame, let the encoders finish their (atomic) writes, write
+  // the manifest of what was written; the command then exits 128 + the signal. No temporary file is left.
+  StopSignals::clear();
+  const StopSignals stop_signals;
   int written = 0;
   for (int f = 0; f < a.frames; ++f) {
-    if (g_stop_signal.load() != 0) break;
+    if (StopSignals::caught() != 0) break;
     written = f + 1;
     const double t = col->measure_start() + f * a.every;
     col->advance_to(t);
@@ -197,10 +181,10 @@ nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h,
                         {"wall_s", wall}};
   if (!a.mp4.empty()) man["mp4"] = video ? nlohmann::json(a.mp4) : nlohmann::json(nullptr);
   io::write_atomic(dir / "manifest.json", man.dump(2) + "\n");
-  if (const int sig = g_stop_signal.load()) {
+  if (const int sig = StopSignals::caught()) {
     std::fprintf(stderr, "microbed render frames: interrupted after %d of %d frames; those frames and manifest.json are complete\n",
                  written, a.frames);
-    std::exit(128 + sig);
+    man["signal"] = sig;
   }
   return man;
 }
@@ -273,6 +257,7 @@ int frames_main(int argc, char** argv) {
     const Params p = cli::resolve(ra);
     usable_dir(a.out, "--out");
     const auto man = render_frames(p, a, w, h, a.out, false);
+    if (man.contains("signal")) return 128 + man["signal"].get<int>();
     std::printf("wrote %d frames (%dx%d) and manifest.json to %s\n", a.frames, w, h, fs::path(a.out).string().c_str());
     return 0;
   });
@@ -364,7 +349,8 @@ int headless_main_job() {
       FramesArgs a;
       a.frames = 40;
       a.every = 0.1;
-      render_frames(p, a, 1280, 720, dir / "frames", true);
+      if (const auto man = render_frames(p, a, 1280, 720, dir / "frames", true); man.contains("signal"))
+        return 128 + man["signal"].get<int>();
       const SpaceTime st = record_spacetime(p, 20, 100);
       SpaceTimeOptions so;
       write_spacetime_png(st, (dir / "spacetime.png").string(), so);

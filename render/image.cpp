@@ -1,6 +1,8 @@
 // PNG encoding/decoding and atomic writes: see image.hpp.
 #include "microbed/render/image.hpp"
 
+#include "microbed/io.hpp"
+
 #include <png.h>
 #include <unistd.h>
 
@@ -98,34 +100,9 @@ std::string encode_png(const Image& img, const TextChunks& text, const PngOption
   return out;
 }
 
-void write_file_atomic(const std::filesystem::path& path, std::string_view data) {
-  static std::atomic<unsigned> counter{0};
-  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
-  const std::string tmp_name = "." + path.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
-                               std::to_string(counter.fetch_add(1));
-  const std::filesystem::path tmp = dir / tmp_name;
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f)
-    throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(errno) +
-                             " (the folder must exist and be writable)");
-  const bool ok = std::fwrite(data.data(), 1, data.size(), f) == data.size();
-  const bool closed = std::fclose(f) == 0;
-  if (!ok || !closed) {
-    const int e = errno;
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(e));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write '" + path.string() + "': " + ec.message());
-  }
-}
-
 void write_png(const Image& img, const std::filesystem::path& path, const TextChunks& text,
                const PngOptions& opt) {
-  write_file_atomic(path, encode_png(img, text, opt));
+  io::write_atomic(path, encode_png(img, text, opt));
 }
 
 Image read_png(const std::filesystem::path& path, TextChunks* text) {

@@ -20,7 +20,9 @@ void write_atomic(const fs::path& path, std::string_view data) {
   const fs::path tmp =
       dir / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++));
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(errno));
+  if (fd < 0)
+    throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(errno) +
+                             " (the folder must exist and be writable)");
   const char* p = data.data();
   size_t left = data.size();
   while (left > 0) {
@@ -30,7 +32,7 @@ void write_atomic(const fs::path& path, std::string_view data) {
       const int err = errno;
       ::close(fd);
       ::unlink(tmp.c_str());
-      throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(err));
+      throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(err));
     }
     p += w;
     left -= static_cast<size_t>(w);
@@ -38,12 +40,12 @@ void write_atomic(const fs::path& path, std::string_view data) {
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     const int err = errno;
     ::unlink(tmp.c_str());
-    throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(err));
+    throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(err));
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = errno;
     ::unlink(tmp.c_str());
-    throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(err));
+    throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(err));
   }
 }
 

@@ -14,6 +14,7 @@
 
 #include <curses.h>
 
+#include "microbed/stop_signals.hpp"
 #include "microbed/cli.hpp"
 #include "microbed/tui/app.hpp"
 #include "microbed/tui/save.hpp"
@@ -27,10 +28,7 @@ namespace microbed::tui {
 
 namespace {
 
-std::atomic<int> g_stop_signal{0};
 std::atomic<bool> g_curses_active{false};
-
-void on_stop_signal(int sig) { g_stop_signal.store(sig); }
 
 void on_crash_signal(int sig) {
   // Restore the terminal first (endwin is not async-signal-safe, but the process is going down and
@@ -44,14 +42,8 @@ void on_crash_signal(int sig) {
   std::raise(sig);
 }
 
-void install_signals() {
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = 0;  // no SA_RESTART: getch() returns at once
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  sigaction(SIGHUP, &sa, nullptr);
+// A crash restores the terminal; SIGINT, SIGTERM and SIGHUP end the loop (StopSignals in run_dashboard).
+void install_crash_signals() {
   struct sigaction sc {};
   sc.sa_handler = on_crash_signal;
   sigemptyset(&sc.sa_mask);
@@ -106,7 +98,9 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
   so.paused = o.paused;
   Simulator sim(p, so);  // throws on bad parameters, before the terminal is touched
 
-  install_signals();
+  install_crash_signals();
+  StopSignals::clear();
+  const StopSignals stop_signals({SIGINT, SIGTERM, SIGHUP});
   ColourMode mode = ColourMode::None;
   int rc = 0;
   {
@@ -138,7 +132,7 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
     auto key_t0 = Clock::now();
     while (!quit) {
       const int ch = getch();
-      if (const int sig = g_stop_signal.load()) {
+      if (const int sig = StopSignals::caught()) {
         rc = 128 + sig;
         break;
       }

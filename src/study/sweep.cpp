@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -19,6 +20,7 @@
 
 #include "microbed/cli.hpp"
 #include "microbed/io.hpp"
+#include "microbed/stop_signals.hpp"
 
 namespace microbed::study {
 
@@ -67,10 +69,6 @@ std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603U
   }
   return h;
 }
-
-// Interrupt flag set by SIGINT/SIGTERM during run_sweep.
-std::atomic<bool> g_interrupt{false};
-extern "C" void on_signal(int) { g_interrupt.store(true); }
 
 struct Interrupted {};
 
@@ -444,9 +442,8 @@ SweepOutcome run_sweep(const std::vector<SweepPoint>& points, const SweepOptions
   const bool tty = !opt.quiet && ::isatty(STDERR_FILENO);
   const std::size_t n_todo = todo.size();
 
-  g_interrupt.store(false);
-  auto old_int = std::signal(SIGINT, on_signal);
-  auto old_term = std::signal(SIGTERM, on_signal);
+  StopSignals::clear();
+  std::optional<StopSignals> stop_signals(std::in_place);  // SIGINT/SIGTERM: finish the running points' files, stop
 
   auto status = [&](bool final_line) {
     const double el = std::chrono::duration<double>(clock::now() - t0).count();
@@ -476,7 +473,7 @@ SweepOutcome run_sweep(const std::vector<SweepPoint>& points, const SweepOptions
                  points.size(), opt.out.c_str(), n_todo);
 
   auto worker = [&](int w) {
-    while (!g_interrupt.load()) {
+    while (StopSignals::caught() == 0) {
       const std::size_t k = next.fetch_add(1);
       if (k >= todo.size()) break;
       const std::size_t i = todo[k];
@@ -484,7 +481,7 @@ SweepOutcome run_sweep(const std::vector<SweepPoint>& points, const SweepOptions
       RunOptions ro;
       ro.progress = [&, w](double f, const char*) {
         frac[static_cast<std::size_t>(w)].store(f);
-        if (g_interrupt.load()) throw Interrupted{};
+        if (StopSignals::caught() != 0) throw Interrupted{};
       };
       frac[static_cast<std::size_t>(w)].store(0.0);
       try {
@@ -543,9 +540,8 @@ SweepOutcome run_sweep(const std::vector<SweepPoint>& points, const SweepOptions
   finished.store(true);
   if (monitor.joinable()) monitor.join();
   if (tty && n_todo > 0) status(true);
-  std::signal(SIGINT, old_int);
-  std::signal(SIGTERM, old_term);
-  out.interrupted = g_interrupt.load();
+  stop_signals.reset();
+  out.interrupted = StopSignals::caught() != 0;
 
   for (auto& r : records)
     if (!r.is_null()) out.records.push_back(std::move(r));

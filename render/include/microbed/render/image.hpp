@@ -32,10 +32,8 @@ using TextChunks = std::map<std::string, std::string>;
 
 // Encode to PNG bytes; text chunks are tEXt (Latin-1/ASCII values) or iTXt (UTF-8 values).
 std::string encode_png(const Image& img, const TextChunks& text = {}, const PngOptions& opt = {});
-// Write bytes to `path` atomically: a temporary name in the same folder, then rename. Throws
+// encode_png + io::write_atomic (a temporary name in the same folder, fsync, rename): throws
 // std::runtime_error naming the path; no partial file is left behind.
-void write_file_atomic(const std::filesystem::path& path, std::string_view data);
-// encode_png + write_file_atomic.
 void write_png(const Image& img, const std::filesystem::path& path, const TextChunks& text = {},
                const PngOptions& opt = {});
 // Decode a PNG file to RGB (top row first); throws std::runtime_error naming the file.
