@@ -29,7 +29,6 @@ bool Session::warm_up(std::uint64_t max_collisions) {
   const auto before = c.events;
   e_->advance_collisions(std::min(max_collisions, warm_target_ - c.collisions));
   warm_done_ = c.collisions;
-  meter_rate();
   // Nothing left to happen (e.g. a resting column, Γ < 1): the warm-up is over.
   return c.events == before || c.collisions >= warm_target_;
 }
@@ -54,7 +53,6 @@ double Session::next_sample_time() const { return t0_ + static_cast<double>(k_) 
 void Session::advance_to(double t) {
   if (!measuring_) {
     e_->advance_to_cycles(t);
-    meter_rate();
     return;
   }
   const int spc = grid_per_cycle(params());
@@ -71,7 +69,6 @@ void Session::advance_to(double t) {
     if (on_sample) on_sample(*this);
   }
   if (!at_t) e_->advance_to_cycles(t);
-  meter_rate();
 }
 
 void Session::step_event() {
@@ -109,7 +106,7 @@ void Session::reset_statistics() {
   sync_grid();
 }
 
-void Session::meter_rate() {
+void Session::meter_rate() const {
   const auto now = Clock::now();
   const double wall = std::chrono::duration<double>(now - rate_wall_).count();
   if (wall < 0.5) return;
@@ -246,6 +243,7 @@ Snapshot Session::snapshot() const {
   s.guard_dissipation_fraction = o.guard_dissipation_fraction;
   s.contact_time_fraction = o.duration_s > 0 ? o.contact_time_fraction : 0;
   s.lasting_engaged_fraction = o.duration_s > 0 ? o.lasting_engaged_fraction : 0;
+  meter_rate();
   s.collisions_per_s = coll_per_s_;
   return s;
 }

@@ -100,12 +100,12 @@ class Session {
   // caller's wall time of the whole run.
   RunResult result(double wall_s) const;
   // The picture front ends draw: the column, the running observables, collisions per wall second
-  // (over the last >= 0.5 s of stepping).
+  // (between snapshots at least 0.5 s apart; 0 until then).
   Snapshot snapshot() const;
 
  private:
   void sync_grid();
-  void meter_rate();
+  void meter_rate() const;  // at snapshot(): nothing on the stepping path reads the clock
 
   SessionOptions opt_;
   std::unique_ptr<Engine> e_;
@@ -116,10 +116,10 @@ class Session {
   std::uint64_t k_ = 0;    // grid index of the next sample, at t0_ + k_/samples_per_cycle
   double stats_t0_s_ = 0, stats_t0_cycles_ = 0;
   std::uint64_t coll_base_ = 0;
-  // Rate meter (wall clock).
-  Clock::time_point rate_wall_;
-  std::uint64_t rate_coll_ = 0;
-  double coll_per_s_ = 0;
+  // Rate meter (wall clock), updated by snapshot() over >= 0.5 s.
+  mutable Clock::time_point rate_wall_;
+  mutable std::uint64_t rate_coll_ = 0;
+  mutable double coll_per_s_ = 0;
 };
 
 }  // namespace microbed
