@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
+#include <optional>
 #include <string>
 
 #include "microbed/render/assets.hpp"
@@ -311,8 +312,9 @@ void Canvas::flush() {
   static const bool no_opaque = std::getenv("MICROBED_NO_OPAQUE") != nullptr;
   for (std::size_t i = 0; !no_opaque && i + 2 < verts_.size(); i += 3) {
     Vertex* t = &verts_[i];
-    if (t[0].mode == 0 && t[1].mode == 0 && t[2].mode == 0 && t[0].a >= 1 && t[1].a >= 1 && t[2].a >= 1)
-      t[0].mode = t[1].mode = t[2].mode = 4;
+    if (t[0].prim() == Prim::Flat && t[1].prim() == Prim::Flat && t[2].prim() == Prim::Flat && t[0].a >= 1 &&
+        t[1].a >= 1 && t[2].a >= 1)
+      t[0].mode = t[1].mode = t[2].mode = static_cast<float>(static_cast<int>(Prim::OpaqueFlat));
   }
   gl.ActiveTexture(GL_TEXTURE0);
   gl.BindTexture(GL_TEXTURE_2D, atlas_tex_);
@@ -323,17 +325,17 @@ void Canvas::flush() {
   gl.Enable(GL_BLEND);
   gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
   // Runs of triangles of one kind, in painter's order, each with its own program.
-  // Opaque flat fills (kind 4) use the flat program without blending: on llvmpipe that halves
-  // the cost of large rectangles.
-  int current = -1;
+  // Opaque flat fills use the flat program without blending: on llvmpipe that halves the cost of
+  // large rectangles.
+  std::optional<Prim> current;
   for (std::size_t first = 0; first < verts_.size();) {
-    const int kind = static_cast<int>(verts_[first].mode);
+    const Prim kind = verts_[first].prim();
     std::size_t end = first + 3;
-    while (end < verts_.size() && static_cast<int>(verts_[end].mode) == kind) end += 3;
+    while (end < verts_.size() && verts_[end].prim() == kind) end += 3;
     if (kind != current) {
-      const int mode = kind == 4 ? 0 : kind;
-      if (kind == 4) gl.Disable(GL_BLEND);
-      else if (current == 4 || current == -1) gl.Enable(GL_BLEND);
+      const int mode = static_cast<int>(kind == Prim::OpaqueFlat ? Prim::Flat : kind);
+      if (kind == Prim::OpaqueFlat) gl.Disable(GL_BLEND);
+      else if (current == Prim::OpaqueFlat || !current) gl.Enable(GL_BLEND);
       gl.UseProgram(prog_[mode]);
       gl.Uniform2f(loc_size_[mode], static_cast<float>(w_), static_cast<float>(h_));
       gl.Uniform1i(loc_atlas_[mode], 0);
@@ -377,24 +379,24 @@ void Canvas::finish(Image& out) {
 }
 
 void Canvas::quad(float x0, float y0, float x1, float y1, float u0, float v0, float u1, float v1, Rgba c,
-                  float mode) {
-  push(x0, y0, u0, v0, c, mode);
-  push(x1, y0, u1, v0, c, mode);
-  push(x1, y1, u1, v1, c, mode);
-  push(x0, y0, u0, v0, c, mode);
-  push(x1, y1, u1, v1, c, mode);
-  push(x0, y1, u0, v1, c, mode);
+                  Prim prim) {
+  push(x0, y0, u0, v0, c, prim);
+  push(x1, y0, u1, v0, c, prim);
+  push(x1, y1, u1, v1, c, prim);
+  push(x0, y0, u0, v0, c, prim);
+  push(x1, y1, u1, v1, c, prim);
+  push(x0, y1, u0, v1, c, prim);
 }
 
-void Canvas::rect(float x0, float y0, float x1, float y1, Rgba c) { quad(x0, y0, x1, y1, 0, 0, 0, 0, c, 0); }
+void Canvas::rect(float x0, float y0, float x1, float y1, Rgba c) { quad(x0, y0, x1, y1, 0, 0, 0, 0, c, Prim::Flat); }
 
 void Canvas::rect_vgradient(float x0, float y0, float x1, float y1, Rgba top, Rgba bottom) {
-  push(x0, y0, 0, 0, top, 0);
-  push(x1, y0, 0, 0, top, 0);
-  push(x1, y1, 0, 0, bottom, 0);
-  push(x0, y0, 0, 0, top, 0);
-  push(x1, y1, 0, 0, bottom, 0);
-  push(x0, y1, 0, 0, bottom, 0);
+  push(x0, y0, 0, 0, top, Prim::Flat);
+  push(x1, y0, 0, 0, top, Prim::Flat);
+  push(x1, y1, 0, 0, bottom, Prim::Flat);
+  push(x0, y0, 0, 0, top, Prim::Flat);
+  push(x1, y1, 0, 0, bottom, Prim::Flat);
+  push(x0, y1, 0, 0, bottom, Prim::Flat);
 }
 
 void Canvas::frame(float x0, float y0, float x1, float y1, float wd, Rgba c) {
@@ -404,18 +406,18 @@ void Canvas::frame(float x0, float y0, float x1, float y1, float wd, Rgba c) {
   rect(x1 - wd, y0 + wd, x1, y1 - wd, c);
 }
 
-void Canvas::rod(float x0, float y0, float x1, float y1, Rgba c) { quad(x0, y0, x1, y1, -1, -1, 1, 1, c, 2); }
+void Canvas::rod(float x0, float y0, float x1, float y1, Rgba c) { quad(x0, y0, x1, y1, -1, -1, 1, 1, c, Prim::Rod); }
 
 void Canvas::disc(float cx, float cy, float r, Rgba c) {
   // One pixel of margin so the smooth edge is not cut by the quad.
   const float m = (r + 1.f) / r;
-  quad(cx - r - 1, cy - r - 1, cx + r + 1, cy + r + 1, -m, -m, m, m, c, 3);
+  quad(cx - r - 1, cy - r - 1, cx + r + 1, cy + r + 1, -m, -m, m, m, c, Prim::Disc);
 }
 
 void Canvas::triangle(float x0, float y0, float x1, float y1, float x2, float y2, Rgba c) {
-  push(x0, y0, 0, 0, c, 0);
-  push(x1, y1, 0, 0, c, 0);
-  push(x2, y2, 0, 0, c, 0);
+  push(x0, y0, 0, 0, c, Prim::Flat);
+  push(x1, y1, 0, 0, c, Prim::Flat);
+  push(x2, y2, 0, 0, c, Prim::Flat);
 }
 
 void Canvas::line(float x0, float y0, float x1, float y1, float wd, Rgba c) {
@@ -423,12 +425,12 @@ void Canvas::line(float x0, float y0, float x1, float y1, float wd, Rgba c) {
   const float len = std::sqrt(dx * dx + dy * dy);
   if (len <= 0) return;
   const float nx = -dy / len * wd * 0.5f, ny = dx / len * wd * 0.5f;
-  push(x0 + nx, y0 + ny, 0, 0, c, 0);
-  push(x1 + nx, y1 + ny, 0, 0, c, 0);
-  push(x1 - nx, y1 - ny, 0, 0, c, 0);
-  push(x0 + nx, y0 + ny, 0, 0, c, 0);
-  push(x1 - nx, y1 - ny, 0, 0, c, 0);
-  push(x0 - nx, y0 - ny, 0, 0, c, 0);
+  push(x0 + nx, y0 + ny, 0, 0, c, Prim::Flat);
+  push(x1 + nx, y1 + ny, 0, 0, c, Prim::Flat);
+  push(x1 - nx, y1 - ny, 0, 0, c, Prim::Flat);
+  push(x0 + nx, y0 + ny, 0, 0, c, Prim::Flat);
+  push(x1 - nx, y1 - ny, 0, 0, c, Prim::Flat);
+  push(x0 - nx, y0 - ny, 0, 0, c, Prim::Flat);
 }
 
 void Canvas::polyline(const std::vector<std::pair<float, float>>& pts, float wd, Rgba c,
@@ -446,12 +448,12 @@ void Canvas::polyline(const std::vector<std::pair<float, float>>& pts, float wd,
     const float tx = dx / len * h * 0.5f, ty = dy / len * h * 0.5f;
     const float nx = -dy / len * h, ny = dx / len * h;
     const Rgba c0 = per ? colours[i] : c, c1 = per ? colours[i + 1] : c;
-    push(x0 - tx + nx, y0 - ty + ny, 0, 0, c0, 0);
-    push(x1 + tx + nx, y1 + ty + ny, 0, 0, c1, 0);
-    push(x1 + tx - nx, y1 + ty - ny, 0, 0, c1, 0);
-    push(x0 - tx + nx, y0 - ty + ny, 0, 0, c0, 0);
-    push(x1 + tx - nx, y1 + ty - ny, 0, 0, c1, 0);
-    push(x0 - tx - nx, y0 - ty - ny, 0, 0, c0, 0);
+    push(x0 - tx + nx, y0 - ty + ny, 0, 0, c0, Prim::Flat);
+    push(x1 + tx + nx, y1 + ty + ny, 0, 0, c1, Prim::Flat);
+    push(x1 + tx - nx, y1 + ty - ny, 0, 0, c1, Prim::Flat);
+    push(x0 - tx + nx, y0 - ty + ny, 0, 0, c0, Prim::Flat);
+    push(x1 + tx - nx, y1 + ty - ny, 0, 0, c1, Prim::Flat);
+    push(x0 - tx - nx, y0 - ty - ny, 0, 0, c0, Prim::Flat);
   }
 }
 
@@ -498,12 +500,12 @@ float Canvas::text(float x, float y, std::string_view utf8, int px, Rgba c, HAli
       map(gx1, gy1, X[2], Y[2]);
       map(gx0, gy1, X[3], Y[3]);
       const float u0 = g.u0 * s, v0 = g.v0 * s, u1 = g.u1 * s, v1 = g.v1 * s;
-      push(X[0], Y[0], u0, v0, c, 1);
-      push(X[1], Y[1], u1, v0, c, 1);
-      push(X[2], Y[2], u1, v1, c, 1);
-      push(X[0], Y[0], u0, v0, c, 1);
-      push(X[2], Y[2], u1, v1, c, 1);
-      push(X[3], Y[3], u0, v1, c, 1);
+      push(X[0], Y[0], u0, v0, c, Prim::Glyph);
+      push(X[1], Y[1], u1, v0, c, Prim::Glyph);
+      push(X[2], Y[2], u1, v1, c, Prim::Glyph);
+      push(X[0], Y[0], u0, v0, c, Prim::Glyph);
+      push(X[2], Y[2], u1, v1, c, Prim::Glyph);
+      push(X[3], Y[3], u0, v1, c, Prim::Glyph);
     }
     pen += g.advance;
   }

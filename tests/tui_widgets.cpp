@@ -171,7 +171,7 @@ TEST_CASE("observables: labels with value and error, plot range") {
   CHECK(t.find("t = 0.0 .. 4.9 cyc") != std::string::npos);
   // Tiny values still fit the y gutter.
   std::vector<SeriesPoint> tiny = {{0, 1e-16, 0, 1, 0, 1, 0}, {1, 3e-16, 0, 1, 0, 1, 0}};
-  const Grid gt = draw_series(tiny, 0, 6, 40, Style{false, false});
+  const Grid gt = draw_series(tiny, Observable::Lambda, 6, 40, Style{false, false});
   MESSAGE("\n" << gt.text());
   CHECK(gt.lines()[1].substr(0, 8) == "3.0e-16|");
   CHECK(gt.lines()[5].substr(0, 8) == "1.0e-16|");
@@ -183,7 +183,7 @@ TEST_CASE("observables: labels with value and error, plot range") {
   CHECK(s.substr(0, s.find('\n')).find("lambda") != std::string::npos);
   CHECK(s.substr(0, s.find('\n')).find("tauD*f") != std::string::npos);
   // No samples yet.
-  CHECK(draw_series({}, 0, 6, 40, Style{false, false}).text().find("lambda = n/a") != std::string::npos);
+  CHECK(draw_series({}, Observable::Lambda, 6, 40, Style{false, false}).text().find("lambda = n/a") != std::string::npos);
 }
 
 TEST_CASE("series header: λ's and Z̄'s errors flagged while the batches are short against τ_D f") {
@@ -195,12 +195,12 @@ TEST_CASE("series header: λ's and Z̄'s errors flagged while the batches are sh
   }
   s.back().err_factor = 2.94;
   const Style st{false, false};
-  CHECK(draw_series(s, 0, 6, 60, st).lines()[0].find("lambda = 4.7 +- 0.05 (err x2.9?)") != std::string::npos);
-  CHECK(draw_series(s, 1, 6, 60, st).lines()[0].find("(err x2.9?)") != std::string::npos);
-  CHECK(draw_series(s, 2, 6, 60, st).lines()[0].find("err x") == std::string::npos);  // not τ_D f's
-  CHECK(draw_series(s, 0, 6, 60, Style{true, false}).text().find("(err ×2.9?)") != std::string::npos);
+  CHECK(draw_series(s, Observable::Lambda, 6, 60, st).lines()[0].find("lambda = 4.7 +- 0.05 (err x2.9?)") != std::string::npos);
+  CHECK(draw_series(s, Observable::Zbar, 6, 60, st).lines()[0].find("(err x2.9?)") != std::string::npos);
+  CHECK(draw_series(s, Observable::TauDf, 6, 60, st).lines()[0].find("err x") == std::string::npos);  // not τ_D f's
+  CHECK(draw_series(s, Observable::Lambda, 6, 60, Style{true, false}).text().find("(err ×2.9?)") != std::string::npos);
   s.back().err_factor = 1.2;  // below the warning threshold
-  CHECK(draw_series(s, 0, 6, 60, st).lines()[0].find("err x") == std::string::npos);
+  CHECK(draw_series(s, Observable::Lambda, 6, 60, st).lines()[0].find("err x") == std::string::npos);
 }
 
 TEST_CASE("histogram: the v view range is symmetric, out to the farthest occupied bin, in twentieths") {

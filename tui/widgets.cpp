@@ -187,21 +187,23 @@ Grid draw_spacetime(const std::vector<TraceSample>& trace, const HeightMap& hm, 
 // Observables
 
 namespace {
-double value_of(const SeriesPoint& p, int which) {
-  return which == 0 ? p.lambda : which == 1 ? p.zbar : p.tau_d_f;
+double value_of(const SeriesPoint& p, Observable which) {
+  return which == Observable::Lambda ? p.lambda : which == Observable::Zbar ? p.zbar : p.tau_d_f;
 }
-double error_of(const SeriesPoint& p, int which) {
-  return which == 0 ? p.lambda_err : which == 1 ? p.zbar_err : p.tau_d_f_err;
+double error_of(const SeriesPoint& p, Observable which) {
+  return which == Observable::Lambda ? p.lambda_err : which == Observable::Zbar ? p.zbar_err : p.tau_d_f_err;
 }
-std::string name_of(int which, bool utf8) {
-  if (which == 0) return utf8 ? "λ" : "lambda";
-  if (which == 1) return utf8 ? "Z̄" : "Zbar";
+std::string name_of(Observable which, bool utf8) {
+  if (which == Observable::Lambda) return utf8 ? "λ" : "lambda";
+  if (which == Observable::Zbar) return utf8 ? "Z̄" : "Zbar";
   return utf8 ? "τ_D f" : "tauD*f";
 }
-Color colour_of(int which) { return which == 0 ? Color::Green : which == 1 ? Color::Cyan : Color::Magenta; }
+Color colour_of(Observable which) {
+  return which == Observable::Lambda ? Color::Green : which == Observable::Zbar ? Color::Cyan : Color::Magenta;
+}
 }  // namespace
 
-Grid draw_series(const std::vector<SeriesPoint>& series, int which, int h, int w, const Style& st) {
+Grid draw_series(const std::vector<SeriesPoint>& series, Observable which, int h, int w, const Style& st) {
   Grid g(std::max(h, 0), std::max(w, 0));
   if (h < 1 || w < 8) return g;
   std::string head = name_of(which, st.utf8) + " = ";
@@ -214,7 +216,7 @@ Grid draw_series(const std::vector<SeriesPoint>& series, int which, int h, int w
   if (std::isfinite(err)) head += (st.utf8 ? " ± " : " +- ") + fmt_num(err, 2);
   // λ's and Z̄'s error bars while the batches are not much longer than τ_D f: probably this many times too
   // small (docs/TUI.md).
-  if (which < 2 && std::isfinite(err) && !series.empty() && series.back().err_factor >= kErrorCorrelationWarn)
+  if (which != Observable::TauDf && std::isfinite(err) && !series.empty() && series.back().err_factor >= kErrorCorrelationWarn)
     head += fmt::format(" (err {}{:.1f}?)", st.utf8 ? "×" : "x", series.back().err_factor);
   g.put(0, 0, head, colour_of(which), true);
   if (h < 3) return g;
@@ -253,7 +255,7 @@ Grid draw_series(const std::vector<SeriesPoint>& series, int which, int h, int w
   };
   g.put(1, 0, tick(ymax));
   g.put(h - 1, 0, tick(ymin));
-  if (which == 0 && t1 > t0) {  // the time span of the plots, right-aligned on the first header
+  if (which == Observable::Lambda && t1 > t0) {  // the time span of the plots, right-aligned on the first header
     char span[64];
     std::snprintf(span, sizeof span, "t = %.1f .. %.1f cyc", t0, t1);
     const int x = w - display_width(span);
@@ -295,13 +297,13 @@ Grid draw_observables(const std::vector<SeriesPoint>& series, int h, int w, cons
     const int each = h / 3;
     for (int k = 0; k < 3; ++k) {
       const int hh = k < 2 ? each : h - 2 * each;
-      g.blit(k * each, 0, draw_series(series, k, hh, w, st));
+      g.blit(k * each, 0, draw_series(series, kPlottedObservables[k], hh, w, st));
     }
   } else {
     const int each = w / 3;
     for (int k = 0; k < 3; ++k) {
       const int ww = k < 2 ? each - 1 : w - 2 * each;
-      g.blit(0, k * each, draw_series(series, k, h, ww, st));
+      g.blit(0, k * each, draw_series(series, kPlottedObservables[k], h, ww, st));
     }
   }
   return g;

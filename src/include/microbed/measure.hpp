@@ -78,15 +78,11 @@ double correlation_error_factor(double batch_len, double tau);
 // Correlation coefficient of the batch means of two series added in lockstep (NaN as above).
 double batch_correlation(const BatchMean& a, const BatchMean& b);
 
-// Velocity PDF: the automatic range (Params::v_range = 0) is ±kVPdfAutoRange A0ω (±kVPdfAutoRange
-// sqrt(g d) on a still plate). The old ±4 A0ω cut the VDRC tail at 1e-4 g (0.2–0.3 % of the default run's
-// velocities are above +4 A0ω). Measured extremes over whole runs (paper protocol, seeds 1–4, Γ = 1.5 …
-// 50; N = 10 at g, 1e-2, 1e-3, 1e-4 g and N = 30 at g and 1e-4 g): CRC and VDRC −4.8 … +5.2 A0ω, the
-// Bizon law −8.4 … +9.45 A0ω (1e-4 g, Γ = 2, N = 10); nothing fell outside ±10 A0ω. Near-elastic laws go
-// further (CRC r = 0.995: ±20 A0ω; r = 0.999: 59 % of the velocities beyond ±10 A0ω), so the automatic range
-// is a growing histogram: it doubles as often as needed (JSON v_pdf_range_used; bins widen). A range set
-// with --v-range stays fixed and Measurement::v_out_of_range_fraction (JSON v_out_of_range_fraction, v_min,
-// v_max) says what fell outside.
+// Velocity PDF: the automatic range (Params::v_range = 0) starts at ±kVPdfAutoRange A0ω (±kVPdfAutoRange
+// sqrt(g d) on a still plate) and doubles as often as needed to hold every sampled velocity (JSON
+// v_pdf_range_used; the bins widen), so no velocity is ever cut. A range set with --v-range stays fixed and
+// Measurement::v_out_of_range_fraction (JSON v_out_of_range_fraction, v_min, v_max) says what fell outside.
+// The measured extremes that set the starting range: docs/PHYSICS.md, "Observables".
 inline constexpr double kVPdfAutoRange = 10.0;
 // Half-width of the velocity PDF's range actually used, m/s.
 double v_pdf_range(const Params& p);

@@ -13,11 +13,8 @@
 //   - few slots (a short column): the keys of slots 1.. are scanned linearly, without branches on the
 //     data, when their minimum is needed after it was invalidated (the top slot re-keyed later). A set
 //     costs a store and a compare; the scan costs ~2 instructions per slot and no mispredictions,
-//     which beats the tree's data-dependent early exits for up to a few dozen slots (docs/PERFORMANCE.md).
-//     Tried and slower at N = 10 (wall time, same run): a scan on every read without the cached minimum
-//     (fewer instructions, but the scan's dependent chain is then on every event's critical path: +9 %),
-//     an SSE2 scan two keys at a time (+10 %), two interleaved scan chains and a branch-free set (no
-//     change);
+//     which beats the tree's data-dependent early exits for up to a few dozen slots (the alternatives
+//     measured against it: docs/PERFORMANCE.md);
 //   - many slots: a hierarchy of block minima over slots 1.. (docs/PERFORMANCE.md, "Long columns").
 //     Level 0 holds the keys in blocks of 32 (four cache lines); level 1 the minimum of every block and,
 //     beside it, the position of that minimum in its block; level 2 the minimum of every 8 entries of

@@ -137,8 +137,8 @@ std::vector<nlohmann::json> read_point_records(const std::filesystem::path& dir)
 // ---------------------------------------------------------------------------------------------
 // Plots of `microbed figures`. The core must not depend on the renderer, so the figures command
 // writes CSV + manifest + a plot description (plots.json) always, and PNGs through this hook when
-// the executable sets it (src/cli/main.cpp, with the renderer built):
-//   microbed::study::set_plot_hook(&microbed::study::render_plot_adapter);  // see below
+// the executable sets it: src/cli/main.cpp calls study::install_render_plot_hook() (src/study/render_hook.hpp)
+// when the renderer is built.
 struct PlotSeries {
   std::string name;
   std::vector<double> x, y, yerr;

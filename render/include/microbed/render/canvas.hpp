@@ -39,8 +39,8 @@ class Font {
     int w, h, left, top;    // bitmap size and bearing (pixels)
     float advance;          // pixels
   };
-  // The glyph for a code point at a pixel size (rasterised on first use). nullptr for an empty glyph
-  // that only advances (space); unknown code points fall back to '?'.
+  // The glyph for a code point at a pixel size (rasterised on first use). A glyph that only advances
+  // (space) has an empty bitmap (w = h = 0); unknown code points fall back to '?'.
   const Glyph& glyph(char32_t cp, int px);
   float ascender(int px);   // pixels above the baseline
   float descender(int px);  // pixels below the baseline (positive)
@@ -98,13 +98,16 @@ class Canvas {
   Context& context() { return ctx_; }
 
  private:
+  // What a triangle is: the shader's MODE (assets/shaders/canvas.frag) for Flat..Disc. OpaqueFlat is a
+  // flat fill of alpha 1, found at flush and drawn with the flat program and blending off.
+  enum class Prim { Flat = 0, Glyph = 1, Rod = 2, Disc = 3, OpaqueFlat = 4 };
   struct Vertex {
-    float x, y, u, v, r, g, b, a, mode;
+    float x, y, u, v, r, g, b, a, mode;  // mode: the Prim as a float vertex attribute
+    Prim prim() const { return static_cast<Prim>(static_cast<int>(mode)); }
   };
-  void quad(float x0, float y0, float x1, float y1, float u0, float v0, float u1, float v1, Rgba c,
-            float mode);
-  void push(float x, float y, float u, float v, Rgba c, float mode) {
-    verts_.push_back({x, y, u, v, c.r, c.g, c.b, c.a, mode});
+  void quad(float x0, float y0, float x1, float y1, float u0, float v0, float u1, float v1, Rgba c, Prim prim);
+  void push(float x, float y, float u, float v, Rgba c, Prim prim) {
+    verts_.push_back({x, y, u, v, c.r, c.g, c.b, c.a, static_cast<float>(static_cast<int>(prim))});
   }
   void flush();
   void ensure_targets(int samples);

@@ -37,9 +37,13 @@ Grid draw_column(const Snapshot& s, const HeightMap& hm, int h, int w, const Sty
 Grid draw_spacetime(const std::vector<TraceSample>& trace, const HeightMap& hm, int h, int w,
                     const Style& st);
 
+// The running observables the dashboard plots.
+enum class Observable { Lambda, Zbar, TauDf };
+inline constexpr Observable kPlottedObservables[] = {Observable::Lambda, Observable::Zbar, Observable::TauDf};
+
 // One observable as a labelled time series: a header line "name value ± err" and a line plot below
-// it with its y-range; `which` 0 = λ, 1 = Z̄, 2 = τ_D f.
-Grid draw_series(const std::vector<SeriesPoint>& series, int which, int h, int w, const Style& st);
+// it with its y-range.
+Grid draw_series(const std::vector<SeriesPoint>& series, Observable which, int h, int w, const Style& st);
 // All three observables stacked (or side by side when the panel is wide and short).
 Grid draw_observables(const std::vector<SeriesPoint>& series, int h, int w, const Style& st);
 
