@@ -83,6 +83,12 @@ void usable_file(const fs::path& file, const char* option) {
 
 bool have_ffmpeg() { return std::system("command -v ffmpeg >/dev/null 2>&1") == 0; }
 
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
 // The column after the protocol's warm-up, on its first whole cycle, measuring (Session does the protocol).
 std::unique_ptr<Session> warmed_session(const Params& p) {
   auto s = std::make_unique<Session>(p);
@@ -101,20 +107,19 @@ struct FramesArgs {
 
 // Render a frame sequence into `dir`; returns the manifest.
 nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h, const fs::path& dir, bool quiet) {
+  // --mp4: the frames are piped to ffmpeg (H.264, yuv420p, padded to even sizes), which writes a temporary
+  // name beside the video; it is renamed into place when ffmpeg succeeds, removed otherwise.
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> pipe(nullptr, &pclose);
+  fs::path mp4_tmp;
   if (!a.mp4.empty()) {
-    if (!have_ffmpeg()) {
-      std::fprintf(stderr,
-                   "microbed render: --mp4 %s: ffmpeg is not installed, so no video is made; writing the PNG "
-                   "frames only (apt-get install ffmpeg to get the video)\n",
-                   a.mp4.c_str());
-    } else {
-      const std::string cmd = "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(w) + "x" +
-                              std::to_string(h) + " -framerate " + std::to_string(a.fps) +
-                              " -i - -vf pad=ceil(iw/2)*2:ceil(ih/2)*2 -pix_fmt yuv420p '" + a.mp4 + "'";
-      pipe.reset(popen(cmd.c_str(), "w"));
-      if (!pipe) throw UsageError("--mp4 " + a.mp4 + ": could not start ffmpeg");
-    }
+    const fs::path target(a.mp4);
+    mp4_tmp = target.parent_path() / ("." + target.stem().string() + ".tmp." + std::to_string(::getpid()) + ".mp4");
+    const std::string cmd = "ffmpeg -loglevel error -nostdin -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(w) +
+                            "x" + std::to_string(h) + " -framerate " + std::to_string(a.fps) +
+                            " -i - -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -c:v libx264 -pix_fmt yuv420p -f mp4 " +
+                            shell_quote(mp4_tmp.string());
+    pipe.reset(popen(cmd.c_str(), "w"));
+    if (!pipe) throw UsageError("--mp4 " + a.mp4 + ": could not start ffmpeg");
   }
   const auto col = warmed_session(p);
   Renderer r(w, h);
@@ -167,8 +172,14 @@ nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h,
   bool video = false;
   if (pipe) {
     const int rc = pclose(pipe.release());
-    if (rc != 0) std::fprintf(stderr, "microbed render: ffmpeg failed (status %d); %s not made\n", rc, a.mp4.c_str());
-    else video = true;
+    std::error_code ec;
+    if (rc == 0) fs::rename(mp4_tmp, a.mp4, ec);
+    if (rc != 0 || ec) {
+      fs::remove(mp4_tmp, ec);
+      std::fprintf(stderr, "microbed render: ffmpeg failed (status %d); %s not made\n", rc, a.mp4.c_str());
+    } else {
+      video = true;
+    }
   }
   nlohmann::json man = {{"kind", "microbed frame sequence"},
                         {"frames", frames},
@@ -234,7 +245,7 @@ int frames_main(int argc, char** argv) {
   app.add_option("--every", a.every, "plate cycles between frames (default 0.1)")->check(CLI::PositiveNumber);
   app.add_option("--size", a.size, "frame size WxH in pixels (default 1280x720)");
   app.add_option("--out", a.out, "output folder, created if needed (default microbed-frames)");
-  app.add_option("--mp4", a.mp4, "also pipe the frames to ffmpeg to make this video (when ffmpeg is installed)")
+  app.add_option("--mp4", a.mp4, "also pipe the frames to ffmpeg to make this H.264 video (ffmpeg must be on PATH)")
       ->check(cli::non_empty("a file name, e.g. column.mp4"));
   app.add_option("--fps", a.fps, "frame rate of the video (default 30)")->check(CLI::Range(1, 240));
   app.add_option("--scale", a.scale, "height axis: follow (camera follows the column), linear, log (default follow)");
@@ -255,6 +266,11 @@ int frames_main(int argc, char** argv) {
     if (ra.given.count("cycles"))
       throw UsageError("--cycles has no meaning for render frames: use --frames N and --every CYCLES");
     const Params p = cli::resolve(ra);
+    if (!a.mp4.empty()) {
+      if (!have_ffmpeg())
+        throw UsageError("--mp4 " + a.mp4 + ": ffmpeg is not on PATH (apt-get install ffmpeg; scripts/setup installs it)");
+      usable_file(a.mp4, "--mp4");
+    }
     usable_dir(a.out, "--out");
     const auto man = render_frames(p, a, w, h, a.out, false);
     if (man.contains("signal")) return 128 + man["signal"].get<int>();

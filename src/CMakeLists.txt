@@ -1,6 +1,7 @@
 # microbed::core — the engine, run protocol, observers, analysis, study and shared CLI helpers.
 file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER CORE_SOURCES EXCLUDE REGEX "/cli/main\\.cpp$")
+find_package(ZLIB REQUIRED)  # .xyz.gz trajectories
 add_library(microbed_core STATIC ${CORE_SOURCES})
 add_library(microbed::core ALIAS microbed_core)
 target_include_directories(microbed_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -12,7 +13,7 @@ if(MICROBED_FAULT_INJECTION)
 endif()
 target_link_libraries(microbed_core
   PUBLIC nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
-  PRIVATE fmt::fmt PkgConfig::TOMLPP PkgConfig::FFTW Eigen3::Eigen)
+  PRIVATE fmt::fmt PkgConfig::TOMLPP PkgConfig::FFTW Eigen3::Eigen ZLIB::ZLIB)
 
 # Profile-guided optimisation of the event loop (see the top-level CMakeLists.txt).
 if(MICROBED_PGO STREQUAL "GENERATE")

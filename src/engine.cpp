@@ -554,7 +554,7 @@ EventKind Engine::do_base(double t) {
     pr.dF = v_new - pr.V;
     sched_.set(kBase, base_decide(t, ceiling_height(b, zb), &pr) ? t : pr.next);
   }
-  if (obs_) obs_->on_collision(Collision{kind, b, time_cycles(), u, rest ? 0.0 : r, tc, rest});
+  if (obs_) obs_->on_collision(Collision{kind, b, time_cycles(), u, rest ? 0.0 : r, tc, rest, V, vb});
   return kind;
 }
 
@@ -647,7 +647,7 @@ void Engine::do_pair(int k, double t) {
   if (tc) ++c_.tc_elastic;
   touch(i, t);
   touch(j, t);
-  if (obs_) obs_->on_collision(Collision{EventKind::Pair, i, time_cycles(), delta, r, tc, lasting});
+  if (obs_) obs_->on_collision(Collision{EventKind::Pair, i, time_cycles(), delta, r, tc, lasting, vi, vj});
 }
 
 void Engine::do_release(double t) {

@@ -58,8 +58,10 @@ void ensure_writable_dir(const fs::path& dir) {
     throw std::runtime_error("folder " + dir.string() + " is not writable: " + std::strerror(errno));
 }
 
-std::string npy_f64(const std::vector<double>& x) {
-  std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': (" + std::to_string(x.size()) + ",), }";
+std::string npy_header(const std::string& descr, std::uint64_t count, std::size_t reserve_digits) {
+  const std::string n = std::to_string(count);
+  std::string header = "{'descr': " + descr + ", 'fortran_order': False, 'shape': (" + n + ",), }";
+  if (reserve_digits > n.size()) header.append(reserve_digits - n.size(), ' ');
   // magic(6) + version(2) + len(2) + header, padded with spaces to a multiple of 64, ending in '\n'.
   const size_t base = 10 + header.size() + 1;
   header.append((64 - base % 64) % 64, ' ');
@@ -69,6 +71,11 @@ std::string npy_f64(const std::vector<double>& x) {
   out.push_back(static_cast<char>(hl & 0xff));
   out.push_back(static_cast<char>(hl >> 8));
   out += header;
+  return out;
+}
+
+std::string npy_f64(const std::vector<double>& x) {
+  std::string out = npy_header("'<f8'", x.size());
   out.append(reinterpret_cast<const char*>(x.data()), x.size() * sizeof(double));  // x86-64: little-endian
   return out;
 }

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "microbed/export.hpp"
 #include "microbed/io.hpp"
 
 namespace microbed {
@@ -24,17 +25,23 @@ std::string histogram_csv(const std::vector<const Histogram*>& h, const std::vec
   return s;
 }
 
-void write_run_outputs(const RunResult& r, const std::string& dir) {
+void write_run_outputs(const RunResult& r, const std::string& dir, const std::string& command) {
   const fs::path d(dir);
   const Measurement& m = *r.measurement;
   io::write_atomic(d / "pdf_r.csv", histogram_csv({&m.r_all, &m.r_pair, &m.r_plate}, {"all", "pair", "plate"}, "r"));
   io::write_atomic(d / "pdf_v.csv", histogram_csv({&m.v_hist}, {"v"}, "v"));
   std::string s = "t_cycles,lambda,zbar,zcm_d,energy,n_resting\n";
   for (const auto& row : m.series)
-    s += fmt::format("{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.0f}\n", row.t_cycles, row.lambda_inst, row.zbar_inst,
+    s += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.0f}\n", row.t_cycles, row.lambda_inst, row.zbar_inst,
                      row.zcm_d, row.energy, row.n_resting);
   io::write_atomic(d / "series.csv", s);
   io::write_atomic(d / "r_sequence.npy", io::npy_f64(m.r_sequence));
+  auto side = sidecar_json("microbed r sequence (numpy float64 array)", r.params, command,
+                           {{"r", "f8: the restitution of every collision of the measurement, in collision order "
+                                  "(1 where the TC guard made it elastic, 0 for a rest or a merge)"}});
+  side["length"] = m.r_sequence.size();
+  side["truncated"] = m.r_sequence_truncated;
+  io::write_atomic(d / "r_sequence.json", side.dump(2) + "\n");
   auto j = r.to_json();
   j["r_sequence_length"] = m.r_sequence.size();
   j["r_sequence_truncated"] = m.r_sequence_truncated;

@@ -125,6 +125,9 @@ RunResult run_protocol(const Params& p, const RunOptions& opt) {
   so.keep_series = opt.keep_series;
   so.sample_limit = total;
   Session s(p, so);
+  for (const auto& [o, warm] : opt.observers) s.add_observer(o, warm);
+  if (opt.on_sample) s.on_sample = opt.on_sample;
+  const auto stopped = [&] { return opt.stop && opt.stop(); };
 
   // 1. Warm-up: warmup·N collisions, in chunks (progress, wall limit).
   const std::uint64_t warm = s.warmup_target();
@@ -132,16 +135,27 @@ RunResult run_protocol(const Params& p, const RunOptions& opt) {
   while (!s.warm_up(chunk)) {
     if (opt.progress) opt.progress(0.2 * static_cast<double>(s.warmup_collisions()) / warm, "warmup");
     check_wall();
+    if (stopped()) {
+      RunResult r = s.result(wall());
+      r.stopped = true;
+      return r;
+    }
   }
   // 2. To the next whole plate cycle; 3. measure for T cycles on the sample grid.
   s.begin_measurement();
   const double start = s.measure_start();
   const std::uint64_t report_every = std::max<std::uint64_t>(1, total / 100);
+  const bool may_stop = static_cast<bool>(opt.stop);
   for (std::uint64_t k = 0; k < total; ++k) {
     s.advance_to(start + static_cast<double>(k) / p.samples_per_cycle);
     if (k % report_every == 0) {
       if (opt.progress) opt.progress(0.2 + 0.8 * static_cast<double>(k) / total, "measure");
       check_wall();
+    }
+    if (may_stop && opt.stop()) {
+      RunResult r = s.result(wall());
+      r.stopped = true;
+      return r;
     }
   }
   s.advance_to(start + p.cycles);

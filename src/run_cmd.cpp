@@ -1,7 +1,10 @@
 // `microbed run`: one parameter point with the paper's protocol.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <memory>
+#include <optional>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -11,6 +14,9 @@
 #include "microbed/io.hpp"
 #include "microbed/output.hpp"
 #include "microbed/run.hpp"
+#include "microbed/export.hpp"
+#include "microbed/session.hpp"
+#include "microbed/stop_signals.hpp"
 
 namespace microbed {
 
@@ -61,6 +67,74 @@ void print_summary(std::FILE* out, const RunResult& r) {
              r.collisions_per_s);
 }
 
+namespace {
+std::string command_line(int argc, char** argv) {
+  std::string s = "microbed";
+  for (int i = 0; i < argc; ++i) s += " " + std::string(argv[i]);
+  return s;
+}
+
+bool ends_with(const std::string& s, const std::string& e) {
+  return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
+}
+
+struct ExportArgs {
+  std::string trajectory, events;
+  double trajectory_every = 0;  // 0: every sample
+  bool every_given = false;
+  long long events_max = 10'000'000;
+  bool events_warmup = false;
+};
+
+void add_export_options(CLI::App& app, ExportArgs& x) {
+  app.add_option("--trajectory", x.trajectory,
+                 "write an extended-XYZ trajectory (OVITO, ASE, ParaView) to FILE.xyz, or gzip it: FILE.xyz.gz")
+      ->type_name("FILE");
+  app.add_option_function<double>(
+         "--trajectory-every",
+         [&x](double c) {
+           x.trajectory_every = c;
+           x.every_given = true;
+         },
+         "a trajectory frame every CYCLES (on the sample grid; default: every sample)")
+      ->type_name("CYCLES");
+  app.add_option("--events", x.events, "write every collision of the measurement to FILE.npy (a numpy structured array)")
+      ->type_name("FILE");
+  app.add_option("--events-max", x.events_max, "records at most in --events (default 1e7, ~0.4 GB); past it, counted as dropped")
+      ->type_name("M");
+  app.add_flag("--events-warmup", x.events_warmup, "--events records the warm-up's collisions too");
+}
+
+// Checks every export option before anything runs (exit 2, one line, nothing written).
+void check_exports(const ExportArgs& x, const CLI::App& app, const Params& p) {
+  if (app.count("--trajectory")) {
+    if (!ends_with(x.trajectory, ".xyz") && !ends_with(x.trajectory, ".xyz.gz"))
+      throw cli::UsageError(fmt::format("--trajectory '{}': must end in .xyz (or .xyz.gz for gzip)", x.trajectory));
+    cli::usable_out_file("--trajectory", x.trajectory);
+  }
+  if (x.every_given) {
+    if (!app.count("--trajectory")) throw cli::UsageError("--trajectory-every needs --trajectory FILE");
+    if (!(x.trajectory_every > 0) || !std::isfinite(x.trajectory_every))
+      throw cli::UsageError(fmt::format("--trajectory-every {}: must be a number of cycles > 0", x.trajectory_every));
+    const double samples = x.trajectory_every * p.samples_per_cycle;
+    if (samples < 0.5 || std::fabs(samples - std::round(samples)) > 1e-9 * samples)
+      throw cli::UsageError(fmt::format("--trajectory-every {}: must be a whole number of sample intervals (1/{} cycle)",
+                                        x.trajectory_every, p.samples_per_cycle));
+  }
+  if (app.count("--events")) {
+    if (!ends_with(x.events, ".npy")) throw cli::UsageError(fmt::format("--events '{}': must end in .npy", x.events));
+    cli::usable_out_file("--events", x.events);
+  }
+  if (x.events_max < 0) throw cli::UsageError(fmt::format("--events-max {}: must be >= 0", x.events_max));
+  if ((app.count("--events-max") || x.events_warmup) && !app.count("--events"))
+    throw cli::UsageError("--events-max and --events-warmup need --events FILE.npy");
+  if (app.count("--events") && app.count("--trajectory") &&
+      sidecar_path(x.events).lexically_normal() == sidecar_path(x.trajectory).lexically_normal())
+    throw cli::UsageError(fmt::format("--events '{}' and --trajectory '{}': their descriptions would both be {}",
+                                      x.events, x.trajectory, sidecar_path(x.events).string()));
+}
+}  // namespace
+
 int run_main(int argc, char** argv) {
   CLI::App app{"microbed run: one parameter point with the paper's protocol (docs/PHYSICS.md §5)", "microbed run"};
   cli::RunArgs args;
@@ -73,6 +147,8 @@ int run_main(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "no progress on stderr");
   bool out_given = false;
   app.get_option("--out")->each([&](const std::string&) { out_given = true; });
+  ExportArgs x;
+  add_export_options(app, x);
   if (auto rc = cli::parse(app, argc, argv, "run")) return *rc;
   return cli::guarded_main("run", [&] {
     if (out_given && out.empty()) throw cli::UsageError("--out '': needs a folder name");
@@ -84,17 +160,77 @@ int run_main(int argc, char** argv) {
         throw cli::UsageError(fmt::format("--out {}: {}", out, e.what()));
       }
     }
+    check_exports(x, app, p);
+    const std::string command = command_line(argc, argv);
     RunOptions opt;
     opt.keep_sequence = !out.empty();
     opt.keep_series = !out.empty();
     if (!quiet) opt.progress = stderr_progress("run");
+    // Exports stream while the run goes; SIGINT then stops it and leaves complete files of what was done.
+    std::unique_ptr<TrajectoryWriter> traj;
+    std::unique_ptr<EventLog> events;
+    std::optional<StopSignals> stop_signals;
+    if (!x.trajectory.empty()) {
+      traj = std::make_unique<TrajectoryWriter>(x.trajectory, p);
+      const auto every = x.every_given ? static_cast<std::uint64_t>(std::llround(x.trajectory_every * p.samples_per_cycle)) : 1;
+      opt.on_sample = [&traj, every, k = std::uint64_t{0}](const Session& s) mutable {
+        if (k++ % every == 0) traj->frame(s.engine());
+      };
+    }
+    if (!x.events.empty()) {
+      events = std::make_unique<EventLog>(x.events, p, static_cast<std::uint64_t>(x.events_max));
+      opt.observers.emplace_back(events.get(), x.events_warmup);
+    }
+    if (traj || events) {
+      StopSignals::clear();
+      stop_signals.emplace();
+      opt.stop = [] { return StopSignals::caught() != 0; };
+    }
     const RunResult r = run_protocol(p, opt);
+    nlohmann::json exports = nlohmann::json::object();
+    if (traj) {
+      traj->finish();
+      io::write_atomic(sidecar_path(x.trajectory),
+                       sidecar_json("microbed trajectory (extended XYZ)", p, command,
+                                    {{"species", "Fe for every rod (steel beads)"},
+                                     {"pos", "x, y, z of the rod's centre, m (rods on the z axis, x = y = 0)"},
+                                     {"velocities", "vx, vy, vz, m/s"},
+                                     {"id", "0-based rod index from the bottom"},
+                                     {"Time", "s since the start of the run"},
+                                     {"cycle", "plate cycles since the start"},
+                                     {"plate_z", "plate position, m"},
+                                     {"plate_v", "plate velocity, m/s"}})
+                               .dump(2) + "\n");
+      exports["trajectory_frames"] = traj->frames();
+    }
+    if (events) {
+      events->finish();
+      auto side = sidecar_json("microbed collision events (numpy structured array)", p, command, EventLog::fields());
+      side["records"] = events->written();
+      side["dropped"] = events->dropped();
+      side["warmup_included"] = x.events_warmup;
+      io::write_atomic(sidecar_path(x.events), side.dump(2) + "\n");
+      exports["events_written"] = events->written();
+      exports["events_dropped"] = events->dropped();
+      if (events->dropped() > 0)
+        std::fprintf(stderr, "microbed run: --events: %llu records written, %llu more dropped past --events-max %lld\n",
+                     static_cast<unsigned long long>(events->written()),
+                     static_cast<unsigned long long>(events->dropped()), x.events_max);
+    }
+    if (r.stopped) {
+      std::fprintf(stderr, "microbed run: interrupted; the exports hold what was done (%s)\n",
+                   exports.dump().c_str());
+      return 128 + StopSignals::caught();
+    }
     for (const auto& w : r.warnings) std::fprintf(stderr, "microbed run: warning: %s\n", w.c_str());
-    if (!out.empty()) write_run_outputs(r, out);
-    if (json)
-      std::printf("%s\n", r.to_json().dump().c_str());
-    else
+    if (!out.empty()) write_run_outputs(r, out, command);
+    if (json) {
+      auto j = r.to_json();
+      for (auto& [k, v] : exports.items()) j[k] = v;
+      std::printf("%s\n", j.dump().c_str());
+    } else {
       print_summary(stdout, r);
+    }
     if (!out.empty() && !json) std::printf("  outputs in %s/\n", out.c_str());
     return 0;
   });

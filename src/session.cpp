@@ -41,11 +41,25 @@ void Session::begin_measurement() {
   if (opt_.warm_up) e_->advance_to_cycles(t0_);
   coll_base_ += e_->counters().collisions;
   e_->reset_counters();
-  e_->set_observer(m_.get());
   measuring_ = true;
+  attach_observers();
   k_ = 0;
   stats_t0_s_ = e_->time_s();
   stats_t0_cycles_ = e_->time_cycles();
+}
+
+void Session::add_observer(CollisionObserver* o, bool during_warmup) {
+  extra_.emplace_back(o, during_warmup);
+  attach_observers();
+}
+
+void Session::attach_observers() {
+  fanout_.to.clear();
+  if (measuring_) fanout_.to.push_back(m_.get());
+  for (const auto& [o, warm] : extra_)
+    if (measuring_ || warm) fanout_.to.push_back(o);
+  // One observer is the engine's own: no fan-out on the collision path unless there are several.
+  e_->set_observer(fanout_.to.empty() ? nullptr : fanout_.to.size() == 1 ? fanout_.to.front() : &fanout_);
 }
 
 double Session::next_sample_time() const { return t0_ + static_cast<double>(k_) / grid_per_cycle(params()); }
@@ -91,7 +105,7 @@ void Session::reconfigure(const Params& p, bool restart_column) {
   e_->set_observer(nullptr);
   if (restart_column) e_->reset(p.seed);
   m_ = std::make_shared<Measurement>(e_->params(), opt_.keep_sequence, opt_.keep_series);
-  if (measuring_) e_->set_observer(m_.get());
+  attach_observers();
   rate_coll_ = total_collisions();
   rate_wall_ = Clock::now();
   reset_statistics();

@@ -41,6 +41,8 @@ struct Collision {
   double r;           // restitution applied (1 if TC-elastic); 0 for a landing that came to rest
   bool tc_elastic;    // the TC guard made it elastic
   bool rested;        // it ended in resting contact or a sticky merge (r is then the effective 0)
+  double v_below;     // just before the impact: velocity of the lower body (plate, resting stack or rod i), m/s
+  double v_above;     // and of the upper rod (i + 1 for Pair, i for Plate and Stack), m/s
 };
 
 class CollisionObserver {

@@ -6,8 +6,9 @@
 #include "microbed/run.hpp"
 
 namespace microbed {
-// summary.json, pdf_r.csv (all, pair, plate), pdf_v.csv, series.csv, r_sequence.npy (if kept).
-void write_run_outputs(const RunResult& r, const std::string& dir);
+// summary.json, pdf_r.csv (all, pair, plate), pdf_v.csv, series.csv, r_sequence.npy (if kept) and its
+// sidecar r_sequence.json (parameters, version, `command`, the field).
+void write_run_outputs(const RunResult& r, const std::string& dir, const std::string& command = "");
 std::string histogram_csv(const std::vector<const Histogram*>& h, const std::vector<std::string>& names,
                           const char* x_name);
 // Progress on stderr: a bar on a terminal, plain lines every 10% otherwise.

@@ -3,6 +3,8 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -34,16 +36,25 @@ struct RunResult {
   double batch_cycles = 0, error_correlation_factor = 1;
   std::vector<std::string> warnings;  // e.g. the guard or the contact model dominates
   std::shared_ptr<Measurement> measurement;  // histograms, r sequence, time series
+  bool stopped = false;                // RunOptions::stop ended the run early (not a complete result)
   nlohmann::json to_json() const;      // every field of `run --json`, with `params`
 };
 
 // Progress callback: fraction done in [0,1] and a short phase label ("warmup", "measure").
 using Progress = std::function<void(double fraction, const char* phase)>;
 
+class Session;
+
 struct RunOptions {
   bool keep_sequence = false;  // keep the r sequence (for .npy output and spectra)
   bool keep_series = false;    // keep the sample time series
   Progress progress;           // called now and then (may be empty)
+  // Exports (run --trajectory, --events): called after every sample of the measurement; observers of
+  // every collision (second: from the start of the warm-up); polled between samples and warm-up chunks:
+  // true stops the run early (SIGINT), its result then has `stopped` set.
+  std::function<void(const Session&)> on_sample;
+  std::vector<std::pair<CollisionObserver*, bool>> observers;
+  std::function<bool()> stop;
 };
 
 // Warm-up to warmup·N collisions, align to the next whole cycle, measure for `cycles` cycles with

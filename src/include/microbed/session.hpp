@@ -23,6 +23,8 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "microbed/engine.hpp"
 #include "microbed/measure.hpp"
@@ -81,8 +83,11 @@ class Session {
   std::uint64_t grid_index() const { return k_; }
   // One event (the dashboard's single step); the sample grid then continues from the new time.
   void step_event();
-  // Called after every sample (e.g. the dashboard's space-time trace); may be empty.
+  // Called after every sample (e.g. the dashboard's space-time trace, a trajectory); may be empty.
   std::function<void(const Session&)> on_sample;
+  // Another observer of every collision (an event log), beside the measurement; from the start of the
+  // warm-up when `during_warmup`, else from begin_measurement(). Not owned; must outlive the Session's use.
+  void add_observer(CollisionObserver* o, bool during_warmup);
 
   // Live controls. New parameters (Engine::reconfigure; restart_column: back to the initial column
   // with p.seed); the statistics restart. Throws std::invalid_argument (nothing changed) when p is bad.
@@ -105,6 +110,15 @@ class Session {
 
  private:
   void sync_grid();
+  void attach_observers();  // the engine's observer for the current phase
+  struct Fanout : CollisionObserver {
+    std::vector<CollisionObserver*> to;
+    void on_collision(const Collision& c) override {
+      for (CollisionObserver* o : to) o->on_collision(c);
+    }
+  };
+  Fanout fanout_;
+  std::vector<std::pair<CollisionObserver*, bool>> extra_;
   void meter_rate() const;  // at snapshot(): nothing on the stepping path reads the clock
 
   SessionOptions opt_;
