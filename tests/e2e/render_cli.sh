@@ -71,14 +71,15 @@ expect_usage "cycles on frames" "--cycles" "$BIN" render frames --cycles 5 --out
 expect_usage "bad run option" "--gamma" "$BIN" render spacetime --gamma abc --out "$T/e5.png"
 expect_usage "unknown subcommand" "allowed: frames, spacetime" "$BIN" render movie
 
-# --- --mp4 says clearly when ffmpeg is missing (and still writes the frames)
-if ! command -v ffmpeg >/dev/null 2>&1; then
-  "$BIN" render frames "${FAST[@]}" --frames 2 --size 320x240 --out "$T/m" --mp4 "$T/m.mp4" >/dev/null 2>"$T/err"
-  grep -q "ffmpeg is not installed" "$T/err" && ok "--mp4 without ffmpeg says so" || bad "--mp4 message missing: $(cat "$T/err")"
-  [ -e "$T/m/frame_000001.png" ] && ok "--mp4 without ffmpeg still writes frames" || bad "no frames with --mp4"
-else
+# --- --mp4: a video through ffmpeg (scripts/setup installs it); without ffmpeg on PATH, exit 2 before rendering
+expect_usage "--mp4 without ffmpeg" "ffmpeg is not on PATH" env PATH=/nonexistent "$BIN" render frames "${FAST[@]}" --frames 2 \
+  --size 320x240 --out "$T/nm" --mp4 "$T/nm.mp4"
+[ ! -e "$T/nm" ] && [ ! -e "$T/nm.mp4" ] && ok "--mp4 without ffmpeg: nothing written" || bad "--mp4 without ffmpeg wrote files"
+if command -v ffmpeg >/dev/null 2>&1; then
   "$BIN" render frames "${FAST[@]}" --frames 4 --size 320x240 --out "$T/m" --mp4 "$T/m.mp4" >/dev/null 2>&1
   [ -s "$T/m.mp4" ] && ok "--mp4 made a video" || bad "--mp4 made no video"
+else
+  bad "ffmpeg not installed (scripts/setup installs it)"
 fi
 
 # --- the headless main job (stdout is not a terminal here)
