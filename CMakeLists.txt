@@ -60,7 +60,7 @@ endif()
 if(MICROBED_WITH_TUI)
   add_subdirectory(tui)
 endif()
-add_subdirectory(src/cli)
+add_subdirectory(app)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -1,6 +1,5 @@
 # microbed::core — the engine, run protocol, observers, analysis, study and shared CLI helpers.
 file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER CORE_SOURCES EXCLUDE REGEX "/cli/main\\.cpp$")
 find_package(ZLIB REQUIRED)  # .xyz.gz trajectories
 add_library(microbed_core STATIC ${CORE_SOURCES})
 add_library(microbed::core ALIAS microbed_core)

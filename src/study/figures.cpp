@@ -303,6 +303,7 @@ double total_variation(const Pdf& a, const Pdf& b) {
 // ---------------------------------------------------------------------------------------------
 struct Output {
   fs::path dir;
+  PlotHook plot;  // draws a PNG (the executable's plotter); empty: plot descriptions only
   json plots = json::array();
   json summary = json::object();
   json common;
@@ -340,9 +341,9 @@ struct Output {
       json pj = plot_to_json(pd);
       pj["png"] = (d / png_name).string();
       bool made = false;
-      if (plot_hook()) {
+      if (plot) {
         try {
-          plot_hook()(pd, (d / png_name).string());
+          plot(pd, (d / png_name).string());
           made = true;
         } catch (const std::exception& e) {
           png_failures.push_back(fmt::format("{}: {}", png_name, e.what()));
@@ -379,7 +380,7 @@ std::string gname(double g) { return g == 1 ? "g" : fmt::format("{}g", format_nu
 
 }  // namespace
 
-int figures_main(int argc, char** argv) {
+int figures_main(int argc, char** argv, const Plotters& plotters) {
   CLI::App app{"The data (and plots) of the paper's figures 3-8, the Bizon comparison, Z̄ and τ_D f versions.",
                "microbed figures"};
   std::string out;
@@ -429,6 +430,7 @@ missing. PNGs are written only when the executable has the renderer (see plots.j
     }
     Output o;
     o.dir = out;
+    o.plot = plotters.plot;
     cli::usable_out_dir("--out", out);
     o.common = {{"quick", quick}, {"cycles", c.cycles}, {"warmup_collisions_per_rod", c.warmup},
                 {"samples_per_cycle", 10}, {"seeds", c.seeds}, {"r_bins", c.r_bins},
@@ -905,7 +907,7 @@ missing. PNGs are written only when the executable has the renderer (see plots.j
     // ---- fig 9, beyond the paper: the (Γ, g) phase map (map.hpp), through the same cache.
     section = "fig 9";
     json map_results;
-    const SweepOutcome s3 = run_map_figure(o.dir / "fig9_map", so.out, quick, jobs, quiet, map_results);
+    const SweepOutcome s3 = run_map_figure(o.dir / "fig9_map", so.out, quick, jobs, quiet, plotters.heatmap, map_results);
     errors.insert(errors.end(), s3.errors.begin(), s3.errors.end());
     if (s3.interrupted) {
       std::fprintf(stderr, "microbed figures: interrupted; rerun the same command to resume\n");
@@ -927,7 +929,7 @@ missing. PNGs are written only when the executable has the renderer (see plots.j
     summary["collisions_computed"] = s1.collisions + s2.collisions + s3.collisions;
     summary["jobs"] = jobs > 0 ? jobs : static_cast<int>(std::thread::hardware_concurrency());
     summary["errors"] = errors;
-    summary["pngs_written"] = static_cast<bool>(plot_hook()) && o.png_failures.empty();
+    summary["pngs_written"] = static_cast<bool>(o.plot) && o.png_failures.empty();
     summary["png_failures"] = o.png_failures;
     summary["figures"] = o.summary;
     io::write_atomic(o.dir / "summary.json", summary.dump(2) + "\n");
@@ -936,7 +938,7 @@ missing. PNGs are written only when the executable has the renderer (see plots.j
                    reg.points.size() + reg2.points.size() + s3.records.size(), s1.computed + s2.computed + s3.computed,
                    s1.reused + s2.reused + s3.reused, wall,
                    o.dir.c_str());
-      if (!plot_hook())
+      if (!o.plot)
         std::fprintf(stderr,
                      "figures: PNG plots NOT produced (this executable has no renderer hook); plot data is in "
                      "%s/plots.json and each figure's CSV\n",

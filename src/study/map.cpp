@@ -341,14 +341,6 @@ std::string map_csv(const std::vector<MapRow>& rows) {
 }
 
 // ---------------------------------------------------------------------------------------------
-namespace {
-HeatmapHook& heatmap_hook_storage() {
-  static HeatmapHook h;
-  return h;
-}
-}  // namespace
-void set_heatmap_hook(HeatmapHook hook) { heatmap_hook_storage() = std::move(hook); }
-const HeatmapHook& heatmap_hook() { return heatmap_hook_storage(); }
 
 json heatmap_to_json(const HeatmapDesc& d) {
   json j;
@@ -459,7 +451,8 @@ json map_claims(const MapGrid& grid, const std::vector<MapRow>& rows) {
 }  // namespace
 
 MapOutcome write_map_folder(const fs::path& dir, const MapGrid& grid, const json& base_params,
-                            const std::vector<json>& records, const std::string& command, const json& extra) {
+                            const std::vector<json>& records, const std::string& command, const HeatmapHook& heatmap,
+                            const json& extra) {
   io::ensure_writable_dir(dir);
   MapOutcome out;
   const std::vector<MapRow> rows = map_rows(grid, records);
@@ -563,9 +556,9 @@ MapOutcome write_map_folder(const fs::path& dir, const MapGrid& grid, const json
   json plots = json::array();
   for (const auto& [file, d] : maps) {
     bool written = false;
-    if (heatmap_hook()) {
+    if (heatmap) {
       try {
-        heatmap_hook()(d, (dir / file).string());
+        heatmap(d, (dir / file).string());
         written = true;
         out.pngs.push_back(file);
       } catch (const std::exception& e) {
@@ -595,7 +588,7 @@ MapOutcome write_map_folder(const fs::path& dir, const MapGrid& grid, const json
       {"fluidised", "otherwise"}};
   m["hatched"] = fmt::format("relative error above {} (ratio: the two λ errors in quadrature)", kFlagRelErr);
   m["plots"] = plots;
-  m["pngs_written"] = static_cast<bool>(heatmap_hook()) && out.png_failures.empty();
+  m["pngs_written"] = static_cast<bool>(heatmap) && out.png_failures.empty();
   io::write_atomic(dir / "manifest.json", m.dump(2) + "\n");
   return out;
 }
@@ -673,7 +666,7 @@ int merge_map_main(const std::vector<std::string>& dirs, const std::string& out,
 
 // ---------------------------------------------------------------------------------------------
 SweepOutcome run_map_figure(const fs::path& dir, const fs::path& cache, bool quick, int jobs, bool quiet,
-                            json& results) {
+                            const HeatmapHook& heatmap, json& results) {
   MapArgs a;
   a.quick = quick;
   const MapPlan plan = plan_map(a);
@@ -697,7 +690,7 @@ SweepOutcome run_map_figure(const fs::path& dir, const fs::path& cache, bool qui
                       {"points", res.records.size()},
                       {"total_points", plan.points.size()},
                       {"note", "made by `microbed figures`; `command` is the equivalent map command"}};
-  const MapOutcome mo = write_map_folder(dir, plan.grid, params_to_json(plan.base), res.records, join(cmd, " "), extra);
+  const MapOutcome mo = write_map_folder(dir, plan.grid, params_to_json(plan.base), res.records, join(cmd, " "), heatmap, extra);
   const json m = json::parse(io::read_file(dir / "manifest.json"));
   results = {{"regime_counts", m["regime_counts"]}, {"results", m["results"]}, {"pngs", mo.pngs}};
   for (const auto& f : mo.png_failures) res.errors.push_back("fig9_map PNG " + f);
@@ -729,7 +722,7 @@ SlurmJob map_slurm_job(const CLI::App& app, const SlurmArgs& sa, const std::stri
 }
 }  // namespace
 
-int map_main(int argc, char** argv) {
+int map_main(int argc, char** argv, const Plotters& plotters) {
   CLI::App app{"The (Γ, g) phase map: λ, Z̄, τ_D f and the regime over the plane, per law and N.", "microbed map"};
   MapArgs args;
   add_map_options(app, args);
@@ -785,7 +778,7 @@ Exit status: 0 done, 1 some point failed or is missing, 2 usage error, 130 inter
       CollectedMap c = collect_map_folders(from, "map");
       if (c.missing > 0 && !allow_partial) return 1;
       cli::usable_out_dir("--out", out);
-      const MapOutcome mo = write_map_folder(out, c.grid, c.base_params, c.records, command,
+      const MapOutcome mo = write_map_folder(out, c.grid, c.base_params, c.records, command, plotters.heatmap,
                                              {{"from", from}, {"points", c.records.size()},
                                               {"total_points", c.total}, {"quick", c.plan.value("quick", false)}});
       if (!quiet)
@@ -865,7 +858,7 @@ Exit status: 0 done, 1 some point failed or is missing, 2 usage error, 130 inter
       return res.errors.empty() ? 0 : 1;
     }
     const MapOutcome mo = write_map_folder(
-        dir, plan.grid, params_to_json(plan.base), res.records, command,
+        dir, plan.grid, params_to_json(plan.base), res.records, command, plotters.heatmap,
         {{"quick", plan.quick}, {"points", res.records.size()}, {"total_points", plan.points.size()},
          {"computed", res.computed}, {"reused", res.reused}, {"wall_s", wall},
          {"jobs", jobs > 0 ? jobs : static_cast<int>(std::thread::hardware_concurrency())},
@@ -873,7 +866,7 @@ Exit status: 0 done, 1 some point failed or is missing, 2 usage error, 130 inter
     if (!quiet) {
       std::fprintf(stderr, "map: %zu computed, %zu reused, %zu failed in %.1f s -> %zu rows, %zu PNGs in %s\n",
                    res.computed, res.reused, res.errors.size(), wall, mo.rows, mo.pngs.size(), out.c_str());
-      if (!heatmap_hook())
+      if (!plotters.heatmap)
         std::fprintf(stderr, "map: PNG heat maps NOT produced (this executable has no renderer hook); data in %s/map.csv\n",
                      out.c_str());
     }

@@ -614,15 +614,6 @@ std::vector<json> read_point_records(const fs::path& dir) {
 }
 
 // ---------------------------------------------------------------------------------------------
-namespace {
-PlotHook& hook_storage() {
-  static PlotHook h;
-  return h;
-}
-}  // namespace
-void set_plot_hook(PlotHook hook) { hook_storage() = std::move(hook); }
-const PlotHook& plot_hook() { return hook_storage(); }
-
 json plot_to_json(const PlotDesc& p) {
   json j;
   j["title"] = p.title;

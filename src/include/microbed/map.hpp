@@ -111,8 +111,8 @@ std::vector<MapRow> map_rows(const MapGrid& g, const std::vector<nlohmann::json>
 std::string map_csv(const std::vector<MapRow>& rows);
 
 // ---------------------------------------------------------------------------------------------
-// Heat maps. The core does not depend on the renderer: the map writes a description and PNGs through
-// this hook when the executable installs it (src/study/render_hook.hpp).
+// Heat maps. The core does not depend on the renderer: the map writes a description, and PNGs through
+// the heat-map plotter the executable passes in (Plotters below; app/plotters.hpp).
 struct HeatmapPanel {
   std::string title;
   std::vector<double> z;                      // z[j * x.size() + i] (row j = y[j]); NaN = no data
@@ -132,8 +132,12 @@ struct HeatmapDesc {
   std::map<std::string, std::string> text;    // PNG text chunks
 };
 using HeatmapHook = std::function<void(const HeatmapDesc&, const std::string& png_path)>;
-void set_heatmap_hook(HeatmapHook hook);
-const HeatmapHook& heatmap_hook();
+// How `figures` and `map` write PNGs: given by the executable (app/plotters.hpp, with the renderer), empty
+// without one (then only the CSVs and the plot descriptions are written). The core never draws itself.
+struct Plotters {
+  PlotHook plot;
+  HeatmapHook heatmap;
+};
 nlohmann::json heatmap_to_json(const HeatmapDesc& d);
 
 // ---------------------------------------------------------------------------------------------
@@ -142,11 +146,11 @@ struct MapOutcome {
   std::vector<std::string> pngs, png_failures;
   std::size_t rows = 0;
 };
-// Writes DIR/map.csv, the PNGs (when the hook is set) and DIR/manifest.json (`command`, the grid, the
-// rows' summary, the PNGs). `extra` is merged into the manifest.
+// Writes DIR/map.csv, the PNGs (through `heatmap`, when set) and DIR/manifest.json (`command`, the grid,
+// the rows' summary, the PNGs). `extra` is merged into the manifest.
 MapOutcome write_map_folder(const std::filesystem::path& dir, const MapGrid& grid, const nlohmann::json& base_params,
                             const std::vector<nlohmann::json>& records, const std::string& command,
-                            const nlohmann::json& extra = nlohmann::json::object());
+                            const HeatmapHook& heatmap, const nlohmann::json& extra = nlohmann::json::object());
 
 // True when DIR holds a map.json (a map folder or shard folder).
 bool is_map_folder(const std::filesystem::path& dir);
@@ -166,9 +170,9 @@ CollectedMap collect_map_folders(const std::vector<std::string>& dirs, const cha
 // folder `cache` (points named by hash), written to `dir` like a map folder. `results` gets the map's
 // key numbers (regime counts and map_claims) for summary.json.
 SweepOutcome run_map_figure(const std::filesystem::path& dir, const std::filesystem::path& cache, bool quick,
-                            int jobs, bool quiet, nlohmann::json& results);
+                            int jobs, bool quiet, const HeatmapHook& heatmap, nlohmann::json& results);
 
-int map_main(int argc, char** argv);  // argv[0] is "map"
+int map_main(int argc, char** argv, const Plotters& plotters);  // argv[0] is "map"
 // `microbed merge` of map shard folders into one CSV table (the unsharded map.csv).
 int merge_map_main(const std::vector<std::string>& dirs, const std::string& out, bool allow_partial);
 

@@ -3,6 +3,7 @@
 namespace microbed::study {
 int sweep_main(int argc, char** argv);    // argv[0] is "sweep"
 int merge_main(int argc, char** argv);    // argv[0] is "merge"
-int figures_main(int argc, char** argv);  // argv[0] is "figures"
-int map_main(int argc, char** argv);      // argv[0] is "map" (map.hpp)
+struct Plotters;                          // map.hpp: how PNGs are drawn (empty: none)
+int figures_main(int argc, char** argv, const Plotters& plotters);  // argv[0] is "figures"
+int map_main(int argc, char** argv, const Plotters& plotters);      // argv[0] is "map" (map.hpp)
 }  // namespace microbed::study

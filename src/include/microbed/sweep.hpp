@@ -136,9 +136,8 @@ std::vector<nlohmann::json> read_point_records(const std::filesystem::path& dir)
 
 // ---------------------------------------------------------------------------------------------
 // Plots of `microbed figures`. The core must not depend on the renderer, so the figures command
-// writes CSV + manifest + a plot description (plots.json) always, and PNGs through this hook when
-// the executable sets it: src/cli/main.cpp calls study::install_render_plot_hook() (src/study/render_hook.hpp)
-// when the renderer is built.
+// writes CSV + manifest + a plot description (plots.json) always, and PNGs through the plotter the
+// executable passes in (map.hpp's Plotters; app/plotters.hpp with the renderer).
 struct PlotSeries {
   std::string name;
   std::vector<double> x, y, yerr;
@@ -150,9 +149,7 @@ struct PlotDesc {
   std::vector<PlotSeries> series;
   std::map<std::string, std::string> text;  // metadata (version, parameters)
 };
-using PlotHook = std::function<void(const PlotDesc&, const std::string& png_path)>;
-void set_plot_hook(PlotHook hook);
-const PlotHook& plot_hook();
+using PlotHook = std::function<void(const PlotDesc&, const std::string& png_path)>;  // see map.hpp's Plotters
 nlohmann::json plot_to_json(const PlotDesc& p);
 
 }  // namespace microbed::study

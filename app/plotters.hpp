@@ -1,7 +1,7 @@
 #pragma once
-// The PNG hooks of `microbed figures` and `microbed map` for an executable built with the renderer. Header-only and not part
-// of the core library (the core must not depend on render): include it from src/cli/main.cpp under
-// MICROBED_HAVE_RENDER and call install_render_plot_hook() once at the start of main().
+// The plotters of `microbed figures` and `microbed map` for an executable built with the renderer: the
+// study's plot and heat-map descriptions drawn by render/. Part of the executable, not of the core (the
+// core does not depend on render); main.cpp passes render_plotters() to the commands.
 #include "microbed/map.hpp"
 #include "microbed/render/heatmap.hpp"
 #include "microbed/render/render.hpp"
@@ -55,10 +55,11 @@ inline render::HeatmapSpec to_heatmap_spec(const HeatmapDesc& d) {
   return s;
 }
 
-inline void install_render_plot_hook() {
-  set_plot_hook([](const PlotDesc& d, const std::string& png) { render::write_plot_png(to_plot_spec(d), png); });
-  set_heatmap_hook(
-      [](const HeatmapDesc& d, const std::string& png) { render::write_heatmap_png(to_heatmap_spec(d), png); });
+inline Plotters render_plotters() {
+  Plotters p;
+  p.plot = [](const PlotDesc& d, const std::string& png) { render::write_plot_png(to_plot_spec(d), png); };
+  p.heatmap = [](const HeatmapDesc& d, const std::string& png) { render::write_heatmap_png(to_heatmap_spec(d), png); };
+  return p;
 }
 
 }  // namespace microbed::study

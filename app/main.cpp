@@ -1,4 +1,5 @@
-// microbed: the thin executable. Dispatches to the commands; each command parses its own options.
+// microbed: the executable. Dispatches to the commands (each parses its own options) and hands the study
+// commands their plotters (the renderer, when built).
 #include <unistd.h>
 
 #include <cstdio>
@@ -7,9 +8,10 @@
 
 #include "microbed/bench.hpp"
 #include "microbed/cli.hpp"
+#include "microbed/map.hpp"
 #include "microbed/study.hpp"
 #ifdef MICROBED_HAVE_RENDER
-#include "../study/render_hook.hpp"
+#include "plotters.hpp"
 #include "microbed/render/cli.hpp"
 #endif
 #ifdef MICROBED_HAVE_TUI
@@ -41,7 +43,9 @@ const char* kUsage =
 int main(int argc, char** argv) {
   using namespace microbed;
 #ifdef MICROBED_HAVE_RENDER
-  study::install_render_plot_hook();  // `figures` and `map` write PNGs through the renderer
+  const study::Plotters plotters = study::render_plotters();  // `figures` and `map` draw PNGs through the renderer
+#else
+  const study::Plotters plotters;  // no renderer: the plot descriptions and CSVs only
 #endif
   if (argc >= 2) {
     const std::string_view cmd = argv[1];
@@ -57,8 +61,8 @@ int main(int argc, char** argv) {
     if (cmd == "bench") return bench_main(argc - 1, argv + 1);
     if (cmd == "sweep") return study::sweep_main(argc - 1, argv + 1);
     if (cmd == "merge") return study::merge_main(argc - 1, argv + 1);
-    if (cmd == "figures") return study::figures_main(argc - 1, argv + 1);
-    if (cmd == "map") return study::map_main(argc - 1, argv + 1);
+    if (cmd == "figures") return study::figures_main(argc - 1, argv + 1, plotters);
+    if (cmd == "map") return study::map_main(argc - 1, argv + 1, plotters);
 #ifdef MICROBED_HAVE_RENDER
     if (cmd == "render") return render::cli_main(argc - 1, argv + 1);
 #endif
