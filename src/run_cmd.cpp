@@ -105,13 +105,10 @@ void add_export_options(CLI::App& app, ExportArgs& x) {
   app.add_flag("--events-warmup", x.events_warmup, "--events records the warm-up's collisions too");
 }
 
-// Checks every export option before anything runs (exit 2, one line, nothing written).
-void check_exports(const ExportArgs& x, const CLI::App& app, const Params& p) {
-  if (app.count("--trajectory")) {
-    if (!ends_with(x.trajectory, ".xyz") && !ends_with(x.trajectory, ".xyz.gz"))
-      throw cli::UsageError(fmt::format("--trajectory '{}': must end in .xyz (or .xyz.gz for gzip)", x.trajectory));
-    cli::usable_out_file("--trajectory", x.trajectory);
-  }
+// Checks the export options' values (exit 2, one line, nothing written yet).
+void check_export_values(const ExportArgs& x, const CLI::App& app, const Params& p) {
+  if (app.count("--trajectory") && !ends_with(x.trajectory, ".xyz") && !ends_with(x.trajectory, ".xyz.gz"))
+    throw cli::UsageError(fmt::format("--trajectory '{}': must end in .xyz (or .xyz.gz for gzip)", x.trajectory));
   if (x.every_given) {
     if (!app.count("--trajectory")) throw cli::UsageError("--trajectory-every needs --trajectory FILE");
     if (!(x.trajectory_every > 0) || !std::isfinite(x.trajectory_every))
@@ -121,10 +118,8 @@ void check_exports(const ExportArgs& x, const CLI::App& app, const Params& p) {
       throw cli::UsageError(fmt::format("--trajectory-every {}: must be a whole number of sample intervals (1/{} cycle)",
                                         x.trajectory_every, p.samples_per_cycle));
   }
-  if (app.count("--events")) {
-    if (!ends_with(x.events, ".npy")) throw cli::UsageError(fmt::format("--events '{}': must end in .npy", x.events));
-    cli::usable_out_file("--events", x.events);
-  }
+  if (app.count("--events") && !ends_with(x.events, ".npy"))
+    throw cli::UsageError(fmt::format("--events '{}': must end in .npy", x.events));
   if (x.events_max < 0) throw cli::UsageError(fmt::format("--events-max {}: must be >= 0", x.events_max));
   if ((app.count("--events-max") || x.events_warmup) && !app.count("--events"))
     throw cli::UsageError("--events-max and --events-warmup need --events FILE.npy");
@@ -133,6 +128,80 @@ void check_exports(const ExportArgs& x, const CLI::App& app, const Params& p) {
     throw cli::UsageError(fmt::format("--events '{}' and --trajectory '{}': their descriptions would both be {}",
                                       x.events, x.trajectory, sidecar_path(x.events).string()));
 }
+
+// The export files' folders: those inside --out once it exists (inside = true), the others before.
+void check_export_paths(const ExportArgs& x, const std::string& out, bool inside) {
+  const auto in_out = [&](const std::string& f) {
+    return !out.empty() && (fs::path(f).parent_path() / "").lexically_normal() == (fs::path(out) / "").lexically_normal();
+  };
+  if (!x.trajectory.empty() && in_out(x.trajectory) == inside) cli::usable_out_file("--trajectory", x.trajectory);
+  if (!x.events.empty() && in_out(x.events) == inside) cli::usable_out_file("--events", x.events);
+}
+
+// The run's exports: opened before it, streamed while it goes (RunOptions' sample hook and collision
+// observers), closed after it with their sidecars. While they are open, SIGINT/SIGTERM stop the run and
+// leave complete files of what was done.
+struct Exports {
+  std::unique_ptr<TrajectoryWriter> traj;
+  std::unique_ptr<EventLog> events;
+  std::optional<StopSignals> stop_signals;
+
+  void open(const ExportArgs& x, const Params& p, RunOptions& opt) {
+    if (!x.trajectory.empty()) {
+      traj = std::make_unique<TrajectoryWriter>(x.trajectory, p);
+      const auto every =
+          x.every_given ? static_cast<std::uint64_t>(std::llround(x.trajectory_every * p.samples_per_cycle)) : 1;
+      opt.on_sample = [t = traj.get(), every, k = std::uint64_t{0}](const Session& s) mutable {
+        if (k++ % every == 0) t->frame(s.engine());
+      };
+    }
+    if (!x.events.empty()) {
+      events = std::make_unique<EventLog>(x.events, p, static_cast<std::uint64_t>(x.events_max));
+      opt.observers.emplace_back(events.get(), x.events_warmup);
+    }
+    if (traj || events) {
+      StopSignals::clear();
+      stop_signals.emplace();
+      opt.stop = [] { return StopSignals::caught() != 0; };
+    }
+  }
+
+  // Finishes the files and writes the sidecars; returns the keys they add to `run --json`.
+  nlohmann::json close(const ExportArgs& x, const Params& p, const std::string& command) {
+    nlohmann::json keys = nlohmann::json::object();
+    if (traj) {
+      traj->finish();
+      const nlohmann::json fields = {{"species", "Fe for every rod (steel beads)"},
+                                     {"pos", "x, y, z of the rod's centre, m (rods on the z axis, x = y = 0)"},
+                                     {"velocities", "vx, vy, vz, m/s"},
+                                     {"id", "0-based rod index from the bottom"},
+                                     {"Time", "s since the start of the run"},
+                                     {"cycle", "plate cycles since the start"},
+                                     {"plate_z", "plate position, m"},
+                                     {"plate_v", "plate velocity, m/s"}};
+      auto side = sidecar_json("microbed trajectory (extended XYZ)", p, command, fields);
+      side["frames"] = traj->frames();
+      io::write_atomic(sidecar_path(x.trajectory), side.dump(2) + "\n");
+      keys["trajectory_frames"] = traj->frames();
+    }
+    if (events) {
+      events->finish();
+      auto side = sidecar_json("microbed collision events (numpy structured array)", p, command, EventLog::fields());
+      side["records"] = events->written();
+      side["dropped"] = events->dropped();
+      side["warmup_included"] = x.events_warmup;
+      io::write_atomic(sidecar_path(x.events), side.dump(2) + "\n");
+      keys["events_written"] = events->written();
+      keys["events_dropped"] = events->dropped();
+      if (events->dropped() > 0)
+        std::fprintf(stderr, "microbed run: --events: %llu records written, %llu more dropped past --events-max %lld\n",
+                     static_cast<unsigned long long>(events->written()),
+                     static_cast<unsigned long long>(events->dropped()), x.events_max);
+    }
+    stop_signals.reset();
+    return keys;
+  }
+};
 }  // namespace
 
 int run_main(int argc, char** argv) {
@@ -153,6 +222,8 @@ int run_main(int argc, char** argv) {
   return cli::guarded_main("run", [&] {
     if (out_given && out.empty()) throw cli::UsageError("--out '': needs a folder name");
     const Params p = cli::resolve(args);
+    check_export_values(x, app, p);
+    check_export_paths(x, out, false);
     if (!out.empty()) {
       try {
         io::ensure_writable_dir(out);
@@ -160,73 +231,25 @@ int run_main(int argc, char** argv) {
         throw cli::UsageError(fmt::format("--out {}: {}", out, e.what()));
       }
     }
-    check_exports(x, app, p);
+    check_export_paths(x, out, true);
     const std::string command = command_line(argc, argv);
     RunOptions opt;
     opt.keep_sequence = !out.empty();
     opt.keep_series = !out.empty();
     if (!quiet) opt.progress = stderr_progress("run");
-    // Exports stream while the run goes; SIGINT then stops it and leaves complete files of what was done.
-    std::unique_ptr<TrajectoryWriter> traj;
-    std::unique_ptr<EventLog> events;
-    std::optional<StopSignals> stop_signals;
-    if (!x.trajectory.empty()) {
-      traj = std::make_unique<TrajectoryWriter>(x.trajectory, p);
-      const auto every = x.every_given ? static_cast<std::uint64_t>(std::llround(x.trajectory_every * p.samples_per_cycle)) : 1;
-      opt.on_sample = [&traj, every, k = std::uint64_t{0}](const Session& s) mutable {
-        if (k++ % every == 0) traj->frame(s.engine());
-      };
-    }
-    if (!x.events.empty()) {
-      events = std::make_unique<EventLog>(x.events, p, static_cast<std::uint64_t>(x.events_max));
-      opt.observers.emplace_back(events.get(), x.events_warmup);
-    }
-    if (traj || events) {
-      StopSignals::clear();
-      stop_signals.emplace();
-      opt.stop = [] { return StopSignals::caught() != 0; };
-    }
+    Exports exports;
+    exports.open(x, p, opt);
     const RunResult r = run_protocol(p, opt);
-    nlohmann::json exports = nlohmann::json::object();
-    if (traj) {
-      traj->finish();
-      io::write_atomic(sidecar_path(x.trajectory),
-                       sidecar_json("microbed trajectory (extended XYZ)", p, command,
-                                    {{"species", "Fe for every rod (steel beads)"},
-                                     {"pos", "x, y, z of the rod's centre, m (rods on the z axis, x = y = 0)"},
-                                     {"velocities", "vx, vy, vz, m/s"},
-                                     {"id", "0-based rod index from the bottom"},
-                                     {"Time", "s since the start of the run"},
-                                     {"cycle", "plate cycles since the start"},
-                                     {"plate_z", "plate position, m"},
-                                     {"plate_v", "plate velocity, m/s"}})
-                               .dump(2) + "\n");
-      exports["trajectory_frames"] = traj->frames();
-    }
-    if (events) {
-      events->finish();
-      auto side = sidecar_json("microbed collision events (numpy structured array)", p, command, EventLog::fields());
-      side["records"] = events->written();
-      side["dropped"] = events->dropped();
-      side["warmup_included"] = x.events_warmup;
-      io::write_atomic(sidecar_path(x.events), side.dump(2) + "\n");
-      exports["events_written"] = events->written();
-      exports["events_dropped"] = events->dropped();
-      if (events->dropped() > 0)
-        std::fprintf(stderr, "microbed run: --events: %llu records written, %llu more dropped past --events-max %lld\n",
-                     static_cast<unsigned long long>(events->written()),
-                     static_cast<unsigned long long>(events->dropped()), x.events_max);
-    }
+    const nlohmann::json export_keys = exports.close(x, p, command);
     if (r.stopped) {
-      std::fprintf(stderr, "microbed run: interrupted; the exports hold what was done (%s)\n",
-                   exports.dump().c_str());
+      std::fprintf(stderr, "microbed run: interrupted; the exports hold what was done (%s)\n", export_keys.dump().c_str());
       return 128 + StopSignals::caught();
     }
     for (const auto& w : r.warnings) std::fprintf(stderr, "microbed run: warning: %s\n", w.c_str());
     if (!out.empty()) write_run_outputs(r, out, command);
     if (json) {
       auto j = r.to_json();
-      for (auto& [k, v] : exports.items()) j[k] = v;
+      for (auto& [k, v] : export_keys.items()) j[k] = v;
       std::printf("%s\n", j.dump().c_str());
     } else {
       print_summary(stdout, r);

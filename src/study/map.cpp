@@ -702,15 +702,7 @@ namespace {
 // writes map.json first); the merge step is `map --from` the shard folders into OUT (map.csv, PNGs).
 SlurmJob map_slurm_job(const CLI::App& app, const SlurmArgs& sa, const std::string& out, int jobs,
                        std::size_t points) {
-  std::set<std::string> drop = slurm_option_names();
-  drop.insert({"out", "shard", "jobs", "from"});
-  SlurmJob job;
-  job.command = "map";
-  job.task_words = {"map"};
-  for (auto& w : given_words(app, drop)) job.task_words.push_back(std::move(w));
-  job.out = out;
-  job.points = points;
-  job.jobs = jobs;
+  SlurmJob job = sharded_slurm_job("map", app, {"from"}, out, jobs, points);
   std::error_code ec;
   const fs::path o = fs::absolute(out, ec).lexically_normal();
   std::vector<std::string> step = {"map", "--from", "{shards}", "--out", o.string()};

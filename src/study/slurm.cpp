@@ -391,17 +391,23 @@ SlurmPlan plan_slurm(const SlurmJob& job, const SlurmArgs& sa) {
   return p;
 }
 
-SlurmJob sweep_slurm_job(const CLI::App& app, const SlurmArgs& sa, const std::string& out, int jobs,
-                         std::size_t points) {
-  std::set<std::string> drop = slurm_option_names();
-  drop.insert({"out", "shard", "jobs", "csv", "jsonl", "dry-run"});
+SlurmJob sharded_slurm_job(const std::string& command, const CLI::App& app, std::set<std::string> drop,
+                           const std::string& out, int jobs, std::size_t points) {
+  for (const auto& n : slurm_option_names()) drop.insert(n);
+  drop.insert({"out", "shard", "jobs"});
   SlurmJob job;
-  job.command = "sweep";
-  job.task_words = {"sweep"};
+  job.command = command;
+  job.task_words = {command};
   for (auto& w : given_words(app, drop)) job.task_words.push_back(std::move(w));
   job.out = out;
   job.points = points;
   job.jobs = jobs;
+  return job;
+}
+
+SlurmJob sweep_slurm_job(const CLI::App& app, const SlurmArgs& sa, const std::string& out, int jobs,
+                         std::size_t points) {
+  SlurmJob job = sharded_slurm_job("sweep", app, {"csv", "jsonl", "dry-run"}, out, jobs, points);
   std::error_code ec;
   const fs::path o = fs::absolute(out, ec).lexically_normal();
   for (const char* table : {"results.csv", "results.jsonl"}) {

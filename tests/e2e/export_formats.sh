@@ -163,4 +163,6 @@ bad "--events '/nonexistent/b.npy'" --events /nonexistent/b.npy
 bad "--events-max -1: must be >= 0" --events b.npy --events-max -1
 bad "--events-max and --events-warmup need --events" --events-warmup
 bad "their descriptions would both be" --events b.npy --trajectory b.xyz
+bad "--events 'b.csv': must end in .npy" --out newdir --events b.csv
+[ ! -e newdir ] || fail "bad export input created the --out folder"
 echo ok

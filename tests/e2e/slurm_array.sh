@@ -46,25 +46,10 @@ GRID=(--law vdrc,crc --g-scale 1,1e-4 --gamma log:3:30:3 --seed 1,2 --cycles 300
 "$M" sweep "${GRID[@]}" --out "$W/all" -j 2 -q
 echo "0. cluster up, unsharded sweep done (at ${SECONDS} s)"
 
-same_table() {  # same_table A.csv B.csv: identical rows and columns, timing columns aside
-  python3 - "$1" "$2" <<'PY'
-import csv, sys
-T = ("wall_s", "collisions_per_s")
-def load(p):
-    rows = list(csv.DictReader(open(p)))
-    for r in rows:
-        for k in T: r.pop(k, None)
-    return rows
-a, b = load(sys.argv[1]), load(sys.argv[2])
-assert len(a) == 24, (sys.argv[1], len(a))
-assert list(csv.reader(open(sys.argv[1])))[0] == list(csv.reader(open(sys.argv[2])))[0], "headers differ"
-for ra, rb in zip(a, b):
-    assert ra == rb, f"row {ra['index']} differs: " + str({k: (ra[k], rb.get(k)) for k in ra if ra[k] != rb.get(k)})
-assert len(a) == len(b), (len(a), len(b))
-PY
+same_table() {  # same_table A.csv B.csv: identical rows and columns (24 rows), timing columns aside
+  python3 "$SRC/tests/e2e/lib/same_table.py" "$1" "$2" 24
 }
 
-# 1. The whole path: generate, submit the array and the merge, wait.
 rc=0
 "$M" sweep "${GRID[@]}" -j 1 --slurm-tasks 4 --slurm-submit --wait --out "$W/ok" >"$W/ok.out" 2>"$W/ok.err" || rc=$?
 [ "$rc" -eq 0 ] || { cat "$W/ok.err" >&2; fail "sweep --slurm-submit --wait exited $rc"; }
@@ -135,22 +120,10 @@ rc=0
 grep -Eqx 'submitted array [0-9]+, merge [0-9]+' "$W/map.out" || fail "map: stdout is not the submitted line: $(cat "$W/map.out")"
 [ -f "$W/map-ok/slurm/map.sbatch" ] && [ -f "$W/map-ok/slurm/map.sbatch.merge" ] || fail "map scripts not under --out/slurm/"
 [ "$(ls -d "$W"/map-ok/shard-* | wc -l)" -eq 3 ] || fail "map: expected 3 shard folders: $(ls "$W/map-ok")"
-python3 - "$W/map-all" "$W/map-ok" <<'PY'
-import csv, os, sys
-T = ("wall_s", "collisions_per_s")
-def load(d):
-    rows = list(csv.DictReader(open(os.path.join(d, "map.csv"))))
-    for r in rows:
-        for k in T: r.pop(k, None)
-    return rows
-a, b = load(sys.argv[1]), load(sys.argv[2])
-assert a and len(a) == len(b), (len(a), len(b))
-for ra, rb in zip(a, b):
-    assert ra == rb, {k: (ra[k], rb.get(k)) for k in ra if ra[k] != rb.get(k)}
-pa = sorted(f for f in os.listdir(sys.argv[1]) if f.endswith(".png"))
-pb = sorted(f for f in os.listdir(sys.argv[2]) if f.endswith(".png"))
-assert pa and pa == pb, (pa, pb)
-print(f"4. map --quick as an array of 3 + merge: {len(a)} rows identical to the unsharded map, {len(pb)} PNGs", end="")
-PY
+python3 "$SRC/tests/e2e/lib/same_table.py" "$W/map-all/map.csv" "$W/map-ok/map.csv" 24 ||
+  fail "the Slurm map.csv differs from the unsharded map's"
+[ "$(cd "$W/map-all" && ls ./*.png)" = "$(cd "$W/map-ok" && ls ./*.png)" ] && [ -n "$(ls "$W"/map-ok/*.png)" ] ||
+  fail "the Slurm map's PNGs differ from the unsharded map's: $(ls "$W/map-ok")"
+echo -n "4. map --quick as an array of 3 + merge: 24 rows identical to the unsharded map, $(ls "$W"/map-ok/*.png | wc -l) PNGs"
 echo " (at ${SECONDS} s)"
 echo ok

@@ -115,17 +115,8 @@ grep -q "the missing points are in shard 2/2" "$W/merge.err" || fail "map: shard
 [ ! -e "$W/ms/map.csv" ] || fail "a failed map merge step wrote map.csv"
 SLURM_ARRAY_TASK_ID=2 bash "$W/map.sbatch" 2>/dev/null
 bash "$W/map.sbatch.merge" 2>"$W/merge.err" || fail "map merge step: $(cat "$W/merge.err")"
-python3 - "$W/mall/map.csv" "$W/ms/map.csv" <<'PY'
-import csv, sys
-T = ("wall_s", "collisions_per_s")
-def load(p):
-    rows = list(csv.DictReader(open(p)))
-    for r in rows:
-        for k in T: r.pop(k, None)
-    return rows
-a, b = load(sys.argv[1]), load(sys.argv[2])
-assert len(a) == 4 and a == b, "the map merge step's map.csv differs from the unsharded map"
-PY
+python3 "$(dirname "$0")/lib/same_table.py" "$W/mall/map.csv" "$W/ms/map.csv" 4 ||
+  fail "the map merge step's map.csv differs from the unsharded map"
 ls "$W"/ms/*.png >/dev/null 2>&1 || fail "the map merge step wrote no PNG"
 MGB=("$M" map "${MG[@]}" --out "$W/b")
 bad "--shard does not go with --slurm-script" "${MGB[@]}" --slurm-script "$W/x.sbatch" --shard 1/2

@@ -72,6 +72,11 @@ struct SlurmPlan {
   std::string array_text, merge_text;                               // the two scripts
 };
 SlurmPlan plan_slurm(const SlurmJob& job, const SlurmArgs& sa);
+// The SlurmJob of a command sharded with --shard K/M --out DIR --jobs N: tasks run `command` with the
+// app's options as given, those named in `drop`, the Slurm options, --out, --shard and --jobs left out.
+// The caller adds the merge steps, the table and the started marker.
+SlurmJob sharded_slurm_job(const std::string& command, const CLI::App& app, std::set<std::string> drop,
+                           const std::string& out, int jobs, std::size_t points);
 // The SlurmJob of `microbed sweep`: tasks run the command line of `app` (its --out, --shard, --jobs,
 // --csv, --jsonl, --dry-run and Slurm options left out); the merge step is `microbed merge` of the shard
 // folders into OUT/results.csv and OUT/results.jsonl (with --allow-partial when given). Another command
