@@ -10,8 +10,8 @@
 # (bash's `time` around each task). On a machine shared with other work the wall times mostly measure
 # the scheduler: with autogroups (/proc/sys/kernel/sched_autogroup_enabled) each Slurm task, in its own
 # session, gets a CPU share of its own, where the plain run's threads share one. The CPU times compare
-# the work itself. A benchmark, never run as a test. With COMMAND = map: `map --quick` (48 points; CYCLES
-# unused) instead of the sweep, its map.csv compared.
+# the work itself. A benchmark, never run as a test. With COMMAND = map: `map --quick --cycles CYCLES` (48 points; CYCLES
+# its run length) instead of the sweep, its map.csv compared.
 # usage: tests/bench/slurm_shards.sh MICROBED [ROUNDS] [CYCLES] [sweep|map]
 set -euo pipefail
 M=$(readlink -f "$1")
@@ -29,7 +29,7 @@ slurm_cluster_start "$W/cluster" || { echo "cannot start a private Slurm: $SLURM
 C=$(nproc)
 GRID=(--law vdrc,crc --g-scale 1,1e-4 --gamma log:3:30:3 --seed 1:4:4 --cycles "$CYCLES" --warmup 3000 -q)
 TABLE=results.csv
-[ "$CMD" = map ] && { GRID=(--quick -q); TABLE=map.csv; }
+[ "$CMD" = map ] && { GRID=(--quick --cycles "$CYCLES" -q); TABLE=map.csv; }
 now() { date +%s.%N; }
 calc() { awk "BEGIN { printf \"%.3f\", $1 }"; }
 cpu_of() { awk '/^cpu / { s += $2 + $3 } END { printf "%.1f", s }' "$@"; }  # sum of "cpu USER SYS" lines
