@@ -1,4 +1,4 @@
-add_executable(microbed main.cpp)
+add_executable(microbed main.cpp run_cmd.cpp bench_cmd.cpp sweep_cmd.cpp)
 target_link_libraries(microbed PRIVATE microbed::core fmt::fmt)
 if(MICROBED_WITH_RENDER)
   target_link_libraries(microbed PRIVATE microbed::render)

@@ -6,7 +6,7 @@
 #include <cstring>
 #include <string_view>
 
-#include "microbed/bench.hpp"
+#include "commands.hpp"
 #include "microbed/cli.hpp"
 #include "microbed/map.hpp"
 #include "microbed/study.hpp"

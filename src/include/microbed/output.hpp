@@ -1,5 +1,5 @@
 #pragma once
-// Writing a run's results to a folder (all writes atomic) and shared CLI progress/summary helpers.
+// Writing a run's results to a folder (all writes atomic).
 #include <cstdio>
 #include <string>
 
@@ -11,7 +11,4 @@ namespace microbed {
 void write_run_outputs(const RunResult& r, const std::string& dir, const std::string& command = "");
 std::string histogram_csv(const std::vector<const Histogram*>& h, const std::vector<std::string>& names,
                           const char* x_name);
-// Progress on stderr: a bar on a terminal, plain lines every 10% otherwise.
-Progress stderr_progress(const std::string& label);
-void print_summary(std::FILE* out, const RunResult& r);
 }  // namespace microbed

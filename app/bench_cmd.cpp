@@ -1,5 +1,5 @@
-// `microbed bench`: collisions per second of the event loop (filled in by the performance work).
-#include "microbed/bench.hpp"
+// `microbed bench`: collisions per second of the event loop, one core, per case (docs/PERFORMANCE.md).
+#include "commands.hpp"
 
 #include <algorithm>
 #include <chrono>

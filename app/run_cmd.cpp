@@ -9,7 +9,7 @@
 
 #include <fmt/format.h>
 
-#include "microbed/bench.hpp"
+#include "commands.hpp"
 #include "microbed/cli.hpp"
 #include "microbed/io.hpp"
 #include "microbed/output.hpp"

@@ -12,7 +12,7 @@
 #include "microbed/io.hpp"
 #include "microbed/map.hpp"
 #include "microbed/slurm.hpp"
-#include "microbed/study.hpp"
+#include "commands.hpp"
 #include "microbed/sweep.hpp"
 
 namespace microbed::study {
