@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "microbed/cli.hpp"
+#include "microbed/compare.hpp"
 #include "microbed/engine.hpp"
 #include "microbed/io.hpp"
 #include "microbed/measure.hpp"
@@ -81,21 +82,48 @@ void usable_file(const fs::path& file, const char* option) {
   std::remove(probe.c_str());
 }
 
-bool have_ffmpeg() { return std::system("command -v ffmpeg >/dev/null 2>&1") == 0; }
 
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
+// The columns after the protocol's warm-up, on their first whole cycle, measuring (Session does the
+// protocol). Several columns (a comparison) warm up each by its own count, then the earlier ones run on
+// to the latest one's time, so that every column starts measuring on the same whole cycle: one clock.
+std::vector<std::unique_ptr<Session>> warmed_sessions(const std::vector<Params>& ps) {
+  std::vector<std::unique_ptr<Session>> cols;
+  double latest = 0;
+  for (const Params& p : ps) {
+    auto s = std::make_unique<Session>(p);
+    while (!s->warm_up(std::numeric_limits<std::uint64_t>::max())) {
+    }
+    latest = std::max(latest, s->engine().time_cycles());
+    cols.push_back(std::move(s));
+  }
+  if (cols.size() > 1)
+    for (auto& s : cols) s->advance_to(latest);  // before begin_measurement: the engine alone
+  for (auto& s : cols) s->begin_measurement();
+  return cols;
 }
 
-// The column after the protocol's warm-up, on its first whole cycle, measuring (Session does the protocol).
-std::unique_ptr<Session> warmed_session(const Params& p) {
-  auto s = std::make_unique<Session>(p);
-  while (!s->warm_up(std::numeric_limits<std::uint64_t>::max())) {
+// The columns to render: one, or one per law of `--compare` (labels empty for one).
+struct Columns {
+  std::vector<Params> params;
+  std::vector<std::string> labels;
+  bool compare() const { return !labels.empty(); }
+};
+
+Columns columns_of(const Params& p, const std::string& compare) {
+  Columns c;
+  if (compare.empty()) {
+    c.params.push_back(p);
+    return c;
   }
-  s->begin_measurement();
-  return s;
+  std::vector<CompareEntry> laws;
+  try {
+    laws = parse_compare(compare, !p.r_pdf_density.empty(), /*allow_auto=*/false);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  c.params = compare_params(p, laws);
+  for (const CompareEntry& e : laws) c.labels.push_back(e.name());
+  return c;
 }
 
 struct FramesArgs {
@@ -105,15 +133,21 @@ struct FramesArgs {
   int samples = 0, fps = 30;
 };
 
+// Default picture sizes: 1280x720 for one column, a 960-pixel-wide panel per law for a comparison.
+std::string default_size(const Columns& c) {
+  return c.compare() ? std::to_string(960 * c.labels.size()) + "x720" : std::string("1280x720");
+}
+
 // Render a frame sequence into `dir`; returns the manifest.
-nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h, const fs::path& dir, bool quiet) {
+nlohmann::json render_frames(const Columns& cs, const FramesArgs& a, int w, int h, const fs::path& dir, bool quiet) {
+  const Params& p = cs.params.front();
   // --mp4: the frames are piped to ffmpeg (H.264, yuv420p, padded to even sizes), which writes a temporary
   // name beside the video; it is renamed into place when ffmpeg succeeds, removed otherwise.
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> pipe(nullptr, &pclose);
   fs::path mp4_tmp;
   if (!a.mp4.empty()) {
     const fs::path target(a.mp4);
-    mp4_tmp = target.parent_path() / ("." + target.stem().string() + ".tmp." + std::to_string(::getpid()) + ".mp4");
+    mp4_tmp = video_temp_name(target);
     const std::string cmd = "ffmpeg -loglevel error -nostdin -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(w) +
                             "x" + std::to_string(h) + " -framerate " + std::to_string(a.fps) +
                             " -i - -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -c:v libx264 -pix_fmt yuv420p -f mp4 " +
@@ -121,7 +155,10 @@ nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h,
     pipe.reset(popen(cmd.c_str(), "w"));
     if (!pipe) throw UsageError("--mp4 " + a.mp4 + ": could not start ffmpeg");
   }
-  const auto col = warmed_session(p);
+  const auto cols = warmed_sessions(cs.params);
+  std::vector<Session*> ptrs;
+  for (auto& c : cols) ptrs.push_back(c.get());
+  LockStep lock(static_cast<int>(cols.size()));
   Renderer r(w, h);
   FrameOptions fo;
   fo.width = w;
@@ -140,19 +177,25 @@ nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h,
   for (int f = 0; f < a.frames; ++f) {
     if (StopSignals::caught() != 0) break;
     written = f + 1;
-    const double t = col->measure_start() + f * a.every;
-    col->advance_to(t);
-    const Snapshot s = col->snapshot();
+    const double t = cols.front()->measure_start() + f * a.every;
+    lock.advance_to(ptrs, t);  // every column to the same t, each on its own thread
+    std::vector<Snapshot> snaps;
+    for (auto& c : cols) snaps.push_back(c->snapshot());
+    const Snapshot& s = snaps.front();
     if (fo.scale == FrameOptions::Scale::Follow) {
-      // Rise at once to keep every rod in view, come down slowly (no jitter between frames).
+      // Rise at once to keep every rod in view, come down slowly (no jitter between frames). A comparison's
+      // panels share one camera: the highest column sets it.
       FrameOptions probe = fo;
       probe.view_top_d = 0;
-      const double need = column_view(s, probe).y.hi;
+      probe.width = w / static_cast<int>(snaps.size());
+      double need = 0;
+      for (const Snapshot& sn : snaps) need = std::max(need, column_view(sn, probe).y.hi);
       cam_top = f == 0 ? need : std::max(need, cam_top + 0.08 * (need - cam_top));
       fo.view_top_d = cam_top;
     }
     Image img;
-    r.column(s, fo, img);
+    if (cs.compare()) r.compare_columns(snaps, cs.labels, fo, img);
+    else r.column(s, fo, img);
     char name[32];
     std::snprintf(name, sizeof name, "frame_%06d.png", f);
     if (pipe) {
@@ -161,9 +204,23 @@ nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h,
     }
     nlohmann::json fr = {{"file", name}, {"t_cycles", s.t_cycles}, {"time_s", s.time_s},
                          {"plate_z_m", s.plate_z}, {"top_d", fo.view_top_d}};
-    if (s.samples > 0 && std::isfinite(s.lambda)) fr["lambda"] = s.lambda;
+    TextChunks chunks;
+    if (cs.compare()) {
+      nlohmann::json lam = nlohmann::json::object();
+      for (std::size_t i = 0; i < snaps.size(); ++i)
+        if (snaps[i].samples > 0 && std::isfinite(snaps[i].lambda)) lam[cs.labels[i]] = snaps[i].lambda;
+      fr["lambda"] = lam;
+      std::vector<Params> ps;
+      for (const Snapshot& sn : snaps) ps.push_back(sn.params);
+      chunks = compare_chunks(ps, cs.labels);
+      chunks["Title"] = "microbed comparison frame";
+      chunks["microbed.t_cycles"] = std::to_string(s.t_cycles);
+    } else {
+      if (s.samples > 0 && std::isfinite(s.lambda)) fr["lambda"] = s.lambda;
+      chunks = frame_chunks(s, fo);
+    }
     frames.push_back(fr);
-    writer.submit(std::move(img), dir / name, frame_chunks(s, fo));
+    writer.submit(std::move(img), dir / name, std::move(chunks));
     if (!quiet && (f + 1) % 10 == 0)
       std::fprintf(stderr, "render frames: %d/%d\n", f + 1, a.frames);
   }
@@ -190,6 +247,12 @@ nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h,
                         {"camera", a.scale},
                         {"params", params_to_json(p)},
                         {"wall_s", wall}};
+  if (cs.compare()) {
+    man["compare"] = cs.labels;
+    nlohmann::json per = nlohmann::json::object();
+    for (std::size_t i = 0; i < cs.labels.size(); ++i) per[cs.labels[i]] = params_to_json(cs.params[i]);
+    man["params_by_law"] = per;
+  }
   if (!a.mp4.empty()) man["mp4"] = video ? nlohmann::json(a.mp4) : nlohmann::json(nullptr);
   io::write_atomic(dir / "manifest.json", man.dump(2) + "\n");
   if (const int sig = StopSignals::caught()) {
@@ -200,22 +263,28 @@ nlohmann::json render_frames(const Params& p, const FramesArgs& a, int w, int h,
   return man;
 }
 
-SpaceTime record_spacetime(const Params& p, double cycles, int per_cycle) {
-  const auto col = warmed_session(p);
-  SpaceTime st;
-  st.params = p;
+// The space-time record of every column over the same window (lock-stepped).
+std::vector<SpaceTime> record_spacetime(const std::vector<Params>& ps, double cycles, int per_cycle) {
+  const auto cols = warmed_sessions(ps);
+  std::vector<SpaceTime> sts(cols.size());
+  for (std::size_t i = 0; i < cols.size(); ++i) sts[i].params = ps[i];
   const long total = std::max(2L, static_cast<long>(std::llround(cycles * per_cycle)) + 1);
-  std::vector<double> z, v;
-  for (long k = 0; k < total; ++k) {
-    const double t = col->measure_start() + static_cast<double>(k) / per_cycle;
-    col->advance_to(t);
-    col->engine().state(z, v);
-    st.t_cycles.push_back(t);
-    st.plate_z.push_back(col->engine().plate_z());
-    st.z.push_back(z);
-    st.v.push_back(v);
-  }
-  return st;
+  LockStep lock(static_cast<int>(cols.size()));
+  lock.run([&](int i) {
+    Session& col = *cols[static_cast<std::size_t>(i)];
+    SpaceTime& st = sts[static_cast<std::size_t>(i)];
+    std::vector<double> z, v;
+    for (long k = 0; k < total; ++k) {
+      const double t = col.measure_start() + static_cast<double>(k) / per_cycle;
+      col.advance_to(t);
+      col.engine().state(z, v);
+      st.t_cycles.push_back(t);
+      st.plate_z.push_back(col.engine().plate_z());
+      st.z.push_back(z);
+      st.v.push_back(v);
+    }
+  });
+  return sts;
 }
 
 // Errors of the renderer (size, folders, OSMesa, writes) are usage-level: exit status 2.
@@ -251,8 +320,16 @@ int frames_main(int argc, char** argv) {
   app.add_option("--scale", a.scale, "height axis: follow (camera follows the column), linear, log (default follow)");
   app.add_option("--msaa", a.samples, "multisample anti-aliasing: 0 or 4 (default 0)")
       ->check(cli::non_empty("0 or 4"));
+  std::string compare;
+  app.add_option("--compare", compare,
+                 "side-by-side frames of 2-4 laws, e.g. crc,vdrc (one panel per law, same seed, one clock)")
+      ->type_name("LAWS");
   return render_guard("render frames", [&]() -> int {
     if (auto rc = cli::parse(app, argc, argv, "render frames")) return *rc;
+    if (app.count("--compare") > 0 && compare.empty()) throw UsageError("--compare '': give 2 to 4 laws, e.g. crc,vdrc");
+    const Params p = cli::resolve(ra);
+    const Columns cs = columns_of(p, compare);
+    if (app.count("--size") == 0) a.size = default_size(cs);
     int w = 0, h = 0;
     try {
       parse_size(a.size, w, h);
@@ -265,14 +342,16 @@ int frames_main(int argc, char** argv) {
     if (a.samples != 0 && a.samples != 4) throw UsageError("--msaa " + std::to_string(a.samples) + ": allowed: 0, 4");
     if (ra.given.count("cycles"))
       throw UsageError("--cycles has no meaning for render frames: use --frames N and --every CYCLES");
-    const Params p = cli::resolve(ra);
+    if (w < 64 * static_cast<int>(cs.params.size()))
+      throw UsageError("--size " + a.size + ": too narrow for " + std::to_string(cs.params.size()) +
+                       " panels (at least 64 pixels each)");
     if (!a.mp4.empty()) {
       if (!have_ffmpeg())
         throw UsageError("--mp4 " + a.mp4 + ": ffmpeg is not on PATH (apt-get install ffmpeg; scripts/setup installs it)");
       usable_file(a.mp4, "--mp4");
     }
     usable_dir(a.out, "--out");
-    const auto man = render_frames(p, a, w, h, a.out, false);
+    const auto man = render_frames(cs, a, w, h, a.out, false);
     if (man.contains("signal")) return 128 + man["signal"].get<int>();
     std::printf("wrote %d frames (%dx%d) and manifest.json to %s\n", a.frames, w, h, fs::path(a.out).string().c_str());
     return 0;
@@ -293,8 +372,14 @@ int spacetime_main(int argc, char** argv) {
       ->check(CLI::Range(2, 100000));
   app.add_option("--colour", colour, "rod (one colour per rod) or velocity (default rod)");
   app.add_flag("--log", log, "log height axis: log10(1 + (z + A0)/d)");
+  std::string compare;
+  app.add_option("--compare", compare,
+                 "2-4 laws, e.g. crc,vdrc: their space-time panels stacked on one time axis and one height scale")
+      ->type_name("LAWS");
   return render_guard("render spacetime", [&]() -> int {
     if (auto rc = cli::parse(app, argc, argv, "render spacetime")) return *rc;
+    if (app.count("--compare") > 0 && compare.empty()) throw UsageError("--compare '': give 2 to 4 laws, e.g. crc,vdrc");
+    if (app.count("--size") == 0 && !compare.empty()) size = "1280x" + std::to_string(360 * std::max<std::size_t>(2, std::count(compare.begin(), compare.end(), ',') + 1));
     int w = 0, h = 0;
     try {
       parse_size(size, w, h);
@@ -312,20 +397,26 @@ int spacetime_main(int argc, char** argv) {
       ra.given.erase(it);
     }
     const Params p = cli::resolve(ra);
+    const Columns cs = columns_of(p, compare);
+    if (h < 64 * static_cast<int>(cs.params.size()))
+      throw UsageError("--size " + size + ": too short for " + std::to_string(cs.params.size()) +
+                       " panels (at least 64 pixels each)");
     usable_file(out, "--out");
     if (per_cycle == 0) per_cycle = std::clamp(static_cast<int>(std::ceil(2.0 * w / k)), 50, 2000);
-    const double samples = k * per_cycle;
+    const double samples = k * per_cycle * static_cast<double>(cs.params.size());
     if (samples > 2e6) throw UsageError("--cycles x --per-cycle = " + std::to_string(static_cast<long long>(samples)) +
-                                        " samples: at most 2000000");
-    const SpaceTime st = record_spacetime(p, k, per_cycle);
+                                        " samples (all laws): at most 2000000");
+    const std::vector<SpaceTime> sts = record_spacetime(cs.params, k, per_cycle);
     SpaceTimeOptions so;
     so.width = w;
     so.height = h;
     so.colour_by_velocity = colour == "velocity";
     so.log_height = log;
-    write_spacetime_png(st, out, so);
-    std::printf("wrote %s (%dx%d, %g cycles from t = %g, %d samples per cycle)\n", out.c_str(), w, h, k,
-                st.t_cycles.front(), per_cycle);
+    if (cs.compare()) write_compare_spacetime_png(sts, cs.labels, out, so);
+    else write_spacetime_png(sts.front(), out, so);
+    std::printf("wrote %s (%dx%d, %g cycles from t = %g, %d samples per cycle%s%s)\n", out.c_str(), w, h, k,
+                sts.front().t_cycles.front(), per_cycle, cs.compare() ? ", laws " : "",
+                cs.compare() ? compare_names(parse_compare(compare, true, false)).c_str() : "");
     return 0;
   });
 }
@@ -339,7 +430,8 @@ int cli_main(int argc, char** argv) {
   if (sub == "--help" || sub == "-h" || sub == "help") {
     std::printf(
         "usage: microbed render frames    [run options] --frames N --every CYCLES --size WxH --out DIR [--mp4 FILE]\n"
-        "       microbed render spacetime [run options] --cycles K --size WxH --out FILE.png\n"
+        "                                 [--compare LAWS]\n"
+        "       microbed render spacetime [run options] --cycles K --size WxH --out FILE.png [--compare LAWS]\n"
         "Headless OSMesa rendering to PNG (see docs/RENDER.md); microbed render SUBCOMMAND --help for options.\n");
     return 0;
   }
@@ -365,13 +457,23 @@ int headless_main_job() {
       FramesArgs a;
       a.frames = 40;
       a.every = 0.1;
-      if (const auto man = render_frames(p, a, 1280, 720, dir / "frames", true); man.contains("signal"))
+      const Columns one = columns_of(p, "");
+      if (const auto man = render_frames(one, a, 1280, 720, dir / "frames", true); man.contains("signal"))
         return 128 + man["signal"].get<int>();
-      const SpaceTime st = record_spacetime(p, 20, 100);
+      const SpaceTime st = record_spacetime(one.params, 20, 100).front();
       SpaceTimeOptions so;
       write_spacetime_png(st, (dir / "spacetime.png").string(), so);
       so.colour_by_velocity = true;
       write_spacetime_png(st, (dir / "spacetime-velocity.png").string(), so);
+      // The paper's result: VDRC against CRC in the same column at 10⁻⁴ g, Γ = 10.
+      usable_dir(dir / "compare" / "frames", "output folder (MICROBED_OUT)");
+      const Columns both = columns_of(p, "vdrc,crc");
+      if (const auto man = render_frames(both, a, 1920, 720, dir / "compare" / "frames", true); man.contains("signal"))
+        return 128 + man["signal"].get<int>();
+      SpaceTimeOptions sc;
+      sc.height = 720;
+      write_compare_spacetime_png(record_spacetime(both.params, 20, 100), both.labels,
+                                  (dir / "compare" / "spacetime.png").string(), sc);
     } catch (const ValidationError&) {
       throw;
     } catch (const UsageError&) {
@@ -380,8 +482,10 @@ int headless_main_job() {
       throw UsageError(e.what());
     }
     std::printf("wrote %s/frames/frame_000000.png … frame_000039.png (+ manifest.json), %s/spacetime.png and "
-                "%s/spacetime-velocity.png\n(set MICROBED_OUT to choose the folder; microbed render --help for more)\n",
-                dir.string().c_str(), dir.string().c_str(), dir.string().c_str());
+                "%s/spacetime-velocity.png;\nthe comparison VDRC | CRC: %s/compare/frames/ and %s/compare/spacetime.png\n"
+                "(set MICROBED_OUT to choose the folder; microbed render --help for more)\n",
+                dir.string().c_str(), dir.string().c_str(), dir.string().c_str(), dir.string().c_str(),
+                dir.string().c_str());
     return 0;
   });
 }

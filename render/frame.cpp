@@ -149,9 +149,16 @@ void Renderer::column(const Snapshot& s, const FrameOptions& opt, Image& out) {
 
   // Title.
   char buf[256];
-  std::snprintf(buf, sizeof buf, "microbed — %d rods on a vibrating plate", static_cast<int>(s.z.size()));
-  c.text(L.axis_x - 40 * sc, std::max(10.f, 26 * sc), buf, static_cast<int>(fs * 1.25f), th.fg, HAlign::Left,
-         VAlign::Middle);
+  if (opt.label.empty()) {
+    std::snprintf(buf, sizeof buf, "microbed — %d rods on a vibrating plate", static_cast<int>(s.z.size()));
+    c.text(L.axis_x - 40 * sc, std::max(10.f, 26 * sc), buf, static_cast<int>(fs * 1.25f), th.fg, HAlign::Left,
+           VAlign::Middle);
+  } else {  // a comparison panel: a swatch and the law in its colour
+    const Rgba lc = rgb8((opt.label_rgb >> 16) & 255, (opt.label_rgb >> 8) & 255, opt.label_rgb & 255);
+    const float ty = std::max(10.f, 26 * sc), x0 = std::max(4.f, L.axis_x - 40 * sc), sw = std::round(fs * 1.1f);
+    c.rect(x0, ty - sw / 2, x0 + sw, ty + sw / 2, lc);
+    c.text(x0 + sw * 1.5f, ty, opt.label, static_cast<int>(fs * 1.35f), lc, HAlign::Left, VAlign::Middle);
+  }
 
   // The column's backdrop, the plate's travel band and the height axis.
   const float pad = std::round(14 * sc);

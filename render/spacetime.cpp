@@ -40,12 +40,16 @@ void Renderer::spacetime(const SpaceTime& st, const SpaceTimeOptions& opt, Image
   if (opt.log_height) {
     ay.kind = Axis::Kind::Symlog;
     ay.lo = -0.5;
-    ay.hi = nice_ceil(zmax + a0_d + 1.0);
+    ay.hi = opt.z_top_d > 0 ? opt.z_top_d : nice_ceil(zmax + a0_d + 1.0);
   } else {
     ay.lo = -a0_d - 1.0;
-    ay.hi = ay.lo + nice_ceil(zmax + 1.5 - ay.lo);
+    ay.hi = opt.z_top_d > 0 ? opt.z_top_d : ay.lo + nice_ceil(zmax + 1.5 - ay.lo);
   }
-  const float left = std::round(std::max(40.f, 100 * s)), right = std::round(opt.width - std::max(60.f, 150 * s));
+  // The right margin holds the key: its bar and the wider of its labels (small panels: fonts have a floor).
+  const float key_w = std::max(18.f, 40 * s) + std::max(6.f, 18 * s) + 5 * s +
+                      std::max(c.text_width(by_v ? "-0.00" : std::to_string(n) + " (top)", fs),
+                               c.text_width(by_v ? "v (m/s)" : "1 (bottom)", fs)) + 6;
+  const float left = std::round(std::max(40.f, 100 * s)), right = std::round(opt.width - std::max({60.f, 150 * s, key_w}));
   const float top = std::round(std::max(20.f, 56 * s)), bottom = std::round(opt.height - std::max(28.f, 70 * s));
   ax.p0 = left;
   ax.p1 = right;
@@ -55,10 +59,20 @@ void Renderer::spacetime(const SpaceTime& st, const SpaceTimeOptions& opt, Image
 
   // Title.
   char buf[256];
-  std::snprintf(buf, sizeof buf, "Space-time: N = %zu, Γ = %s, g = %s g₀, law %s, t = %s … %s cycles", n,
-                num_text(p.gamma, 4).c_str(), sci_text(p.g_scale, 3).c_str(), std::string(law_name(p.law)).c_str(),
-                num_text(ax.lo, 6).c_str(), num_text(ax.hi, 6).c_str());
-  c.text(left, std::max(10.f, 28 * s), buf, static_cast<int>(fs * 1.2f), th.fg, HAlign::Left, VAlign::Middle);
+  if (opt.label.empty()) {
+    std::snprintf(buf, sizeof buf, "Space-time: N = %zu, Γ = %s, g = %s g₀, law %s, t = %s … %s cycles", n,
+                  num_text(p.gamma, 4).c_str(), sci_text(p.g_scale, 3).c_str(), std::string(law_name(p.law)).c_str(),
+                  num_text(ax.lo, 6).c_str(), num_text(ax.hi, 6).c_str());
+    c.text(left, std::max(10.f, 28 * s), buf, static_cast<int>(fs * 1.2f), th.fg, HAlign::Left, VAlign::Middle);
+  } else {  // a comparison panel: the law in its colour, then the shared parameters
+    const Rgba lc = rgb8((opt.label_rgb >> 16) & 255, (opt.label_rgb >> 8) & 255, opt.label_rgb & 255);
+    const float ty = std::max(10.f, 28 * s);
+    const float w = c.text(left, ty, opt.label, static_cast<int>(fs * 1.3f), lc, HAlign::Left, VAlign::Middle);
+    std::snprintf(buf, sizeof buf, "   %s   N = %zu, Γ = %s, g = %s g₀, t = %s … %s cycles", detail::law_text(p).c_str(),
+                  n, num_text(p.gamma, 4).c_str(), sci_text(p.g_scale, 3).c_str(), num_text(ax.lo, 6).c_str(),
+                  num_text(ax.hi, 6).c_str());
+    c.text(left + w, ty, buf, fs, th.fg, HAlign::Left, VAlign::Middle);
+  }
 
   // Decimate to about two samples per pixel column.
   const std::size_t stride = std::max<std::size_t>(1, T / static_cast<std::size_t>(2 * (right - left)));

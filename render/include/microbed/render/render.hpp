@@ -2,6 +2,8 @@
 // The renderer's public API: pure drawing functions of a Snapshot (or of plot data) into PNG files.
 // Every function throws std::runtime_error with a one-line message naming the problem (bad size,
 // unwritable path, no OSMesa) — commands map that to exit status 2.
+#include <cstdint>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <string>
@@ -20,6 +22,9 @@ struct FrameOptions {
   double v_max = 0;       // colour scale ±v_max in m/s; 0 = automatic (2·A0·ω, rounded up)
   int samples = 0;        // MSAA samples (0 = off: a frame is axis-aligned; 4 for smoother edges)
   int png_compression = 1;  // zlib level 0..9
+  // A comparison panel: its title (the law) drawn in `label_rgb` (0xRRGGBB) instead of the frame's title.
+  std::string label;
+  std::uint32_t label_rgb = 0xffffff;
 };
 // One column frame: rods coloured by velocity with a colour bar, the plate, a height scale in d, and a
 // text overlay (t in cycles, Γ, g, law, N, running λ). Written atomically.
@@ -38,8 +43,36 @@ struct SpaceTimeOptions {
   bool colour_by_velocity = false;  // else one colour per rod
   bool log_height = false;
   std::map<std::string, std::string> text;  // extra PNG tEXt chunks (added by the renderer)
+  // A comparison panel: the title's law in `label_rgb` (0xRRGGBB); z_top_d > 0 fixes the top of the height
+  // axis (z/d, or (z+A0)/d with log_height) so stacked panels share one scale.
+  std::string label;
+  std::uint32_t label_rgb = 0xffffff;
+  double z_top_d = 0;
 };
 void write_spacetime_png(const SpaceTime& st, const std::string& path, const SpaceTimeOptions& opt = {});
+
+// The paper's comparison: the same column under several laws. The colour of each law, the same in every
+// picture and in the dashboard: crc blue, vdrc orange, bizon green, mcnamara-falcon purple, random olive.
+std::uint32_t law_rgb(Law law);
+// One frame with a panel per law side by side (opt.width is the whole frame, each panel width/K), each with
+// its colour bar and overlay (clock, Γ, g, its running λ). labels[i] names snaps[i]'s law. Written atomically;
+// the PNG's text chunks name every law and its parameters.
+void write_compare_png(const std::vector<Snapshot>& snaps, const std::vector<std::string>& labels,
+                       const std::string& path, const FrameOptions& opt = {});
+// One PNG with the laws' space-time panels stacked on a shared time axis and one height scale
+// (opt.height is the whole picture).
+void write_compare_spacetime_png(const std::vector<SpaceTime>& st, const std::vector<std::string>& labels,
+                                 const std::string& path, const SpaceTimeOptions& opt = {});
+
+// Movies through ffmpeg. have_ffmpeg(): ffmpeg is on PATH. mp4_from_frames(): dir/frame_%06d.png as an H.264
+// video at `fps` (yuv420p, padded to even sizes), written to a temporary name beside `target` and renamed;
+// returns "" on success, else what failed (nothing is left behind).
+bool have_ffmpeg();
+std::string mp4_from_frames(const std::filesystem::path& dir, int fps, const std::filesystem::path& target);
+// The temporary name a video is written to before its rename (beside the target, hidden).
+std::filesystem::path video_temp_name(const std::filesystem::path& target);
+// `s` quoted for /bin/sh.
+std::string shell_quote(const std::string& s);
 
 // Line and histogram plots for the study's figures.
 struct Series {

@@ -76,6 +76,11 @@ class Renderer {
   void column(const Snapshot& s, const FrameOptions& opt, Image& out);
   void spacetime(const SpaceTime& st, const SpaceTimeOptions& opt, Image& out);
   void plot(const PlotSpec& spec, Image& out);
+  // A comparison (render.hpp): panels drawn one by one and put side by side / stacked.
+  void compare_columns(const std::vector<Snapshot>& snaps, const std::vector<std::string>& labels,
+                       const FrameOptions& opt, Image& out);
+  void compare_spacetime(const std::vector<SpaceTime>& st, const std::vector<std::string>& labels,
+                         const SpaceTimeOptions& opt, Image& out);
   Context& context() { return ctx_; }
   Canvas& canvas() { return canvas_; }
 
@@ -89,5 +94,12 @@ Renderer& thread_renderer();
 
 // PNG chunks of a snapshot (params + time), of a space-time window, of a plot.
 TextChunks frame_chunks(const Snapshot& s, const FrameOptions& opt);
+// Of a comparison: microbed.compare = "crc,vdrc", microbed.params.<law> = each law's parameters.
+TextChunks compare_chunks(const std::vector<Params>& params, const std::vector<std::string>& labels);
+// Images side by side (same height) / stacked (same width) into one top-down image.
+Image hstack(const std::vector<Image>& parts);
+Image vstack(const std::vector<Image>& parts);
+// The widths (heights) of K panels sharing `total` pixels: total/K each, the remainder to the last.
+std::vector<int> split_extent(int total, int k);
 
 }  // namespace microbed::render
