@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "microbed/compare.hpp"
 #include "microbed/engine.hpp"
 #include "microbed/io.hpp"
 #include "microbed/tui/save.hpp"
@@ -65,10 +66,10 @@ TEST_CASE("command rules: g ladder, law cycle, speed ladder") {
   CHECK(next_speed(0.0, 1) == 0.0);
   Histogram h(0, 1, 4);
   Params p;
-  CHECK_FALSE(random_pdf_from(h, p));
+  CHECK_FALSE(set_random_pdf(h, p));
   h.counts = {0, 0, 1, 3};
   h.total = 4;
-  REQUIRE(random_pdf_from(h, p));
+  REQUIRE(set_random_pdf(h, p));
   CHECK(p.r_pdf_edges.size() == 5);
   CHECK(p.r_pdf_density[3] == doctest::Approx(3.0));  // 3/4 over a bin of 0.25
 }

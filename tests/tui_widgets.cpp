@@ -365,7 +365,7 @@ TEST_CASE("whole screen: panels, status, message, help overlay, too small") {
   ss.help = true;
   const std::string h = compose_screen(f, 40, 120, ss, Style{true, true}).text();
   CHECK(h.find("keys (any key closes)") != std::string::npos);
-  CHECK(h.find("save a snapshot PNG") != std::string::npos);
+  CHECK(h.find("save a PNG / the data") != std::string::npos);
   const std::string small = compose_screen(f, 12, 50, ss, Style{false, false}).text();
   CHECK(small.find("terminal too small: need 64x20") != std::string::npos);
   // Every size in a range composes without trouble.

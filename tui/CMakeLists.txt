@@ -6,7 +6,7 @@ set(CURSES_NEED_NCURSES TRUE)
 find_package(Curses REQUIRED)
 
 add_library(microbed_tui STATIC
-  grid.cpp layout.cpp widgets.cpp screen.cpp sim.cpp save.cpp app.cpp cli.cpp)
+  grid.cpp layout.cpp widgets.cpp screen.cpp compare_screen.cpp sim.cpp save.cpp record.cpp app.cpp cli.cpp)
 add_library(microbed::tui ALIAS microbed_tui)
 target_include_directories(microbed_tui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(microbed_tui PRIVATE ${CURSES_INCLUDE_DIRS})

@@ -3,6 +3,7 @@
 #include <langinfo.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <clocale>
@@ -17,6 +18,7 @@
 #include "microbed/stop_signals.hpp"
 #include "microbed/cli.hpp"
 #include "microbed/tui/app.hpp"
+#include "microbed/tui/record.hpp"
 #include "microbed/tui/save.hpp"
 #include "microbed/tui/screen.hpp"
 #include "microbed/tui/sim.hpp"
@@ -96,6 +98,11 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
   SimOptions so;
   so.speed = o.speed;
   so.paused = o.paused;
+  so.compare = o.compare;
+  so.record_every = o.record_every;
+#ifdef MICROBED_TUI_HAVE_RENDER
+  so.sink = make_png_sink(o.out_dir);
+#endif
   Simulator sim(p, so);  // throws on bad parameters, before the terminal is touched
 
   install_crash_signals();
@@ -159,8 +166,26 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
               break;
             case UiAction::SaveData:
               try {
-                const std::string path = save_frame(*f, o.out_dir, save_stem(++save_k));
-                ss.message = "saved " + path + " (+ .csv)";
+                const std::string stem = save_stem(++save_k);
+                if (f->cols.empty()) {
+                  const std::string path = save_frame(*f, o.out_dir, stem);
+                  ss.message = "saved " + path + " (+ .csv)";
+                } else {  // every law's data, one file pair per law
+                  std::string names;
+                  for (const ColumnFrame& c : f->cols) {
+                    if (c.waiting) continue;
+                    Frame one = *f;
+                    one.cols.clear();
+                    one.snap = c.snap;
+                    one.series = c.series;
+                    one.trace = c.trace;
+                    std::string law = c.label;
+                    std::replace(law.begin(), law.end(), ':', '-');
+                    save_frame(one, o.out_dir, stem + "-" + law);
+                    names += (names.empty() ? "" : ", ") + law;
+                  }
+                  ss.message = "saved " + o.out_dir + "/" + stem + "-{" + names + "}.json (+ .csv)";
+                }
                 ss.message_is_error = false;
               } catch (const std::exception& ex) {
                 ss.message = std::string("save failed: ") + ex.what();
@@ -173,8 +198,21 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
                 ss.message = "still writing the previous PNG";
               } else {
                 const std::string path = o.out_dir + "/" + save_stem(++save_k) + ".png";
-                png_job = std::async(std::launch::async, [snap = f->snap, path] {
-                  render::write_column_png(snap, path);
+                std::vector<Snapshot> snaps;
+                std::vector<std::string> labels;
+                for (const ColumnFrame& c : f->cols)
+                  if (!c.waiting) {
+                    snaps.push_back(c.snap);
+                    labels.push_back(c.label);
+                  }
+                png_job = std::async(std::launch::async, [snap = f->snap, snaps, labels, path] {
+                  if (snaps.empty()) {
+                    render::write_column_png(snap, path);
+                  } else {  // every law side by side
+                    render::FrameOptions fo;
+                    fo.width = 960 * static_cast<int>(snaps.size());
+                    render::write_compare_png(snaps, labels, path, fo);
+                  }
                   return path;
                 });
                 ss.message = "writing " + path + " ...";

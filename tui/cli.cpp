@@ -39,6 +39,13 @@ int explore_main(int argc, char** argv) {
         ->capture_default_str();
     app.add_flag("--ascii", o.ascii, "ASCII only (default: braille and Unicode on UTF-8 terminals)");
     app.add_flag("--no-colour,--no-color", o.no_colour, "monochrome (also when NO_COLOR is set)");
+    std::string compare;
+    app.add_option("--compare", compare,
+                   "2-4 laws side by side, e.g. crc,vdrc (crc vdrc bizon mcnamara-falcon random, or random:auto: "
+                   "r drawn from the VDRC column's running PDF)")
+        ->type_name("LAWS");
+    app.add_option("--record-every", o.record_every, "plate cycles between recorded frames (R; default 0.1)")
+        ->type_name("CYCLES");
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -48,7 +55,19 @@ int explore_main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
       throw cli::UsageError(e.what());  // one line, exit 2, like every command
     }
+    if (!(std::isfinite(o.record_every) && o.record_every > 0 && o.record_every <= 1e6))
+      throw cli::UsageError("--record-every " + std::to_string(o.record_every) +
+                            ": must be a number of plate cycles in (0, 1e6]");
+    if (app.count("--compare") > 0 && compare.empty())
+      throw cli::UsageError("--compare '': give 2 to 4 laws, e.g. crc,vdrc");
     const Params p = cli::resolve(args);
+    if (!compare.empty()) {
+      try {
+        o.compare = parse_compare(compare, !p.r_pdf_density.empty());
+      } catch (const std::invalid_argument& e) {
+        throw cli::UsageError(e.what());
+      }
+    }
     // A folder given for saving must be usable now, not only when p/w is pressed. It is checked
     // without being left behind (save creates it when it first writes).
     if (app.count("--out") > 0) cli::usable_out_dir("--out", o.out_dir, /*keep=*/false);

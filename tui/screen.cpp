@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "microbed/tui/compare_screen.hpp"
+
 namespace microbed::tui {
 
 void track_heights(ScreenState& s, const Frame& f) {
@@ -19,6 +21,7 @@ void track_heights(ScreenState& s, const Frame& f) {
 }
 
 Grid compose_screen(const Frame& f, int rows, int cols, const ScreenState& s, const Style& st) {
+  if (!f.cols.empty()) return compose_compare_screen(f, rows, cols, s, st);
   const Layout L = layout(rows, cols);
   if (L.too_small) return draw_too_small(L.rows, L.cols, L.need_rows, L.need_cols, st.utf8);
   Grid g(L.rows, L.cols);
@@ -127,6 +130,9 @@ KeyResult map_key(int ch) {
     case 'v': k.action = UiAction::CycleScale; break;
     case 'p': k.action = UiAction::SavePng; break;
     case 'w': k.action = UiAction::SaveData; break;
+    case 'R': cmd(Cmd::Record); break;
+    case '\t': cmd(Cmd::Select, 1); break;
+    case kKeyBtab: cmd(Cmd::Select, -1); break;
     case ' ': cmd(Cmd::TogglePause); break;
     case '.': cmd(Cmd::StepEvent); break;
     case 'c': cmd(Cmd::StepCycle); break;

@@ -165,7 +165,7 @@ Grid draw_column(const Snapshot& s, const HeightMap& hm, int h, int w, const Sty
 // Space-time
 
 Grid draw_spacetime(const std::vector<TraceSample>& trace, const HeightMap& hm, int h, int w,
-                    const Style& st) {
+                    const Style& st, Color rods) {
   DotCanvas cv(std::max(h, 0), std::max(w, 0), st.utf8);
   const int W = cv.width_px(), H = cv.height_px();
   if (W <= 0 || H <= 0) return cv.grid();
@@ -178,7 +178,7 @@ Grid draw_spacetime(const std::vector<TraceSample>& trace, const HeightMap& hm, 
     const int px = W - (n - k);
     const auto& s = trace[static_cast<size_t>(k)];
     cv.dot(px, py_of(s.plate_z), Color::Yellow, 0, '~');
-    for (double z : s.z) cv.dot(px, py_of(z), Color::Cyan, 1, 'o');
+    for (double z : s.z) cv.dot(px, py_of(z), rods, 1, 'o');
   }
   return cv.grid();
 }
@@ -451,6 +451,7 @@ std::string status_text(const Frame& f, bool utf8) {
     s += f.speed > 0 ? fmt_num(f.speed) + " cyc/s" : std::string("max");
     if (f.lagging) s += " (lag)";
   }
+  if (f.recording) s += std::string(sep) + (utf8 ? "● REC " : "* REC ") + std::to_string(f.rec_frames) + " frames";
   return s;
 }
 
@@ -468,13 +469,13 @@ const std::vector<std::pair<std::string, std::string>>& key_help() {
       {"N n", "N up / down by 1 (a fresh column)"},
       {"E e", "eps (r_c for crc) up / down by 0.01"},
       {"T t", "t_c x10 / /10"},
-      {"S s", "faster / slower (cycles per wall second)"},
-      {"f", "as fast as possible on / off"},
+      {"S s f", "faster / slower / as fast as possible on-off"},
       {"r", "reset statistics"},
       {"x", "new seed: a fresh column from t = 0"},
       {"v", "column height scale: follow, fixed, log"},
-      {"p", "save a snapshot PNG (renderer)"},
-      {"w", "save the current data (JSON + CSV)"},
+      {"p w", "save a PNG / the data (JSON+CSV), every law"},
+      {"R", "record frames (PNG, then mp4) on / off"},
+      {"Tab", "compare mode: select a column (l L: its law)"},
   };
   return k;
 }

@@ -2,6 +2,9 @@
 // The terminal side of the dashboard.
 #include <string>
 
+#include <vector>
+
+#include "microbed/compare.hpp"
 #include "microbed/params.hpp"
 
 namespace microbed::tui {
@@ -12,6 +15,8 @@ struct DashboardOptions {
   std::string out_dir = ".";   // where p / w save files
   bool ascii = false;          // force ASCII (no braille, box drawing or Greek)
   bool no_colour = false;      // force monochrome
+  std::vector<CompareEntry> compare;  // 2-4 laws side by side (explore --compare); empty: one column
+  double record_every = 0.1;   // cycles between recorded frames (R)
 };
 
 enum class ColourMode { None, C8, C256 };

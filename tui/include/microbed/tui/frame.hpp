@@ -29,6 +29,17 @@ struct SeriesPoint {
   double err_factor = 1;
 };
 
+// One column of a comparison (`explore --compare`): its law, picture and histories.
+struct ColumnFrame {
+  std::string label;                   // the law ("random:auto" for λ_rand made live)
+  Snapshot snap;
+  std::vector<TraceSample> trace;
+  std::vector<SeriesPoint> series;
+  double coll_per_s = 0;               // collisions per wall second
+  bool waiting = false;                // random:auto before the VDRC column has its PDF of r
+  std::string note;                    // e.g. "P(r) from 4000 VDRC collisions"
+};
+
 struct Frame {
   Snapshot snap;
   std::vector<TraceSample> trace;      // oldest first, at sample times
@@ -45,6 +56,14 @@ struct Frame {
   std::uint64_t message_id = 0;        // bumps whenever message changes
   std::uint64_t frame_id = 0;
   std::string error;                   // the engine failed (ValidationError etc.); it is paused
+  // Compare mode: one entry per law in order (empty with one column); `snap`, `trace` and `series` above
+  // are then the selected column's.
+  std::vector<ColumnFrame> cols;
+  int selected = 0;
+  // Recording (R): frames written so far into rec_dir.
+  bool recording = false;
+  std::uint64_t rec_frames = 0;
+  std::string rec_dir;
 };
 
 }  // namespace microbed::tui

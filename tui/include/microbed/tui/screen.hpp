@@ -35,7 +35,7 @@ struct KeyResult {
   Command cmd{Cmd::Quit, 0};
 };
 // `ch` is an ncurses key code (KEY_UP etc. given by the caller's constants below, or a character).
-inline constexpr int kKeyUp = 0403, kKeyDown = 0402, kKeyPgUp = 0523, kKeyPgDn = 0522;
+inline constexpr int kKeyUp = 0403, kKeyDown = 0402, kKeyPgUp = 0523, kKeyPgDn = 0522, kKeyBtab = 0541;
 KeyResult map_key(int ch);
 
 }  // namespace microbed::tui

@@ -35,7 +35,7 @@ Grid draw_column(const Snapshot& s, const HeightMap& hm, int h, int w, const Sty
 // Space-time strip: heights of every rod (and the plate) against time, newest at the right, one
 // horizontal dot per sample. Braille (2x4 dots per cell) when utf8, else one character per cell.
 Grid draw_spacetime(const std::vector<TraceSample>& trace, const HeightMap& hm, int h, int w,
-                    const Style& st);
+                    const Style& st, Color rods = Color::Cyan);
 
 // The running observables the dashboard plots.
 enum class Observable { Lambda, Zbar, TauDf };
