@@ -50,7 +50,39 @@ fi
 "$BIN" render spacetime "${FAST[@]}" --cycles 2 --log --size 400x300 --out "$T/stlog.png" >/dev/null 2>&1 \
   && ok "log space-time" || bad "log space-time failed"
 
-# --- errors: exit 2, one line on stderr naming the value, no files
+# --- comparisons: side-by-side frames, stacked space-time panels
+if "$BIN" render frames "${FAST[@]}" --compare crc,vdrc --frames 3 --every 0.25 --size 640x240 --out "$T/c" >"$T/out" 2>"$T/err"; then
+  ok "render frames --compare exits 0"
+else
+  bad "render frames --compare failed: $(cat "$T/err")"
+fi
+python3 - "$T/c/manifest.json" <<'PY' && ok "compare manifest: laws in order, one λ per law, one clock" || bad "compare manifest wrong"
+import json, sys
+m = json.load(open(sys.argv[1]))
+assert m["compare"] == ["crc", "vdrc"], m["compare"]
+assert m["count"] == 3 and m["size"] == [640, 240]
+assert m["params_by_law"]["crc"]["law"] == "crc" and m["params_by_law"]["vdrc"]["law"] == "vdrc"
+assert m["params_by_law"]["crc"]["seed"] == m["params_by_law"]["vdrc"]["seed"] == 7
+t = [f["t_cycles"] for f in m["frames"]]
+assert all(abs((b - a) - 0.25) < 1e-9 for a, b in zip(t, t[1:])), t
+assert set(m["frames"][-1]["lambda"]) == {"crc", "vdrc"}, m["frames"][-1]
+PY
+grep -aq "microbed.compare" "$T/c/frame_000000.png" && grep -aq "microbed.params.vdrc" "$T/c/frame_000000.png" \
+  && ok "compare frames name every law (tEXt)" || bad "compare frame chunks"
+if "$BIN" render spacetime "${FAST[@]}" --compare vdrc,crc,bizon --cycles 2 --out "$T/cst.png" >"$T/out" 2>"$T/err"; then
+  grep -q "laws vdrc,crc,bizon" "$T/out" && ok "render spacetime --compare: $(cat "$T/out")" || bad "spacetime --compare said: $(cat "$T/out")"
+  python3 - "$T/cst.png" <<'PY' && ok "stacked space-time: 1280x1080, chunks per law" || bad "stacked space-time PNG"
+import struct, sys, zlib
+data = open(sys.argv[1], "rb").read()
+w, h = struct.unpack(">II", data[16:24])
+assert (w, h) == (1280, 1080), (w, h)
+assert b"microbed.compare\x00vdrc,crc,bizon" in data
+for law in (b"vdrc", b"crc", b"bizon"):
+    assert b"microbed.params." + law + b"\x00" in data, law
+PY
+else
+  bad "render spacetime --compare failed: $(cat "$T/err")"
+fi
 expect_usage() {  # name, expected text, command...
   local name=$1 text=$2; shift 2
   "$@" >"$T/out" 2>"$T/err"
@@ -59,6 +91,16 @@ expect_usage() {  # name, expected text, command...
   if [ $rc -eq 2 ] && [ "$lines" -eq 1 ] && grep -qF -- "$text" "$T/err"; then ok "$name: exit 2, '$(cat "$T/err")'"
   else bad "$name: rc=$rc, stderr: $(cat "$T/err")"; fi
 }
+expect_usage "--compare one law" "give 2 to 4" "$BIN" render frames --compare crc --out "$T/x1"
+expect_usage "--compare five laws" "5 laws" "$BIN" render frames --compare crc,vdrc,bizon,mcnamara-falcon,random --out "$T/x2"
+expect_usage "--compare unknown" "unknown law 'foo'" "$BIN" render spacetime --compare crc,foo --out "$T/x3.png"
+expect_usage "--compare duplicate" "twice" "$BIN" render frames --compare vdrc,vdrc --out "$T/x4"
+expect_usage "--compare random without PDF" "--r-pdf" "$BIN" render frames --compare crc,random --out "$T/x5"
+expect_usage "--compare random:auto headless" "live only" "$BIN" render frames --compare vdrc,random:auto --out "$T/x6"
+expect_usage "--compare too narrow" "too narrow" "$BIN" render frames --compare crc,vdrc,bizon --size 150x100 --out "$T/x7"
+for x in x1 x2 x3.png x4 x5 x6 x7; do [ -e "$T/$x" ] && bad "bad --compare wrote $x"; done
+
+# --- errors: exit 2, one line on stderr naming the value, no files
 expect_usage "size 0x10" "'0x10'" "$BIN" render frames --frames 1 --size 0x10 --out "$T/e1"
 [ -e "$T/e1" ] && bad "bad size created the output folder" || ok "bad size: nothing written"
 expect_usage "size foo" "'foo'" "$BIN" render spacetime --size foo --out "$T/e2.png"
@@ -87,6 +129,9 @@ if MICROBED_OUT="$T/h" "$BIN" </dev/null >"$T/out" 2>"$T/err"; then
   grep -q "$T/h" "$T/out" && ok "headless job says where" || bad "headless job did not name its folder: $(cat "$T/out")"
   [ -e "$T/h/spacetime.png" ] && [ -e "$T/h/frames/manifest.json" ] && [ -e "$T/h/frames/frame_000000.png" ] \
     && ok "headless job wrote frames and a space-time plot" || bad "headless job output missing: $(ls -R "$T/h")"
+  [ -e "$T/h/compare/spacetime.png" ] && [ -e "$T/h/compare/frames/frame_000039.png" ] \
+    && python3 -c "import json,sys; m=json.load(open(sys.argv[1])); assert m['compare']==['vdrc','crc'] and m['params']['g_scale']==1e-4 and m['params']['gamma']==10" "$T/h/compare/frames/manifest.json" \
+    && ok "headless job wrote the comparison VDRC | CRC at 1e-4 g, Γ = 10" || bad "headless comparison missing: $(ls -R "$T/h/compare" 2>&1 | head)"
 else
   bad "headless job failed: $(cat "$T/err")"
 fi

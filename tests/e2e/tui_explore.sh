@@ -4,7 +4,8 @@
 # status line shows it, frames drawn (the fps and key latencies are printed, not judged: speed numbers
 # live in docs/TUI.md and tests/bench), flat-out responsiveness, resize to tiny and back,
 # `?` help, saving data, `q` quits with 0 and the alternate screen off, Ctrl-C and a crash signal
-# restore the terminal, NO_COLOR and --ascii degrade the output. Prints every screen it checks.
+# restore the terminal, NO_COLOR and --ascii degrade the output; compare mode (two laws, ] for both,
+# R twice records PNGs, compact at 80x24, too small at 40x10, bad --compare). Prints every screen it checks.
 set -uo pipefail
 BIN=${1:?usage: tui_explore.sh MICROBED_BINARY [SOURCE_DIR]}
 BIN=$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")
@@ -144,7 +145,7 @@ tm main send-keys -t main '?'
 wait_for main "keys (any key closes)" 3 && ok "help opens" || fail "? did not open the help"
 show main "help overlay"
 for k in "pause / run" "Gamma up / down by 1" "g_scale next" "law: crc" "N up / down" "reset statistics" \
-         "new seed" "save a snapshot PNG" "save the current data" "quit"; do
+         "new seed" "save a PNG / the data" "record frames" "select a column" "quit"; do
   cap main | grep -qF -- "$k" || fail "help lacks '$k'"
 done
 tm main send-keys -t main 'z'
@@ -217,6 +218,50 @@ if [ -n "$app_pid" ]; then
 else
   fail "could not find the explore process"
 fi
+
+# ---- 5. compare mode: two laws side by side, keys for both, recording, compact and too small -----------
+for bad in "crc" "crc,vdrc,bizon,mcnamara-falcon,random" "crc,vdcr" "crc,crc" "crc,random" "crc,random:auto"; do
+  "$BIN" explore --compare "$bad" </dev/null >/dev/null 2>"$WORK/err"; rc=$?
+  echo "explore --compare $bad: rc=$rc: $(head -1 "$WORK/err")"
+  [ $rc -eq 2 ] || fail "explore --compare $bad exited $rc, want 2"
+  [ "$(wc -l <"$WORK/err")" -eq 1 ] || fail "explore --compare $bad: not one line"
+  grep -q "2 to 4\|allowed\|--r-pdf\|vdrc in the list\|twice" "$WORK/err" || fail "explore --compare $bad: does not say what is allowed"
+done
+new_shell cmp xterm-256color
+tm cmp resize-window -t cmp -x 140 -y 40
+run_in cmp "\"$BIN\" explore --compare crc,vdrc --g-scale 1e-4 --speed 0 --out $WORK/cmp-out"
+wait_for cmp "ratios to crc" 10 && ok "compare screen appears" || fail "compare screen did not appear"
+wait_for cmp "vdrc/crc" 10 || true
+# Both laws, and two values of λ (one per law) in the running-values header.
+wait_for cmp "λ: crc" 10 || fail "no running λ header"
+screen=$(cap cmp)
+grep -q "vdrc" <<<"$screen" && grep -q "crc" <<<"$screen" || fail "both laws not on screen"
+[ "$(grep -o "λ: crc [0-9.]*±[0-9.]*  vdrc [0-9.]*±" <<<"$screen" | wc -l)" -ge 1 ] && ok "two λ on screen" || fail "two λ not on screen"
+show cmp "compare crc,vdrc"
+tm cmp send-keys -t cmp ']'
+wait_for cmp "Gamma -> 11.00" 5 && ok "] changes Γ" || fail "] did not change Γ"
+wait_for cmp "Γ=11.00" 3 || fail "status line Γ"
+wait_for cmp "every column" 3 && ok "statistics restarted for every column" || fail "not every column restarted"
+tm cmp send-keys -t cmp 'R'
+wait_for cmp "REC" 5 && ok "R starts recording" || fail "R did not record"
+sleep 1
+tm cmp send-keys -t cmp 'R'
+wait_for cmp "recording stopped" 5 || fail "second R did not stop"
+pngs=$(ls "$WORK"/cmp-out/rec-001/frame_*.png 2>/dev/null | wc -l)
+[ "$pngs" -ge 2 ] && ok "R twice recorded $pngs PNGs" || fail "R twice recorded $pngs PNGs (want >= 2)"
+end=$(( $(now_ms) + 30000 * WAIT_SCALE / 6 ))
+while [ ! -f "$WORK/cmp-out/rec-001/manifest.json" ] && (( $(now_ms) < end )); do sleep 0.1; done
+python3 -c "import json,sys; m=json.load(open(sys.argv[1])); assert m['compare']==['crc','vdrc'] and m['count']>=2, m" \
+  "$WORK/cmp-out/rec-001/manifest.json" && ok "recording manifest names both laws" || fail "recording manifest"
+show cmp "after recording"
+tm cmp resize-window -t cmp -x 80 -y 24
+wait_for cmp "compact layout" 5 && ok "80x24: compact layout" || fail "80x24: no compact layout"
+show cmp "80x24"
+tm cmp resize-window -t cmp -x 40 -y 10
+wait_for cmp "terminal too small" 5 && ok "40x10: too-small notice" || fail "40x10: no too-small notice"
+show cmp "40x10"
+tm cmp send-keys -t cmp 'q'
+wait_for cmp "EXIT=0" 10 && ok "compare: q exits 0" || fail "compare: q did not exit 0"
 
 echo "tui_explore: $fails failure(s)"
 [ $fails -eq 0 ]
