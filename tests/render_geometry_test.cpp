@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "microbed/render/colormap.hpp"
 #include "microbed/render/scene.hpp"
@@ -13,6 +14,10 @@ using namespace microbed;
 using namespace microbed::render;
 
 namespace {
+FrameOptions pk_width(FrameOptions o, int w) {
+  o.width = w;
+  return o;
+}
 bool near(Image::Px p, Rgba c, int tol) {
   return std::abs(p.r - c.r * 255) <= tol && std::abs(p.g - c.g * 255) <= tol && std::abs(p.b - c.b * 255) <= tol;
 }
@@ -175,4 +180,80 @@ TEST_CASE("render: ticks and number formats") {
   CHECK(a.map(999) == doctest::Approx(0));
   CHECK(a.map(-0.5) == doctest::Approx(100));
   CHECK(a.map(9) < a.map(0));
+}
+
+TEST_CASE("render: a comparison frame puts each law's rods on the rows of its own panel") {
+  // Two laws, different rods: panel k spans [k·W/2, (k+1)·W/2); each rod is found at the row its panel's
+  // camera puts it on (±1 px), in the x-range of that panel's column, and not in the other panel.
+  const double vmax = 0.02;
+  std::vector<Snapshot> snaps;
+  const std::vector<std::vector<double>> zd = {{2.0, 10.0, 25.0}, {5.0, 18.0, 33.0}};
+  for (int k = 0; k < 2; ++k) {
+    std::vector<double> z, v;
+    for (double d : zd[static_cast<std::size_t>(k)]) {
+      z.push_back(d * kD);
+      v.push_back(-vmax);  // saturated blue
+    }
+    snaps.push_back(render_test::snapshot(z, v));
+  }
+  snaps[0].params.law = Law::Crc;
+  snaps[1].params.law = Law::Vdrc;
+  FrameOptions o;
+  o.width = 1280;
+  o.height = 360;
+  o.scale = FrameOptions::Scale::Linear;
+  o.view_top_d = 40;
+  o.v_max = vmax;
+  Renderer r(640, 360);
+  Image img;
+  r.compare_columns(snaps, {"crc", "vdrc"}, o, img);
+  REQUIRE(img.width == 1280);
+  REQUIRE(img.height == 360);
+  const std::vector<int> widths = split_extent(1280, 2);
+  CHECK(widths == std::vector<int>{640, 640});
+  const FrameLayout L = frame_layout(640, 360);
+  const Rgba blue = velocity_colour(-vmax, vmax);
+  for (int k = 0; k < 2; ++k) {
+    FrameOptions pk = o;
+    pk.width = 640;
+    const ColumnView view = column_view(snaps[static_cast<std::size_t>(k)], pk);
+    const int cx = 640 * k + static_cast<int>(0.5f * (L.col_x0 + L.col_x1));
+    const int other = 640 * (1 - k) + static_cast<int>(0.5f * (L.col_x0 + L.col_x1));
+    for (double d : zd[static_cast<std::size_t>(k)]) {
+      const float expected = view.row(d * kD);
+      int first = -1, last = -1;
+      for (int y = static_cast<int>(expected) - 8; y <= static_cast<int>(expected) + 8; ++y)
+        if (y >= 0 && y < img.height && near(img.at(cx, y), blue, 10)) {
+          if (first < 0) first = y;
+          last = y;
+        }
+      INFO("law " << k << " rod at " << d << " d, expected row " << expected);
+      REQUIRE(first >= 0);
+      CHECK(std::abs(0.5 * (first + last + 1) - expected) <= 1.0);
+      // The other panel has no rod at this height (its rods are elsewhere).
+      CHECK_FALSE(near(img.at(other, static_cast<int>(expected)), blue, 10));
+    }
+  }
+  // The panels' titles are in the laws' colours (a pixel of the swatch at the top left of each panel).
+  const float sc = L.s, ty = std::max(10.f, 26 * sc), x0 = std::max(4.f, L.axis_x - 40 * sc);
+  for (int k = 0; k < 2; ++k) {
+    const std::uint32_t c = law_rgb(k == 0 ? Law::Crc : Law::Vdrc);
+    const Rgba want = rgb8((c >> 16) & 255, (c >> 8) & 255, c & 255);
+    CHECK(near(img.at(640 * k + static_cast<int>(x0) + 3, static_cast<int>(ty)), want, 12));
+  }
+  // hstack / vstack keep every pixel: a picture cut in two and stacked back is the same picture.
+  Image left, right;
+  FrameOptions ol = pk_width(o, 640), orr = pk_width(o, 640);
+  ol.label = "crc";
+  ol.label_rgb = law_rgb(Law::Crc);
+  orr.label = "vdrc";
+  orr.label_rgb = law_rgb(Law::Vdrc);
+  r.column(snaps[0], ol, left);
+  r.column(snaps[1], orr, right);
+  const Image both = hstack({left, right});
+  CHECK(compare(both, img, 0).bad_fraction == 0.0);
+  const Image tall = vstack({left, right});
+  CHECK(tall.height == 720);
+  CHECK(tall.at(10, 400).r == right.at(10, 40).r);
+  CHECK_THROWS_AS(hstack({left, tall}), std::invalid_argument);
 }

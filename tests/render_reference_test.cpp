@@ -144,3 +144,18 @@ TEST_CASE("render: reference line plot (log axes, error bars, legend, steps)") {
   r.plot(p, img);
   check_against_reference(img, "plot_log_480x320.png");
 }
+
+TEST_CASE("render: reference comparison frame (two laws side by side)") {
+  Renderer r(480, 270);
+  FrameOptions o;
+  o.width = 960;
+  o.height = 270;
+  Snapshot a = reference_snapshot(), b = reference_snapshot();
+  a.params.law = Law::Crc;
+  b.params.law = Law::Vdrc;
+  for (double& z : b.z) z *= 1.6;  // VDRC's column is taller
+  b.lambda = 5.1;
+  Image img;
+  r.compare_columns({a, b}, {"crc", "vdrc"}, o, img);
+  check_against_reference(img, "compare_960x270.png");
+}
