@@ -100,9 +100,7 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
   so.paused = o.paused;
   so.compare = o.compare;
   so.record_every = o.record_every;
-#ifdef MICROBED_TUI_HAVE_RENDER
-  so.sink = make_png_sink(o.out_dir);
-#endif
+  so.sink = make_png_sink(o.out_dir);  // null without the renderer: R then says so
   Simulator sim(p, so);  // throws on bad parameters, before the terminal is touched
 
   install_crash_signals();

@@ -188,6 +188,10 @@ class PngSink : public FrameSink {
 
 std::unique_ptr<FrameSink> make_png_sink(const std::string& out_dir) { return std::make_unique<PngSink>(out_dir); }
 
+#else
+
+std::unique_ptr<FrameSink> make_png_sink(const std::string&) { return nullptr; }
+
 #endif
 
 }  // namespace microbed::tui

@@ -579,12 +579,16 @@ bool Simulator::iterate(Clock::time_point now) {
       // recorded frame: the Sessions sample on their grid on the way; every column reaches each chunk's end.
       while (e.time_cycles() < target && Clock::now() < budget_end) {
         if (record_due() && !take_record_frame()) break;  // the recorder is full: wait for it
-        double next = std::min({clock().next_sample_time(), target, e.time_cycles() + chunk_});
+        // One column: chunks end on the sample grid (as they always have). Several: each column samples on
+        // its own thread inside the chunk, so a chunk may span many samples and the columns meet once per
+        // chunk (~1 ms of work), not once per sample.
+        double next = std::min(target, e.time_cycles() + chunk_);
+        if (!compare()) next = std::min(next, clock().next_sample_time());
         if (recording_) next = std::min(next, rec_next_);
         const auto c0 = Clock::now();
         if (next >= e.time_cycles()) advance_all(next);
         const double used = std::chrono::duration<double>(Clock::now() - c0).count();
-        if (used < 0.3e-3) chunk_ = std::min(chunk_ * 2, 1.0);
+        if (used < 0.3e-3) chunk_ = std::min(chunk_ * 2, compare() ? 1e3 : 1.0);
         else if (used > 1.5e-3) chunk_ = std::max(chunk_ * 0.5, 1e-9);
       }
       if (record_due()) take_record_frame();

@@ -36,10 +36,8 @@ class FrameSink {
 // The next free rec-NNN folder name under `dir` (rec-001 when there is none): NNN one past the highest.
 std::string next_recording_name(const std::string& dir);
 
-#ifdef MICROBED_TUI_HAVE_RENDER
 // The PNG sink: frames through the OSMesa renderer into OUT/rec-NNN/frame_000000.png ..., then
-// manifest.json and rec-NNN.mp4 (H.264, when ffmpeg is on PATH).
+// manifest.json and rec-NNN.mp4 (H.264, when ffmpeg is on PATH). Null in a build without the renderer.
 std::unique_ptr<FrameSink> make_png_sink(const std::string& out_dir);
-#endif
 
 }  // namespace microbed::tui
