@@ -236,7 +236,7 @@ wait_for cmp "vdrc/crc" 10 || true
 wait_for cmp "λ: crc" 10 || fail "no running λ header"
 screen=$(cap cmp)
 grep -q "vdrc" <<<"$screen" && grep -q "crc" <<<"$screen" || fail "both laws not on screen"
-[ "$(grep -o "λ: crc [0-9.]*±[0-9.]*  vdrc [0-9.]*±" <<<"$screen" | wc -l)" -ge 1 ] && ok "two λ on screen" || fail "two λ not on screen"
+grep -Eq "λ: crc [0-9.]+±[0-9.e+-]+  vdrc [0-9.]+±" <<<"$screen" && ok "two λ on screen" || fail "two λ not on screen"
 show cmp "compare crc,vdrc"
 tm cmp send-keys -t cmp ']'
 wait_for cmp "Gamma -> 11.00" 5 && ok "] changes Γ" || fail "] did not change Γ"
