@@ -2,15 +2,16 @@
 // and the Z̄ and τ_D f versions, as CSV + manifest per figure, plus plots.json and PNGs through the
 // plot hook (sweep.hpp). Every run is a sweep point cached by its parameters in DIR/cache, so a rerun
 // (or an interrupted run) recomputes only what is missing. See docs/STUDY.md for the plan and grids.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <set>
 #include <thread>
-
-#include <fmt/format.h>
 
 #include "microbed/analysis.hpp"
 #include "microbed/cli.hpp"
@@ -32,14 +33,14 @@ const char* kSpectrumTag = "spectrum-v2";
 
 struct Config {
   bool quick = false;
-  std::vector<double> gammas;     // figs 5, 6, Bizon
-  std::vector<double> gammas7;    // fig 7
-  std::vector<double> g_scales;   // figs 5, 6
-  std::vector<double> g_bizon;    // Bizon comparison
+  std::vector<double> gammas;    // figs 5, 6, Bizon
+  std::vector<double> gammas7;   // fig 7
+  std::vector<double> g_scales;  // figs 5, 6
+  std::vector<double> g_bizon;   // Bizon comparison
   std::vector<std::uint64_t> seeds;
-  std::vector<double> crc_grid;   // r nodes of λ_c(r)
+  std::vector<double> crc_grid;  // r nodes of λ_c(r)
   double cycles = 5000, warmup = 30000, spectrum_cycles = 50000;
-  int r_bins = 2000;              // PDF of r over [0,1]: bins of 5e-4
+  int r_bins = 2000;  // PDF of r over [0,1]: bins of 5e-4
   double max_wall_s = 600;
   double g_micro = 1e-4, gamma_pdf = 10;
   int n_large = 30;
@@ -88,8 +89,10 @@ struct Registry {
     auto it = by_hash.find(pt.hash);
     if (it != by_hash.end()) return pt.hash;
     pt.index = points.size();
-    pt.coords = {{"law", std::string(law_name(p.law))}, {"n", std::to_string(p.n)},
-                 {"g-scale", format_number(p.g_scale)}, {"gamma", format_number(p.gamma)},
+    pt.coords = {{"law", std::string(law_name(p.law))},
+                 {"n", std::to_string(p.n)},
+                 {"g-scale", format_number(p.g_scale)},
+                 {"gamma", format_number(p.gamma)},
                  {"seed", std::to_string(p.seed)}};
     if (p.law == Law::Crc) pt.coords.insert(pt.coords.begin() + 2, {"r", format_number(p.r_c)});
     if (!tag.empty()) pt.coords.emplace_back("tag", tag);
@@ -162,8 +165,11 @@ json runner(const SweepPoint& pt, const RunOptions& opt) {
   }
   sp["peaks"] = json::array();
   for (const auto& p : peaks)
-    sp["peaks"].push_back({{"freq", p.freq}, {"period_collisions", p.period_collisions},
-                           {"period_cycles", p.period_cycles}, {"power", p.power}, {"prominence", p.prominence}});
+    sp["peaks"].push_back({{"freq", p.freq},
+                           {"period_collisions", p.period_collisions},
+                           {"period_cycles", p.period_cycles},
+                           {"power", p.power},
+                           {"prominence", p.prominence}});
   rec["spectrum"] = sp;
   return rec;
 }
@@ -208,7 +214,9 @@ Stat over_values(const std::vector<double>& v) {
   return s;
 }
 
-std::string cell(double x) { return std::isfinite(x) ? format_number(x) : ""; }
+std::string cell(double x) {
+  return std::isfinite(x) ? format_number(x) : "";
+}
 
 struct Csv {
   std::vector<std::string> cols;
@@ -290,13 +298,16 @@ json moments(const Pdf& p, double unit) {
     m3 += q * x * x * x;
   }
   const double var = m2 / m0;
-  return {{"mean", mu}, {"sd", std::sqrt(var)}, {"skewness", var > 0 ? (m3 / m0) / std::pow(var, 1.5) : 0.0},
+  return {{"mean", mu},
+          {"sd", std::sqrt(var)},
+          {"skewness", var > 0 ? (m3 / m0) / std::pow(var, 1.5) : 0.0},
           {"mode", mode}};
 }
 double total_variation(const Pdf& a, const Pdf& b) {
   if (a.density.size() != b.density.size() || a.density.empty()) return NAN;
   double s = 0;
-  for (std::size_t i = 0; i < a.density.size(); ++i) s += std::abs(a.density[i] - b.density[i]) * (a.edges[i + 1] - a.edges[i]);
+  for (std::size_t i = 0; i < a.density.size(); ++i)
+    s += std::abs(a.density[i] - b.density[i]) * (a.edges[i + 1] - a.edges[i]);
   return 0.5 * s;
 }
 
@@ -376,7 +387,577 @@ PlotSeries series(const std::string& name, const std::vector<double>& x, const s
   return s;
 }
 
-std::string gname(double g) { return g == 1 ? "g" : fmt::format("{}g", format_number(g)); }
+std::string gname(double g) {
+  return g == 1 ? "g" : fmt::format("{}g", format_number(g));
+}
+
+// ---------------------------------------------------------------------------------------------
+// The study: its configuration, every run's record by hash, and the output. Each figure is one function
+// of it (kFigures below); they only read records.
+struct Study {
+  Study(const Config& cfg, Output& out, std::map<std::string, json>& records)
+      : c(cfg), o(out), rec(records), N2(cfg.n_large) {}
+  const Config& c;
+  Output& o;
+  std::map<std::string, json>& rec;
+  const int N = 10;                 // the paper's column
+  const int N2;                     // fig 7's dense column
+  std::optional<Params> spec_rand;  // fig 8's law random run (from the VDRC spectrum run's PDF)
+
+  const json* get(const Params& p, const std::string& tag = {}) const {
+    auto it = rec.find(point_hash(p, tag));
+    return it == rec.end() ? nullptr : &it->second;
+  }
+  std::vector<const json*> seeds_of(Law law, int n, double g, double gm, double r = 0.92) const {
+    std::vector<const json*> v;
+    for (auto s : c.seeds)
+      if (const json* j = get(point(c, law, n, g, gm, s, r))) v.push_back(j);
+    return v;
+  }
+  Params spec_params(Law law, double g) const {
+    Params p = point(c, law, N, g, c.gamma_pdf, c.seeds.front());
+    p.cycles = c.spectrum_cycles;
+    return p;
+  }
+};
+
+// Law random drawing from the measured VDRC PDF of r in record `vd` (λ_rand); none when there is none.
+std::optional<Params> random_from(const json* vd, Params p) {
+  if (!vd) return std::nullopt;
+  const HistView v = hist_view((*vd)["pdf"]["r"]);
+  if (v.total == 0) return std::nullopt;
+  p.law = Law::Random;
+  p.r_pdf_edges.clear();
+  for (int b = 0; b <= v.bins; ++b) p.r_pdf_edges.push_back(v.edge(b));
+  p.r_pdf_density = v.density;
+  return p;
+}
+double wall_of(const std::vector<const json*>& v) {
+  double s = 0;
+  for (const json* j : v) s += jnum((*j)["result"], "wall_s");
+  return s;
+}
+std::vector<std::string> hashes_of(const std::vector<const json*>& v) {
+  std::vector<std::string> h;
+  for (const json* j : v) h.push_back((*j)["hash"]);
+  return h;
+}
+
+// Stage 1: every run that does not need another run's output.
+void register_stage1(const Config& c, Registry& reg) {
+  const int N = 10, N2 = c.n_large;
+  auto spec_params = [&](Law law, double g) {
+    Params p = point(c, law, N, g, c.gamma_pdf, c.seeds.front());
+    p.cycles = c.spectrum_cycles;
+    return p;
+  };
+  // figs 5, 6 (+ CRC reference): law × g × Γ × seed; N = 10.
+  for (Law law : {Law::Vdrc, Law::Crc})
+    for (double g : c.g_scales)
+      for (double gm : c.gammas)
+        for (auto s : c.seeds) reg.add(point(c, law, N, g, gm, s));
+  // Bizon.
+  for (double g : c.g_bizon)
+    for (double gm : c.gammas)
+      for (auto s : c.seeds) {
+        reg.add(point(c, Law::Bizon, N, g, gm, s));
+        reg.add(point(c, Law::Vdrc, N, g, gm, s));
+      }
+  // figs 3, 4: CRC and VDRC at 1e-4 g and at g, Γ = 10.
+  for (Law law : {Law::Vdrc, Law::Crc})
+    for (double g : {1.0, c.g_micro})
+      for (auto s : c.seeds) reg.add(point(c, law, N, g, c.gamma_pdf, s));
+  // fig 7: VDRC for N = 10, 30 and the CRC r grid.
+  for (int n : {N, N2})
+    for (double gm : c.gammas7)
+      for (auto s : c.seeds) {
+        reg.add(point(c, Law::Vdrc, n, c.g_micro, gm, s));
+        for (double r : c.crc_grid) reg.add(point(c, Law::Crc, n, c.g_micro, gm, s, r));
+      }
+  // fig 8: spectra (longer runs), VDRC at 1e-4 g and at g, CRC at 1e-4 g.
+  reg.add(spec_params(Law::Vdrc, c.g_micro), kSpectrumTag);
+  reg.add(spec_params(Law::Vdrc, 1.0), kSpectrumTag);
+  reg.add(spec_params(Law::Crc, c.g_micro), kSpectrumTag);
+}
+
+// Stage 2: law random drawing from the measured VDRC PDF of the same point (and seed).
+void register_stage2(Study& st, Registry& reg2) {
+  const Config& c = st.c;
+  for (int n : {st.N, st.N2})
+    for (double gm : c.gammas7)
+      for (auto s : c.seeds) {
+        const Params vp = point(c, Law::Vdrc, n, c.g_micro, gm, s);
+        if (auto rp = random_from(st.get(vp), vp)) reg2.add(*rp);
+      }
+  const Params vp = st.spec_params(Law::Vdrc, c.g_micro);
+  st.spec_rand = random_from(st.get(vp, kSpectrumTag), vp);
+  if (st.spec_rand) reg2.add(*st.spec_rand, kSpectrumTag);
+}
+
+void fig3_fig4(Study& st) {
+  const Config& c = st.c;
+  Output& o = st.o;
+  const int N = st.N;
+  {
+    struct Case {
+      Law law;
+      double g;
+    };
+    const std::vector<Case> cases{
+        {Law::Crc, c.g_micro}, {Law::Vdrc, c.g_micro}, {Law::Crc, 1.0}, {Law::Vdrc, 1.0}};
+    std::vector<Pdf> rp, vp;
+    std::vector<const json*> used;
+    std::vector<std::string> names;
+    for (const auto& k : cases) {
+      auto v = st.seeds_of(k.law, N, k.g, c.gamma_pdf);
+      used.insert(used.end(), v.begin(), v.end());
+      rp.push_back(mean_pdf(v, "r"));
+      vp.push_back(mean_pdf(v, "v"));
+      names.push_back(fmt::format("{}_{}", law_name(k.law), gname(k.g)));
+    }
+    const Params pp = point(c, Law::Vdrc, N, c.g_micro, c.gamma_pdf, 1);
+    const double aw_micro = pp.a0_m() * pp.omega();
+    const Params pg = point(c, Law::Vdrc, N, 1.0, c.gamma_pdf, 1);
+    const double aw_g = pg.a0_m() * pg.omega();
+    // fig 3 CSV: r bins (only the non-empty range of any curve).
+    Csv f3;
+    f3.cols = {"r_lo", "r_hi", "r"};
+    for (const auto& n : names) f3.cols.push_back("pdf_" + n);
+    std::size_t lo = SIZE_MAX, hi = 0;
+    for (const auto& p : rp)
+      for (std::size_t b = 0; b < p.density.size(); ++b)
+        if (p.density[b] > 0) lo = std::min(lo, b), hi = std::max(hi, b);
+    const Pdf* ref = nullptr;
+    for (const auto& p : rp)
+      if (!p.edges.empty()) ref = &p;
+    std::vector<PlotDesc> plots3(1);
+    plots3[0].title = fmt::format("Fig. 3: PDF of r, Γ = {}, N = {}", format_number(c.gamma_pdf), N);
+    plots3[0].xlabel = "r";
+    plots3[0].ylabel = "P(r)";
+    plots3[0].logy = true;
+    if (ref && lo <= hi) {
+      lo = lo > 0 ? lo - 1 : lo;
+      hi = std::min(hi + 1, ref->density.size() - 1);
+      std::vector<double> xs;
+      for (std::size_t b = lo; b <= hi; ++b) {
+        std::vector<std::string> row{cell(ref->edges[b]), cell(ref->edges[b + 1]),
+                                     cell(0.5 * (ref->edges[b] + ref->edges[b + 1]))};
+        for (const auto& p : rp) row.push_back(p.density.size() > b ? cell(p.density[b]) : "");
+        f3.rows.push_back(row);
+        xs.push_back(0.5 * (ref->edges[b] + ref->edges[b + 1]));
+      }
+      for (std::size_t k = 0; k < rp.size(); ++k) {
+        std::vector<double> ys;
+        for (std::size_t b = lo; b <= hi; ++b)
+          ys.push_back(rp[k].density.size() > b && rp[k].density[b] > 0 ? rp[k].density[b] : NAN);
+        plots3[0].series.push_back(series(names[k], xs, ys, {}, "steps"));
+      }
+    }
+    json res3;
+    for (std::size_t k = 0; k < rp.size(); ++k) res3[names[k]] = {{"mean_r", rp[k].mean}, {"sd_r", rp[k].sd}};
+    res3["tv_distance_crc_vdrc_at_g"] = total_variation(rp[2], rp[3]);
+    res3["tv_distance_crc_vdrc_at_1e-4g"] = total_variation(rp[0], rp[1]);
+    o.figure("fig3_r_pdf", "PDF of the restitution coefficient, CRC vs VDRC, 1e-4 g and g, Γ = 10",
+             "claims 1, 2", {{"data.csv", f3}}, plots3, params_to_json(pp), hashes_of(used), wall_of(used),
+             res3);
+
+    // fig 4: v PDFs in units of A0ω.
+    Csv f4;
+    f4.cols = {"v_over_a0omega"};
+    for (const auto& n : names) f4.cols.push_back("pdf_" + n);
+    std::vector<PlotDesc> plots4(1);
+    plots4[0].title = fmt::format("Fig. 4: PDF of v, Γ = {}, N = {}", format_number(c.gamma_pdf), N);
+    plots4[0].xlabel = "v / (A0 ω)";
+    plots4[0].ylabel = "P(v) A0 ω";
+    std::size_t nb = 0;
+    for (const auto& p : vp) nb = std::max(nb, p.density.size());
+    std::vector<std::vector<double>> xs(vp.size()), ys(vp.size());
+    json res4;
+    for (std::size_t k = 0; k < vp.size(); ++k) {
+      const double unit = cases[k].g == 1.0 ? aw_g : aw_micro;
+      for (std::size_t b = 0; b < vp[k].density.size(); ++b) {
+        xs[k].push_back(0.5 * (vp[k].edges[b] + vp[k].edges[b + 1]) / unit);
+        ys[k].push_back(vp[k].density[b] * unit);
+      }
+      res4[names[k]] = moments(vp[k], unit);
+      plots4[0].series.push_back(series(names[k], xs[k], ys[k], {}, "line"));
+    }
+    for (std::size_t b = 0; b < nb; ++b) {
+      std::vector<std::string> row{xs[0].size() > b ? cell(xs[0][b]) : ""};
+      for (std::size_t k = 0; k < vp.size(); ++k) row.push_back(ys[k].size() > b ? cell(ys[k][b]) : "");
+      f4.rows.push_back(row);
+    }
+    res4["tv_distance_crc_vdrc_at_g"] = total_variation(vp[2], vp[3]);
+    res4["tv_distance_crc_vdrc_at_1e-4g"] = total_variation(vp[0], vp[1]);
+    res4["note"] = "v in units of A0ω of each g (the bins of all four curves coincide in these units)";
+    o.figure("fig4_v_pdf", "PDF of rod velocities, CRC vs VDRC, 1e-4 g and g, Γ = 10", "claims 1, 3",
+             {{"data.csv", f4}}, plots4, params_to_json(pp), hashes_of(used), wall_of(used), res4);
+  }
+}
+
+// Figs. 5, 6 (+ Z̄) and the Bizon comparison: λ, τ_D f, Z̄ against Γ, one curve per (law, g).
+void vs_gamma(Study& st, const std::vector<std::pair<Law, double>>& curves, const std::string& name,
+              const std::string& title, const std::string& claim) {
+  const Config& c = st.c;
+  Output& o = st.o;
+  const int N = st.N;
+  Csv t;
+  t.cols = {"law",      "g_scale", "gamma",       "lambda", "lambda_err",          "zbar",
+            "zbar_err", "tau_d_f", "tau_d_f_err", "mean_r", "tc_elastic_fraction", "contact_time_fraction",
+            "seeds",    "warnings"};
+  std::vector<const json*> used;
+  std::vector<PlotDesc> pl(3);
+  const char* keys[] = {"lambda", "tau_d_f", "zbar"};
+  const char* labels[] = {"λ", "τ_D f", "Z̄"};
+  for (int k = 0; k < 3; ++k) {
+    pl[k].title = fmt::format("{}: {} against Γ, N = {}", title, labels[k], N);
+    pl[k].xlabel = "Γ";
+    pl[k].ylabel = labels[k];
+    pl[k].logx = true;
+    pl[k].logy = k == 1;
+  }
+  json res = json::object();
+  for (const auto& [law, g] : curves) {
+    std::vector<double> gx, y[3], e[3];
+    std::vector<double> fit_x, fit_y, fit_e;
+    for (double gm : c.gammas) {
+      auto v = st.seeds_of(law, N, g, gm);
+      used.insert(used.end(), v.begin(), v.end());
+      Stat st[3];
+      for (int k = 0; k < 3; ++k) st[k] = over(v, keys[k]);
+      const Stat tcf = over(v, "tc_elastic_fraction"), ctf = over(v, "contact_time_fraction"),
+                 mr = over(v, "mean_r");
+      std::size_t nw = 0;
+      for (const json* j : v) nw += (*j)["result"].value("warnings", json::array()).size();
+      t.rows.push_back({std::string(law_name(law)), cell(g), cell(gm), cell(st[0].mean), cell(st[0].err),
+                        cell(st[2].mean), cell(st[2].err), cell(st[1].mean), cell(st[1].err), cell(mr.mean),
+                        cell(tcf.mean), cell(ctf.mean), std::to_string(v.size()), std::to_string(nw)});
+      gx.push_back(gm);
+      for (int k = 0; k < 3; ++k) y[k].push_back(st[k].mean), e[k].push_back(st[k].err);
+      if (gm >= 5 && std::isfinite(st[1].mean)) {
+        fit_x.push_back(gm);
+        fit_y.push_back(st[1].mean);
+        fit_e.push_back(st[1].err);
+      }
+    }
+    const std::string cname = fmt::format("{}_{}", law_name(law), gname(g));
+    for (int k = 0; k < 3; ++k) pl[k].series.push_back(series(cname, gx, y[k], e[k]));
+    const an::LinearFit lf = an::fit_line(fit_x, fit_y, fit_e);
+    const an::LinearFit pf = an::fit_power_law(fit_x, fit_y, fit_e);
+    res[cname] = {{"gamma", gx},
+                  {"lambda", y[0]},
+                  {"lambda_err", e[0]},
+                  {"tau_d_f", y[1]},
+                  {"tau_d_f_err", e[1]},
+                  {"zbar", y[2]},
+                  {"zbar_err", e[2]},
+                  {"tau_d_f_slope_gamma_ge_5", lf.slope},
+                  {"tau_d_f_slope_err", lf.slope_err},
+                  {"tau_d_f_power_exponent", pf.slope},
+                  {"tau_d_f_power_exponent_err", pf.slope_err},
+                  {"fit_chi2_per_dof", lf.dof > 0 ? lf.chi2 / lf.dof : NAN}};
+  }
+  o.figure(name, title, claim, {{"data.csv", t}}, pl, params_to_json(point(c, Law::Vdrc, N, 1e-4, 10, 1)),
+           hashes_of(used), wall_of(used), res);
+}
+
+void fig5_fig6(Study& st) {
+  const Config& c = st.c;
+
+  std::vector<std::pair<Law, double>> curves;
+  for (Law law : {Law::Vdrc, Law::Crc})
+    for (double g : c.g_scales) curves.emplace_back(law, g);
+  vs_gamma(st, curves, "fig5_6_vs_gamma", "Figs. 5, 6 (+ Z̄): λ, τ_D f, Z̄ against Γ for each g, VDRC and CRC",
+           "claim 4");
+}
+
+void bizon_vs_vdrc(Study& st) {
+  const Config& c = st.c;
+  std::vector<std::pair<Law, double>> bc;
+  for (double g : c.g_bizon) {
+    bc.emplace_back(Law::Vdrc, g);
+    bc.emplace_back(Law::Bizon, g);
+  }
+  vs_gamma(st, bc, "bizon_vs_vdrc", "Bizon law vs eq. 1 (VDRC): λ, τ_D f, Z̄ against Γ", "claim 7");
+}
+
+void fig7(Study& st) {
+  const Config& c = st.c;
+  Output& o = st.o;
+  const int N = st.N;
+  {
+    Csv t, crc_table;
+    t.cols = {"n", "gamma"};
+    const char* keys[] = {"lambda", "zbar", "tau_d_f"};
+    for (const char* k : keys)
+      for (const char* kind : {"sim", "exp", "rand"})
+        for (const char* suf : {"", "_err"}) t.cols.push_back(fmt::format("{}_{}{}", k, kind, suf));
+    for (const char* k : {"exp_tail_mass", "exp_tail_share", "exp_above_grid_mass", "exp_below_grid_mass",
+                          "lambda_exp_refinement_change", "lambda_exp_propagated_err",
+                          "tc_elastic_fraction_sim", "contact_time_fraction_sim", "seeds"})
+      t.cols.push_back(k);
+    crc_table.cols = {"n",      "gamma",      "r",         "lambda_c",      "lambda_c_err",
+                      "zbar_c", "zbar_c_err", "tau_d_f_c", "tau_d_f_c_err", "tc_elastic_fraction",
+                      "seeds"};
+    std::vector<const json*> used;
+    std::vector<PlotDesc> pl;
+    json res = json::object();
+    for (int n : {N, st.N2}) {
+      std::vector<double> gx, ys[3][3], es[3][3];
+      for (double gm : c.gammas7) {
+        // CRC table at this Γ (mean over seeds at each node).
+        std::vector<std::vector<double>> per_seed_exp(3), per_seed_rand(3);
+        double tail_mass = 0, tail_share = 0, above = 0, below = 0, refine = 0, prop_err = 0;
+        int npdf = 0;
+        an::Table1D tab[3];
+        for (double r : c.crc_grid) {
+          auto v = st.seeds_of(Law::Crc, n, c.g_micro, gm, r);
+          used.insert(used.end(), v.begin(), v.end());
+          Stat st[3];
+          for (int k = 0; k < 3; ++k) st[k] = over(v, keys[k]);
+          const Stat tcf = over(v, "tc_elastic_fraction");
+          crc_table.rows.push_back({std::to_string(n), cell(gm), cell(r), cell(st[0].mean), cell(st[0].err),
+                                    cell(st[1].mean), cell(st[1].err), cell(st[2].mean), cell(st[2].err),
+                                    cell(tcf.mean), std::to_string(v.size())});
+          for (int k = 0; k < 3; ++k)
+            if (std::isfinite(st[k].mean)) {
+              tab[k].x.push_back(r);
+              tab[k].y.push_back(st[k].mean);
+              tab[k].yerr.push_back(std::isfinite(st[k].err) ? st[k].err : 0.0);
+            }
+        }
+        // Per seed: λ_exp from that seed's VDRC PDF and that seed's CRC runs; λ_rand from that
+        // seed's random run.
+        std::vector<const json*> sims;
+        for (auto s : c.seeds) {
+          const Params vp = point(c, Law::Vdrc, n, c.g_micro, gm, s);
+          const json* vd = st.get(vp);
+          if (!vd) continue;
+          sims.push_back(vd);
+          const HistView h = hist_view((*vd)["pdf"]["r"]);
+          std::vector<double> edges, dens = h.density;
+          for (int b = 0; b <= h.bins; ++b) edges.push_back(h.edge(b));
+          for (int k = 0; k < 3; ++k) {
+            an::Table1D ts;
+            for (double r : c.crc_grid) {
+              const json* cr = st.get(point(c, Law::Crc, n, c.g_micro, gm, s, r));
+              const double y = cr ? jnum((*cr)["result"], keys[k]) : NAN;
+              if (std::isfinite(y)) ts.x.push_back(r), ts.y.push_back(y);
+            }
+            if (ts.x.size() >= 2 && h.total > 0)
+              per_seed_exp[k].push_back(an::integrate_against_pdf(ts, edges, dens, 0.99).value);
+          }
+          if (auto rp = random_from(vd, vp))
+            if (const json* rr = st.get(*rp)) {
+              used.push_back(rr);
+              for (int k = 0; k < 3; ++k) per_seed_rand[k].push_back(jnum((*rr)["result"], keys[k]));
+            }
+          // Diagnostics of the seed-averaged λ_exp: tail, grid coverage, refinement, propagated error.
+          if (tab[0].x.size() >= 3 && h.total > 0) {
+            const auto e = an::integrate_against_pdf(tab[0], edges, dens, 0.99);
+            const auto ec = an::integrate_against_pdf(an::coarsened(tab[0]), edges, dens, 0.99);
+            tail_mass += e.tail_mass;
+            tail_share += e.value != 0 ? e.tail_contribution / e.value : 0;
+            above += e.above_mass;
+            below += e.below_mass;
+            refine += e.value - ec.value;
+            prop_err += e.error;
+            ++npdf;
+          }
+        }
+        used.insert(used.end(), sims.begin(), sims.end());
+        if (npdf)
+          tail_mass /= npdf, tail_share /= npdf, above /= npdf, below /= npdf, refine /= npdf,
+              prop_err /= npdf;
+        std::vector<std::string> row{std::to_string(n), cell(gm)};
+        for (int k = 0; k < 3; ++k) {
+          const Stat sim = over(sims, keys[k]);
+          const Stat ex = over_values(per_seed_exp[k]);
+          const Stat ra = over_values(per_seed_rand[k]);
+          for (const Stat* st : {&sim, &ex, &ra}) row.push_back(cell(st->mean)), row.push_back(cell(st->err));
+          ys[k][0].push_back(sim.mean), es[k][0].push_back(sim.err);
+          ys[k][1].push_back(ex.mean), es[k][1].push_back(ex.err);
+          ys[k][2].push_back(ra.mean), es[k][2].push_back(ra.err);
+        }
+        const Stat tcf = over(sims, "tc_elastic_fraction"), ctf = over(sims, "contact_time_fraction");
+        for (double x : {tail_mass, tail_share, above, below, refine, prop_err, tcf.mean, ctf.mean})
+          row.push_back(cell(npdf || std::isfinite(x) ? x : NAN));
+        row.push_back(std::to_string(sims.size()));
+        t.rows.push_back(row);
+        gx.push_back(gm);
+      }
+      json rn = json::object();
+      rn["gamma"] = gx;
+      for (int k = 0; k < 3; ++k) {
+        PlotDesc pd;
+        pd.title = fmt::format("Fig. 7: {}_sim, {}_exp, {}_rand against Γ, N = {}, 1e-4 g", keys[k], keys[k],
+                               keys[k], n);
+        pd.xlabel = "Γ";
+        pd.ylabel = keys[k];
+        pd.logx = true;
+        const char* kinds[] = {"sim", "exp", "rand"};
+        for (int q = 0; q < 3; ++q) {
+          pd.series.push_back(series(fmt::format("{}_{}", keys[k], kinds[q]), gx, ys[k][q], es[k][q],
+                                     q == 0 ? "linemarkers" : "markers"));
+          rn[fmt::format("{}_{}", keys[k], kinds[q])] = ys[k][q];
+          rn[fmt::format("{}_{}_err", keys[k], kinds[q])] = es[k][q];
+        }
+        pl.push_back(pd);
+      }
+      res[fmt::format("n{}", n)] = rn;
+    }
+    o.figure("fig7_sim_exp_rand",
+             "λ_sim, λ_exp (eq. 2), λ_rand (and Z̄, τ_D f) against Γ at 1e-4 g, N = 10 and 30", "claim 5",
+             {{"data.csv", t}, {"crc_table.csv", crc_table}}, pl,
+             params_to_json(point(c, Law::Vdrc, N, c.g_micro, 10, 1)), hashes_of(used), wall_of(used), res);
+  }
+}
+
+void fig8(Study& st) {
+  const Config& c = st.c;
+  Output& o = st.o;
+  {
+    std::vector<std::pair<std::string, const json*>> sp{
+        {"vdrc_1e-4g", st.get(st.spec_params(Law::Vdrc, c.g_micro), kSpectrumTag)},
+        {"vdrc_g", st.get(st.spec_params(Law::Vdrc, 1.0), kSpectrumTag)},
+        {"crc_1e-4g", st.get(st.spec_params(Law::Crc, c.g_micro), kSpectrumTag)}};
+    if (st.spec_rand) {
+      const json* j = st.get(*st.spec_rand, kSpectrumTag);
+      sp.emplace_back("random_1e-4g", j);
+    }
+    Csv spec, acf, peaks;
+    spec.cols = {"curve", "freq_per_collision", "period_collisions", "psd"};
+    acf.cols = {"lag_collisions"};
+    peaks.cols = {"curve", "rank", "period_collisions", "period_cycles", "freq_per_collision", "prominence"};
+    std::vector<PlotDesc> pl(2);
+    pl[0].title = "Fig. 8: power spectrum of the r sequence, Γ = 10, N = 10";
+    pl[0].xlabel = "frequency (1/collisions)";
+    pl[0].ylabel = "PSD";
+    pl[0].logx = pl[0].logy = true;
+    pl[1].title = "Autocorrelation C(k) of the r sequence, Γ = 10, N = 10";
+    pl[1].xlabel = "k (collisions)";
+    pl[1].ylabel = "C(k)";
+    json res = json::object();
+    std::vector<const json*> used;
+    std::size_t maxlag = 0;
+    for (const auto& [name, j] : sp)
+      if (j) maxlag = std::max(maxlag, (*j)["spectrum"]["acf"].size());
+    std::vector<std::vector<double>> acfs;
+    for (const auto& [name, j] : sp) {
+      acf.cols.push_back("C_" + name);
+      std::vector<double> a;
+      if (!j || !j->contains("spectrum")) {
+        acfs.push_back(a);
+        continue;
+      }
+      used.push_back(j);
+      const json& s = (*j)["spectrum"];
+      std::vector<double> f = s["freq"], p = s["power"];
+      a = s["acf"].get<std::vector<double>>();
+      for (std::size_t i = 0; i < f.size(); ++i)
+        spec.rows.push_back({name, cell(f[i]), cell(1 / f[i]), cell(p[i])});
+      int rank = 0;
+      for (const auto& pk : s["peaks"])
+        peaks.rows.push_back({name, std::to_string(++rank), cell(pk["period_collisions"]),
+                              cell(pk["period_cycles"]), cell(pk["freq"]), cell(pk["prominence"])});
+      pl[0].series.push_back(series(name, f, p, {}, "line"));
+      std::vector<double> lags;
+      const std::size_t shown = std::min<std::size_t>(a.size(), 400);
+      for (std::size_t k = 0; k < shown; ++k) lags.push_back(static_cast<double>(k));
+      pl[1].series.push_back(
+          series(name, lags, std::vector<double>(a.begin(), a.begin() + shown), {}, "line"));
+      json top = s["peaks"].empty() ? json() : s["peaks"][0];
+      res[name] = {{"n", s["n"]},
+                   {"collisions_per_cycle", s["collisions_per_cycle"]},
+                   {"peak_to_median", s["peak_to_median"]},
+                   {"constant", s["constant"]},
+                   {"top_peak", top},
+                   {"variance", s["variance"]},
+                   {"low_freq_exponent", s["low_freq_exponent"]},
+                   {"low_freq_exponent_err", s["low_freq_exponent_err"]},
+                   {"integrated_correlation_collisions", s["integrated_correlation_collisions"]}};
+      acfs.push_back(a);
+    }
+    for (std::size_t k = 0; k < maxlag; ++k) {
+      std::vector<std::string> row{std::to_string(k)};
+      for (const auto& a : acfs) row.push_back(a.size() > k ? cell(a[k]) : "");
+      acf.rows.push_back(row);
+    }
+    o.figure("fig8_spectrum", "Power spectrum and autocorrelation of the sequence of r (VDRC, CRC, random)",
+             "claim 6", {{"spectrum.csv", spec}, {"acf.csv", acf}, {"peaks.csv", peaks}}, pl,
+             params_to_json(st.spec_params(Law::Vdrc, c.g_micro)), hashes_of(used), wall_of(used), res);
+  }
+}
+
+// The paper's figures in the order they are built; `section` names the figure in an error message.
+struct FigureSpec {
+  const char* section;
+  void (*make)(Study&);
+};
+constexpr FigureSpec kFigures[] = {
+    {"fig 3 and fig 4", fig3_fig4},
+    {"figs 5, 6 (+ Z̄)", fig5_fig6},
+    {"the Bizon comparison", bizon_vs_vdrc},
+    {"fig 7", fig7},
+    {"fig 8", fig8},
+};
+
+// Stage 1 and 2 outcomes, for the summary.
+struct Stages {
+  std::size_t runs = 0, computed = 0, reused = 0;
+  std::uint64_t collisions = 0;
+  std::vector<std::string> errors;
+  void add(const SweepOutcome& s, std::size_t points) {
+    runs += points;
+    computed += s.computed;
+    reused += s.reused;
+    collisions += s.collisions;
+    errors.insert(errors.end(), s.errors.begin(), s.errors.end());
+  }
+};
+
+void write_summary(const Output& o, const Stages& all, double wall, int jobs, bool quiet) {
+  io::write_atomic(o.dir / "plots.json", o.plots.dump(1) + "\n");
+  json summary;
+  summary["version"] = MICROBED_VERSION;
+  summary["statistics"] = o.common;
+  summary["wall_s"] = wall;
+  summary["runs"] = all.runs;
+  summary["runs_computed"] = all.computed;
+  summary["runs_reused"] = all.reused;
+  summary["collisions_computed"] = all.collisions;
+  summary["jobs"] = jobs > 0 ? jobs : static_cast<int>(std::thread::hardware_concurrency());
+  summary["errors"] = all.errors;
+  summary["pngs_written"] = static_cast<bool>(o.plot) && o.png_failures.empty();
+  summary["png_failures"] = o.png_failures;
+  summary["figures"] = o.summary;
+  io::write_atomic(o.dir / "summary.json", summary.dump(2) + "\n");
+  if (!quiet) {
+    std::fprintf(stderr, "figures: %zu runs (%zu computed, %zu cached) in %.1f s -> %s\n", all.runs,
+                 all.computed, all.reused, wall, o.dir.c_str());
+    if (!o.plot)
+      std::fprintf(stderr,
+                   "figures: PNG plots NOT produced (this executable has no renderer hook); plot data is in "
+                   "%s/plots.json and each figure's CSV\n",
+                   o.dir.c_str());
+    for (const auto& f : o.png_failures) std::fprintf(stderr, "figures: PNG failed: %s\n", f.c_str());
+  }
+  for (const auto& e : all.errors) std::fprintf(stderr, "microbed figures: run failed: %s\n", e.c_str());
+}
+
+// Stores a sweep's records by hash.
+void keep(std::map<std::string, json>& rec, SweepOutcome& s) {
+  for (auto& r : s.records) {
+    const std::string h = r["hash"].get<std::string>();
+    rec[h] = std::move(r);
+  }
+}
+
+bool interrupted(const SweepOutcome& s) {
+  if (s.interrupted)
+    std::fprintf(stderr, "microbed figures: interrupted; rerun the same command to resume\n");
+  return s.interrupted;
+}
 
 }  // namespace
 
@@ -397,10 +978,12 @@ int figures_main(int argc, char** argv, const Plotters& plotters) {
       ->check(cli::non_empty("an integer >= 0 (0 = all cores)"));
   app.add_flag("--quiet,-q", quiet, "no progress on stderr");
   std::string gammas7;
-  auto* g7opt = app.add_option("--fig7-gammas", gammas7,
-                 "fig 7's Γ grid instead of the default (a list as in sweep: 1.5,2,3 or log:2:50:9); e.g. to add "
-                 "Γ = 1.5, which sets the plot's axis by one guard-dominated point (docs/REPRODUCTION.md)")
-      ->type_name("LIST");
+  auto* g7opt =
+      app.add_option(
+             "--fig7-gammas", gammas7,
+             "fig 7's Γ grid instead of the default (a list as in sweep: 1.5,2,3 or log:2:50:9); e.g. to add "
+             "Γ = 1.5, which sets the plot's axis by one guard-dominated point (docs/REPRODUCTION.md)")
+          ->type_name("LIST");
   app.footer(R"(
 Full statistics: the paper's protocol (30000 collisions per rod warm-up, T = 5000 cycles, 10 samples per
 cycle), seeds 1-4 per point, Γ = 1.5 2 3 5 7 10 15 20 30 50 (figs 5, 6), Γ = 2 ... 50 (fig 7; --fig7-gammas), CRC r grid
@@ -411,542 +994,92 @@ missing. PNGs are written only when the executable has the renderer (see plots.j
   return cli::guarded_main("figures", [&]() -> int {
     std::string section = "setup";
     try {
-    using clock = std::chrono::steady_clock;
-    const auto t0 = clock::now();
-    if (jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0 (0 = all cores)", jobs));
-    Config c = make_config(quick);
-    if (g7opt->count() > 0) {
-      std::vector<double> g7;
-      try {
-        g7 = parse_number_list(gammas7);
-      } catch (const std::exception& e) {
-        throw cli::UsageError(fmt::format("--fig7-gammas {}: {}", gammas7, e.what()));
-      }
-      for (double g : g7)
-        if (!(g > 0) || !std::isfinite(g))
-          throw cli::UsageError(fmt::format("--fig7-gammas {}: every Γ must be a finite number > 0 (got {})", gammas7, g));
-      if (g7.empty()) throw cli::UsageError(fmt::format("--fig7-gammas {}: needs at least one Γ", gammas7));
-      c.gammas7 = g7;
-    }
-    Output o;
-    o.dir = out;
-    o.plot = plotters.plot;
-    cli::usable_out_dir("--out", out);
-    o.common = {{"quick", quick}, {"cycles", c.cycles}, {"warmup_collisions_per_rod", c.warmup},
-                {"samples_per_cycle", 10}, {"seeds", c.seeds}, {"r_bins", c.r_bins},
-                {"spectrum_cycles", c.spectrum_cycles}, {"max_wall_s_per_run", c.max_wall_s},
-                {"tc_s_at_1e-4_g", Params{}.tc_s()}, {"tc_rule", std::string(tc_rule_name(Params{}.tc_rule))}, {"eps", 0.92}, {"a0_d", 1.0}, {"fig7_gammas", c.gammas7}};
-
-    // ---- Stage 1: every run that does not need another run's output.
-    section = "Stage 1";
-    Registry reg;
-    const int N = 10, N2 = c.n_large;
-    // figs 5, 6 (+ CRC reference): law × g × Γ × seed; N = 10.
-    for (Law law : {Law::Vdrc, Law::Crc})
-      for (double g : c.g_scales)
-        for (double gm : c.gammas)
-          for (auto s : c.seeds) reg.add(point(c, law, N, g, gm, s));
-    // Bizon.
-    for (double g : c.g_bizon)
-      for (double gm : c.gammas)
-        for (auto s : c.seeds) {
-          reg.add(point(c, Law::Bizon, N, g, gm, s));
-          reg.add(point(c, Law::Vdrc, N, g, gm, s));
+      using clock = std::chrono::steady_clock;
+      const auto t0 = clock::now();
+      if (jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0 (0 = all cores)", jobs));
+      Config c = make_config(quick);
+      if (g7opt->count() > 0) {
+        std::vector<double> g7;
+        try {
+          g7 = parse_number_list(gammas7);
+        } catch (const std::exception& e) {
+          throw cli::UsageError(fmt::format("--fig7-gammas {}: {}", gammas7, e.what()));
         }
-    // figs 3, 4: CRC and VDRC at 1e-4 g and at g, Γ = 10.
-    for (Law law : {Law::Vdrc, Law::Crc})
-      for (double g : {1.0, c.g_micro})
-        for (auto s : c.seeds) reg.add(point(c, law, N, g, c.gamma_pdf, s));
-    // fig 7: VDRC for N = 10, 30 and the CRC r grid.
-    for (int n : {N, N2})
-      for (double gm : c.gammas7)
-        for (auto s : c.seeds) {
-          reg.add(point(c, Law::Vdrc, n, c.g_micro, gm, s));
-          for (double r : c.crc_grid) reg.add(point(c, Law::Crc, n, c.g_micro, gm, s, r));
-        }
-    // fig 8: spectra (longer runs), VDRC at 1e-4 g and at g, CRC at 1e-4 g.
-    auto spec_params = [&](Law law, double g) {
-      Params p = point(c, law, N, g, c.gamma_pdf, c.seeds.front());
-      p.cycles = c.spectrum_cycles;
-      return p;
-    };
-    const std::string h_spec_vdrc = reg.add(spec_params(Law::Vdrc, c.g_micro), kSpectrumTag);
-    const std::string h_spec_vdrc_g = reg.add(spec_params(Law::Vdrc, 1.0), kSpectrumTag);
-    const std::string h_spec_crc = reg.add(spec_params(Law::Crc, c.g_micro), kSpectrumTag);
+        for (double g : g7)
+          if (!(g > 0) || !std::isfinite(g))
+            throw cli::UsageError(
+                fmt::format("--fig7-gammas {}: every Γ must be a finite number > 0 (got {})", gammas7, g));
+        if (g7.empty()) throw cli::UsageError(fmt::format("--fig7-gammas {}: needs at least one Γ", gammas7));
+        c.gammas7 = g7;
+      }
+      Output o;
+      o.dir = out;
+      o.plot = plotters.plot;
+      cli::usable_out_dir("--out", out);
+      o.common = {{"quick", quick},
+                  {"cycles", c.cycles},
+                  {"warmup_collisions_per_rod", c.warmup},
+                  {"samples_per_cycle", 10},
+                  {"seeds", c.seeds},
+                  {"r_bins", c.r_bins},
+                  {"spectrum_cycles", c.spectrum_cycles},
+                  {"max_wall_s_per_run", c.max_wall_s},
+                  {"tc_s_at_1e-4_g", Params{}.tc_s()},
+                  {"tc_rule", std::string(tc_rule_name(Params{}.tc_rule))},
+                  {"eps", 0.92},
+                  {"a0_d", 1.0},
+                  {"fig7_gammas", c.gammas7}};
 
-    SweepOptions so;
-    so.jobs = jobs;
-    so.out = o.dir / "cache";
-    so.index_in_name = false;
-    so.quiet = quiet;
-    so.runner = runner;
-    so.label = "figures (stage 1)";
-    if (!quiet) std::fprintf(stderr, "figures: stage 1, %zu runs (%s statistics)\n", reg.points.size(), quick ? "quick" : "full");
-    SweepOutcome s1 = run_sweep(reg.points, so);
-    std::map<std::string, json> rec;
-    std::vector<std::string> errors = s1.errors;
-    for (auto& r : s1.records) {
-      const std::string h = r["hash"].get<std::string>();
-      rec[h] = std::move(r);
-    }
-    if (s1.interrupted) {
-      std::fprintf(stderr, "microbed figures: interrupted; rerun the same command to resume\n");
-      return 130;
-    }
-    auto get = [&](const Params& p, const std::string& tag = {}) -> const json* {
-      auto it = rec.find(point_hash(p, tag));
-      return it == rec.end() ? nullptr : &it->second;
-    };
-    auto seeds_of = [&](Law law, int n, double g, double gm, double r = 0.92) {
-      std::vector<const json*> v;
-      for (auto s : c.seeds)
-        if (const json* j = get(point(c, law, n, g, gm, s, r))) v.push_back(j);
-      return v;
-    };
+      // ---- Stage 1: every run that does not need another run's output.
+      section = "Stage 1";
+      Registry reg;
+      register_stage1(c, reg);
+      SweepOptions so;
+      so.jobs = jobs;
+      so.out = o.dir / "cache";
+      so.index_in_name = false;
+      so.quiet = quiet;
+      so.runner = runner;
+      so.label = "figures (stage 1)";
+      if (!quiet)
+        std::fprintf(stderr, "figures: stage 1, %zu runs (%s statistics)\n", reg.points.size(),
+                     quick ? "quick" : "full");
+      std::map<std::string, json> rec;
+      Stages all;
+      SweepOutcome s1 = run_sweep(reg.points, so);
+      all.add(s1, reg.points.size());
+      keep(rec, s1);
+      if (interrupted(s1)) return 130;
+      Study st(c, o, rec);
 
-    // ---- Stage 2: law random drawing from the measured VDRC PDF of the same point (and seed).
-    section = "Stage 2";
-    Registry reg2;
-    auto random_from = [&](const json* vd, Params p) -> std::optional<Params> {
-      if (!vd) return std::nullopt;
-      const HistView v = hist_view((*vd)["pdf"]["r"]);
-      if (v.total == 0) return std::nullopt;
-      p.law = Law::Random;
-      p.r_pdf_edges.clear();
-      for (int b = 0; b <= v.bins; ++b) p.r_pdf_edges.push_back(v.edge(b));
-      p.r_pdf_density = v.density;
-      return p;
-    };
-    for (int n : {N, N2})
-      for (double gm : c.gammas7)
-        for (auto s : c.seeds) {
-          const Params vp = point(c, Law::Vdrc, n, c.g_micro, gm, s);
-          if (auto rp = random_from(get(vp), vp)) reg2.add(*rp);
-        }
-    std::optional<Params> spec_rand;
-    {
-      const Params vp = spec_params(Law::Vdrc, c.g_micro);
-      spec_rand = random_from(get(vp, kSpectrumTag), vp);
-      if (spec_rand) reg2.add(*spec_rand, kSpectrumTag);
-    }
-    so.label = "figures (stage 2)";
-    if (!quiet) std::fprintf(stderr, "figures: stage 2, %zu runs of law random\n", reg2.points.size());
-    SweepOutcome s2 = run_sweep(reg2.points, so);
-    for (auto& r : s2.records) {
-      const std::string h = r["hash"].get<std::string>();
-      rec[h] = std::move(r);
-    }
-    errors.insert(errors.end(), s2.errors.begin(), s2.errors.end());
-    if (s2.interrupted) {
-      std::fprintf(stderr, "microbed figures: interrupted; rerun the same command to resume\n");
-      return 130;
-    }
+      // ---- Stage 2: law random drawing from the measured VDRC PDF of the same point (and seed).
+      section = "Stage 2";
+      Registry reg2;
+      register_stage2(st, reg2);
+      so.label = "figures (stage 2)";
+      if (!quiet) std::fprintf(stderr, "figures: stage 2, %zu runs of law random\n", reg2.points.size());
+      SweepOutcome s2 = run_sweep(reg2.points, so);
+      all.add(s2, reg2.points.size());
+      keep(rec, s2);
+      if (interrupted(s2)) return 130;
 
-    auto wall_of = [](const std::vector<const json*>& v) {
-      double s = 0;
-      for (const json* j : v) s += jnum((*j)["result"], "wall_s");
-      return s;
-    };
-    auto hashes_of = [](const std::vector<const json*>& v) {
-      std::vector<std::string> h;
-      for (const json* j : v) h.push_back((*j)["hash"]);
-      return h;
-    };
+      for (const FigureSpec& f : kFigures) {
+        section = f.section;
+        f.make(st);
+      }
 
-    // ---- fig 3 and fig 4: PDFs of r and of v.
-    section = "fig 3 and fig 4";
-    {
-      struct Case {
-        Law law;
-        double g;
-      };
-      const std::vector<Case> cases{{Law::Crc, c.g_micro}, {Law::Vdrc, c.g_micro}, {Law::Crc, 1.0}, {Law::Vdrc, 1.0}};
-      std::vector<Pdf> rp, vp;
-      std::vector<const json*> used;
-      std::vector<std::string> names;
-      for (const auto& k : cases) {
-        auto v = seeds_of(k.law, N, k.g, c.gamma_pdf);
-        used.insert(used.end(), v.begin(), v.end());
-        rp.push_back(mean_pdf(v, "r"));
-        vp.push_back(mean_pdf(v, "v"));
-        names.push_back(fmt::format("{}_{}", law_name(k.law), gname(k.g)));
-      }
-      const Params pp = point(c, Law::Vdrc, N, c.g_micro, c.gamma_pdf, 1);
-      const double aw_micro = pp.a0_m() * pp.omega();
-      const Params pg = point(c, Law::Vdrc, N, 1.0, c.gamma_pdf, 1);
-      const double aw_g = pg.a0_m() * pg.omega();
-      // fig 3 CSV: r bins (only the non-empty range of any curve).
-      Csv f3;
-      f3.cols = {"r_lo", "r_hi", "r"};
-      for (const auto& n : names) f3.cols.push_back("pdf_" + n);
-      std::size_t lo = SIZE_MAX, hi = 0;
-      for (const auto& p : rp)
-        for (std::size_t b = 0; b < p.density.size(); ++b)
-          if (p.density[b] > 0) lo = std::min(lo, b), hi = std::max(hi, b);
-      const Pdf* ref = nullptr;
-      for (const auto& p : rp)
-        if (!p.edges.empty()) ref = &p;
-      std::vector<PlotDesc> plots3(1);
-      plots3[0].title = fmt::format("Fig. 3: PDF of r, Γ = {}, N = {}", format_number(c.gamma_pdf), N);
-      plots3[0].xlabel = "r";
-      plots3[0].ylabel = "P(r)";
-      plots3[0].logy = true;
-      if (ref && lo <= hi) {
-        lo = lo > 0 ? lo - 1 : lo;
-        hi = std::min(hi + 1, ref->density.size() - 1);
-        std::vector<double> xs;
-        for (std::size_t b = lo; b <= hi; ++b) {
-          std::vector<std::string> row{cell(ref->edges[b]), cell(ref->edges[b + 1]), cell(0.5 * (ref->edges[b] + ref->edges[b + 1]))};
-          for (const auto& p : rp) row.push_back(p.density.size() > b ? cell(p.density[b]) : "");
-          f3.rows.push_back(row);
-          xs.push_back(0.5 * (ref->edges[b] + ref->edges[b + 1]));
-        }
-        for (std::size_t k = 0; k < rp.size(); ++k) {
-          std::vector<double> ys;
-          for (std::size_t b = lo; b <= hi; ++b) ys.push_back(rp[k].density.size() > b && rp[k].density[b] > 0 ? rp[k].density[b] : NAN);
-          plots3[0].series.push_back(series(names[k], xs, ys, {}, "steps"));
-        }
-      }
-      json res3;
-      for (std::size_t k = 0; k < rp.size(); ++k) res3[names[k]] = {{"mean_r", rp[k].mean}, {"sd_r", rp[k].sd}};
-      res3["tv_distance_crc_vdrc_at_g"] = total_variation(rp[2], rp[3]);
-      res3["tv_distance_crc_vdrc_at_1e-4g"] = total_variation(rp[0], rp[1]);
-      o.figure("fig3_r_pdf", "PDF of the restitution coefficient, CRC vs VDRC, 1e-4 g and g, Γ = 10", "claims 1, 2",
-               {{"data.csv", f3}}, plots3, params_to_json(pp), hashes_of(used), wall_of(used), res3);
+      // ---- fig 9, beyond the paper: the (Γ, g) phase map (map.hpp), through the same cache.
+      section = "fig 9";
+      json map_results;
+      const SweepOutcome s3 =
+          run_map_figure(o.dir / "fig9_map", so.out, quick, jobs, quiet, plotters.heatmap, map_results);
+      all.add(s3, s3.records.size());
+      if (interrupted(s3)) return 130;
+      o.summary["fig9_map"] = map_results;
 
-      // fig 4: v PDFs in units of A0ω.
-      Csv f4;
-      f4.cols = {"v_over_a0omega"};
-      for (const auto& n : names) f4.cols.push_back("pdf_" + n);
-      std::vector<PlotDesc> plots4(1);
-      plots4[0].title = fmt::format("Fig. 4: PDF of v, Γ = {}, N = {}", format_number(c.gamma_pdf), N);
-      plots4[0].xlabel = "v / (A0 ω)";
-      plots4[0].ylabel = "P(v) A0 ω";
-      std::size_t nb = 0;
-      for (const auto& p : vp) nb = std::max(nb, p.density.size());
-      std::vector<std::vector<double>> xs(vp.size()), ys(vp.size());
-      json res4;
-      for (std::size_t k = 0; k < vp.size(); ++k) {
-        const double unit = cases[k].g == 1.0 ? aw_g : aw_micro;
-        for (std::size_t b = 0; b < vp[k].density.size(); ++b) {
-          xs[k].push_back(0.5 * (vp[k].edges[b] + vp[k].edges[b + 1]) / unit);
-          ys[k].push_back(vp[k].density[b] * unit);
-        }
-        res4[names[k]] = moments(vp[k], unit);
-        plots4[0].series.push_back(series(names[k], xs[k], ys[k], {}, "line"));
-      }
-      for (std::size_t b = 0; b < nb; ++b) {
-        std::vector<std::string> row{xs[0].size() > b ? cell(xs[0][b]) : ""};
-        for (std::size_t k = 0; k < vp.size(); ++k) row.push_back(ys[k].size() > b ? cell(ys[k][b]) : "");
-        f4.rows.push_back(row);
-      }
-      res4["tv_distance_crc_vdrc_at_g"] = total_variation(vp[2], vp[3]);
-      res4["tv_distance_crc_vdrc_at_1e-4g"] = total_variation(vp[0], vp[1]);
-      res4["note"] = "v in units of A0ω of each g (the bins of all four curves coincide in these units)";
-      o.figure("fig4_v_pdf", "PDF of rod velocities, CRC vs VDRC, 1e-4 g and g, Γ = 10", "claims 1, 3",
-               {{"data.csv", f4}}, plots4, params_to_json(pp), hashes_of(used), wall_of(used), res4);
-    }
-
-    // ---- figs 5, 6 (+ Z̄): observables against Γ for each g, VDRC and CRC.
-    section = "figs 5, 6 (+ Z̄)";
-    auto vs_gamma = [&](const std::vector<std::pair<Law, double>>& curves, const std::string& name,
-                        const std::string& title, const std::string& claim) {
-      Csv t;
-      t.cols = {"law", "g_scale", "gamma", "lambda", "lambda_err", "zbar", "zbar_err", "tau_d_f", "tau_d_f_err",
-                "mean_r", "tc_elastic_fraction", "contact_time_fraction", "seeds", "warnings"};
-      std::vector<const json*> used;
-      std::vector<PlotDesc> pl(3);
-      const char* keys[] = {"lambda", "tau_d_f", "zbar"};
-      const char* labels[] = {"λ", "τ_D f", "Z̄"};
-      for (int k = 0; k < 3; ++k) {
-        pl[k].title = fmt::format("{}: {} against Γ, N = {}", title, labels[k], N);
-        pl[k].xlabel = "Γ";
-        pl[k].ylabel = labels[k];
-        pl[k].logx = true;
-        pl[k].logy = k == 1;
-      }
-      json res = json::object();
-      for (const auto& [law, g] : curves) {
-        std::vector<double> gx, y[3], e[3];
-        std::vector<double> fit_x, fit_y, fit_e;
-        for (double gm : c.gammas) {
-          auto v = seeds_of(law, N, g, gm);
-          used.insert(used.end(), v.begin(), v.end());
-          Stat st[3];
-          for (int k = 0; k < 3; ++k) st[k] = over(v, keys[k]);
-          const Stat tcf = over(v, "tc_elastic_fraction"), ctf = over(v, "contact_time_fraction"), mr = over(v, "mean_r");
-          std::size_t nw = 0;
-          for (const json* j : v) nw += (*j)["result"].value("warnings", json::array()).size();
-          t.rows.push_back({std::string(law_name(law)), cell(g), cell(gm), cell(st[0].mean), cell(st[0].err),
-                            cell(st[2].mean), cell(st[2].err), cell(st[1].mean), cell(st[1].err), cell(mr.mean),
-                            cell(tcf.mean), cell(ctf.mean), std::to_string(v.size()), std::to_string(nw)});
-          gx.push_back(gm);
-          for (int k = 0; k < 3; ++k) y[k].push_back(st[k].mean), e[k].push_back(st[k].err);
-          if (gm >= 5 && std::isfinite(st[1].mean)) {
-            fit_x.push_back(gm);
-            fit_y.push_back(st[1].mean);
-            fit_e.push_back(st[1].err);
-          }
-        }
-        const std::string cname = fmt::format("{}_{}", law_name(law), gname(g));
-        for (int k = 0; k < 3; ++k) pl[k].series.push_back(series(cname, gx, y[k], e[k]));
-        const an::LinearFit lf = an::fit_line(fit_x, fit_y, fit_e);
-        const an::LinearFit pf = an::fit_power_law(fit_x, fit_y, fit_e);
-        res[cname] = {{"gamma", gx}, {"lambda", y[0]}, {"lambda_err", e[0]}, {"tau_d_f", y[1]},
-                      {"tau_d_f_err", e[1]}, {"zbar", y[2]}, {"zbar_err", e[2]},
-                      {"tau_d_f_slope_gamma_ge_5", lf.slope}, {"tau_d_f_slope_err", lf.slope_err},
-                      {"tau_d_f_power_exponent", pf.slope}, {"tau_d_f_power_exponent_err", pf.slope_err},
-                      {"fit_chi2_per_dof", lf.dof > 0 ? lf.chi2 / lf.dof : NAN}};
-      }
-      o.figure(name, title, claim, {{"data.csv", t}}, pl, params_to_json(point(c, Law::Vdrc, N, 1e-4, 10, 1)),
-               hashes_of(used), wall_of(used), res);
-    };
-    {
-      std::vector<std::pair<Law, double>> curves;
-      for (Law law : {Law::Vdrc, Law::Crc})
-        for (double g : c.g_scales) curves.emplace_back(law, g);
-      vs_gamma(curves, "fig5_6_vs_gamma", "Figs. 5, 6 (+ Z̄): λ, τ_D f, Z̄ against Γ for each g, VDRC and CRC",
-               "claim 4");
-      std::vector<std::pair<Law, double>> bc;
-      for (double g : c.g_bizon) {
-        bc.emplace_back(Law::Vdrc, g);
-        bc.emplace_back(Law::Bizon, g);
-      }
-      vs_gamma(bc, "bizon_vs_vdrc", "Bizon law vs eq. 1 (VDRC): λ, τ_D f, Z̄ against Γ", "claim 7");
-    }
-
-    // ---- fig 7: λ_sim, λ_exp, λ_rand (and Z̄, τ_D f) against Γ at 1e-4 g, N = 10 and 30.
-    section = "fig 7";
-    {
-      Csv t, crc_table;
-      t.cols = {"n", "gamma"};
-      const char* keys[] = {"lambda", "zbar", "tau_d_f"};
-      for (const char* k : keys)
-        for (const char* kind : {"sim", "exp", "rand"})
-          for (const char* suf : {"", "_err"}) t.cols.push_back(fmt::format("{}_{}{}", k, kind, suf));
-      for (const char* k : {"exp_tail_mass", "exp_tail_share", "exp_above_grid_mass", "exp_below_grid_mass",
-                            "lambda_exp_refinement_change", "lambda_exp_propagated_err", "tc_elastic_fraction_sim",
-                            "contact_time_fraction_sim", "seeds"})
-        t.cols.push_back(k);
-      crc_table.cols = {"n", "gamma", "r", "lambda_c", "lambda_c_err", "zbar_c", "zbar_c_err", "tau_d_f_c",
-                        "tau_d_f_c_err", "tc_elastic_fraction", "seeds"};
-      std::vector<const json*> used;
-      std::vector<PlotDesc> pl;
-      json res = json::object();
-      for (int n : {N, N2}) {
-        std::vector<double> gx, ys[3][3], es[3][3];
-        for (double gm : c.gammas7) {
-          // CRC table at this Γ (mean over seeds at each node).
-          std::vector<std::vector<double>> per_seed_exp(3), per_seed_rand(3);
-          double tail_mass = 0, tail_share = 0, above = 0, below = 0, refine = 0, prop_err = 0;
-          int npdf = 0;
-          an::Table1D tab[3];
-          for (double r : c.crc_grid) {
-            auto v = seeds_of(Law::Crc, n, c.g_micro, gm, r);
-            used.insert(used.end(), v.begin(), v.end());
-            Stat st[3];
-            for (int k = 0; k < 3; ++k) st[k] = over(v, keys[k]);
-            const Stat tcf = over(v, "tc_elastic_fraction");
-            crc_table.rows.push_back({std::to_string(n), cell(gm), cell(r), cell(st[0].mean), cell(st[0].err),
-                                      cell(st[1].mean), cell(st[1].err), cell(st[2].mean), cell(st[2].err),
-                                      cell(tcf.mean), std::to_string(v.size())});
-            for (int k = 0; k < 3; ++k)
-              if (std::isfinite(st[k].mean)) {
-                tab[k].x.push_back(r);
-                tab[k].y.push_back(st[k].mean);
-                tab[k].yerr.push_back(std::isfinite(st[k].err) ? st[k].err : 0.0);
-              }
-          }
-          // Per seed: λ_exp from that seed's VDRC PDF and that seed's CRC runs; λ_rand from that
-          // seed's random run.
-          std::vector<const json*> sims;
-          for (auto s : c.seeds) {
-            const Params vp = point(c, Law::Vdrc, n, c.g_micro, gm, s);
-            const json* vd = get(vp);
-            if (!vd) continue;
-            sims.push_back(vd);
-            const HistView h = hist_view((*vd)["pdf"]["r"]);
-            std::vector<double> edges, dens = h.density;
-            for (int b = 0; b <= h.bins; ++b) edges.push_back(h.edge(b));
-            for (int k = 0; k < 3; ++k) {
-              an::Table1D ts;
-              for (double r : c.crc_grid) {
-                const json* cr = get(point(c, Law::Crc, n, c.g_micro, gm, s, r));
-                const double y = cr ? jnum((*cr)["result"], keys[k]) : NAN;
-                if (std::isfinite(y)) ts.x.push_back(r), ts.y.push_back(y);
-              }
-              if (ts.x.size() >= 2 && h.total > 0)
-                per_seed_exp[k].push_back(an::integrate_against_pdf(ts, edges, dens, 0.99).value);
-            }
-            if (auto rp = random_from(vd, vp))
-              if (const json* rr = get(*rp)) {
-                used.push_back(rr);
-                for (int k = 0; k < 3; ++k) per_seed_rand[k].push_back(jnum((*rr)["result"], keys[k]));
-              }
-            // Diagnostics of the seed-averaged λ_exp: tail, grid coverage, refinement, propagated error.
-            if (tab[0].x.size() >= 3 && h.total > 0) {
-              const auto e = an::integrate_against_pdf(tab[0], edges, dens, 0.99);
-              const auto ec = an::integrate_against_pdf(an::coarsened(tab[0]), edges, dens, 0.99);
-              tail_mass += e.tail_mass;
-              tail_share += e.value != 0 ? e.tail_contribution / e.value : 0;
-              above += e.above_mass;
-              below += e.below_mass;
-              refine += e.value - ec.value;
-              prop_err += e.error;
-              ++npdf;
-            }
-          }
-          used.insert(used.end(), sims.begin(), sims.end());
-          if (npdf) tail_mass /= npdf, tail_share /= npdf, above /= npdf, below /= npdf, refine /= npdf, prop_err /= npdf;
-          std::vector<std::string> row{std::to_string(n), cell(gm)};
-          for (int k = 0; k < 3; ++k) {
-            const Stat sim = over(sims, keys[k]);
-            const Stat ex = over_values(per_seed_exp[k]);
-            const Stat ra = over_values(per_seed_rand[k]);
-            for (const Stat* st : {&sim, &ex, &ra}) row.push_back(cell(st->mean)), row.push_back(cell(st->err));
-            ys[k][0].push_back(sim.mean), es[k][0].push_back(sim.err);
-            ys[k][1].push_back(ex.mean), es[k][1].push_back(ex.err);
-            ys[k][2].push_back(ra.mean), es[k][2].push_back(ra.err);
-          }
-          const Stat tcf = over(sims, "tc_elastic_fraction"), ctf = over(sims, "contact_time_fraction");
-          for (double x : {tail_mass, tail_share, above, below, refine, prop_err, tcf.mean, ctf.mean}) row.push_back(cell(npdf || std::isfinite(x) ? x : NAN));
-          row.push_back(std::to_string(sims.size()));
-          t.rows.push_back(row);
-          gx.push_back(gm);
-        }
-        json rn = json::object();
-        rn["gamma"] = gx;
-        for (int k = 0; k < 3; ++k) {
-          PlotDesc pd;
-          pd.title = fmt::format("Fig. 7: {}_sim, {}_exp, {}_rand against Γ, N = {}, 1e-4 g", keys[k], keys[k], keys[k], n);
-          pd.xlabel = "Γ";
-          pd.ylabel = keys[k];
-          pd.logx = true;
-          const char* kinds[] = {"sim", "exp", "rand"};
-          for (int q = 0; q < 3; ++q) {
-            pd.series.push_back(series(fmt::format("{}_{}", keys[k], kinds[q]), gx, ys[k][q], es[k][q], q == 0 ? "linemarkers" : "markers"));
-            rn[fmt::format("{}_{}", keys[k], kinds[q])] = ys[k][q];
-            rn[fmt::format("{}_{}_err", keys[k], kinds[q])] = es[k][q];
-          }
-          pl.push_back(pd);
-        }
-        res[fmt::format("n{}", n)] = rn;
-      }
-      o.figure("fig7_sim_exp_rand", "λ_sim, λ_exp (eq. 2), λ_rand (and Z̄, τ_D f) against Γ at 1e-4 g, N = 10 and 30",
-               "claim 5", {{"data.csv", t}, {"crc_table.csv", crc_table}}, pl,
-               params_to_json(point(c, Law::Vdrc, N, c.g_micro, 10, 1)), hashes_of(used), wall_of(used), res);
-    }
-
-    // ---- fig 8: spectra and ACF of the r sequence.
-    section = "fig 8";
-    {
-      std::vector<std::pair<std::string, const json*>> sp{{"vdrc_1e-4g", rec.count(h_spec_vdrc) ? &rec[h_spec_vdrc] : nullptr},
-                                                          {"vdrc_g", rec.count(h_spec_vdrc_g) ? &rec[h_spec_vdrc_g] : nullptr},
-                                                          {"crc_1e-4g", rec.count(h_spec_crc) ? &rec[h_spec_crc] : nullptr}};
-      if (spec_rand) {
-        const json* j = get(*spec_rand, kSpectrumTag);
-        sp.emplace_back("random_1e-4g", j);
-      }
-      Csv spec, acf, peaks;
-      spec.cols = {"curve", "freq_per_collision", "period_collisions", "psd"};
-      acf.cols = {"lag_collisions"};
-      peaks.cols = {"curve", "rank", "period_collisions", "period_cycles", "freq_per_collision", "prominence"};
-      std::vector<PlotDesc> pl(2);
-      pl[0].title = "Fig. 8: power spectrum of the r sequence, Γ = 10, N = 10";
-      pl[0].xlabel = "frequency (1/collisions)";
-      pl[0].ylabel = "PSD";
-      pl[0].logx = pl[0].logy = true;
-      pl[1].title = "Autocorrelation C(k) of the r sequence, Γ = 10, N = 10";
-      pl[1].xlabel = "k (collisions)";
-      pl[1].ylabel = "C(k)";
-      json res = json::object();
-      std::vector<const json*> used;
-      std::size_t maxlag = 0;
-      for (const auto& [name, j] : sp)
-        if (j) maxlag = std::max(maxlag, (*j)["spectrum"]["acf"].size());
-      std::vector<std::vector<double>> acfs;
-      for (const auto& [name, j] : sp) {
-        acf.cols.push_back("C_" + name);
-        std::vector<double> a;
-        if (!j || !j->contains("spectrum")) {
-          acfs.push_back(a);
-          continue;
-        }
-        used.push_back(j);
-        const json& s = (*j)["spectrum"];
-        std::vector<double> f = s["freq"], p = s["power"];
-        a = s["acf"].get<std::vector<double>>();
-        for (std::size_t i = 0; i < f.size(); ++i) spec.rows.push_back({name, cell(f[i]), cell(1 / f[i]), cell(p[i])});
-        int rank = 0;
-        for (const auto& pk : s["peaks"])
-          peaks.rows.push_back({name, std::to_string(++rank), cell(pk["period_collisions"]), cell(pk["period_cycles"]),
-                                cell(pk["freq"]), cell(pk["prominence"])});
-        pl[0].series.push_back(series(name, f, p, {}, "line"));
-        std::vector<double> lags;
-        const std::size_t shown = std::min<std::size_t>(a.size(), 400);
-        for (std::size_t k = 0; k < shown; ++k) lags.push_back(static_cast<double>(k));
-        pl[1].series.push_back(series(name, lags, std::vector<double>(a.begin(), a.begin() + shown), {}, "line"));
-        json top = s["peaks"].empty() ? json() : s["peaks"][0];
-        res[name] = {{"n", s["n"]}, {"collisions_per_cycle", s["collisions_per_cycle"]},
-                     {"peak_to_median", s["peak_to_median"]}, {"constant", s["constant"]}, {"top_peak", top},
-                     {"variance", s["variance"]}, {"low_freq_exponent", s["low_freq_exponent"]},
-                     {"low_freq_exponent_err", s["low_freq_exponent_err"]},
-                     {"integrated_correlation_collisions", s["integrated_correlation_collisions"]}};
-        acfs.push_back(a);
-      }
-      for (std::size_t k = 0; k < maxlag; ++k) {
-        std::vector<std::string> row{std::to_string(k)};
-        for (const auto& a : acfs) row.push_back(a.size() > k ? cell(a[k]) : "");
-        acf.rows.push_back(row);
-      }
-      o.figure("fig8_spectrum", "Power spectrum and autocorrelation of the sequence of r (VDRC, CRC, random)",
-               "claim 6", {{"spectrum.csv", spec}, {"acf.csv", acf}, {"peaks.csv", peaks}}, pl,
-               params_to_json(spec_params(Law::Vdrc, c.g_micro)), hashes_of(used), wall_of(used), res);
-    }
-
-    // ---- fig 9, beyond the paper: the (Γ, g) phase map (map.hpp), through the same cache.
-    section = "fig 9";
-    json map_results;
-    const SweepOutcome s3 = run_map_figure(o.dir / "fig9_map", so.out, quick, jobs, quiet, plotters.heatmap, map_results);
-    errors.insert(errors.end(), s3.errors.begin(), s3.errors.end());
-    if (s3.interrupted) {
-      std::fprintf(stderr, "microbed figures: interrupted; rerun the same command to resume\n");
-      return 130;
-    }
-    o.summary["fig9_map"] = map_results;
-
-    // ---- Top-level files.
-    section = "Top-level files.";
-    const double wall = std::chrono::duration<double>(clock::now() - t0).count();
-    io::write_atomic(o.dir / "plots.json", o.plots.dump(1) + "\n");
-    json summary;
-    summary["version"] = MICROBED_VERSION;
-    summary["statistics"] = o.common;
-    summary["wall_s"] = wall;
-    summary["runs"] = reg.points.size() + reg2.points.size() + s3.records.size();
-    summary["runs_computed"] = s1.computed + s2.computed + s3.computed;
-    summary["runs_reused"] = s1.reused + s2.reused + s3.reused;
-    summary["collisions_computed"] = s1.collisions + s2.collisions + s3.collisions;
-    summary["jobs"] = jobs > 0 ? jobs : static_cast<int>(std::thread::hardware_concurrency());
-    summary["errors"] = errors;
-    summary["pngs_written"] = static_cast<bool>(o.plot) && o.png_failures.empty();
-    summary["png_failures"] = o.png_failures;
-    summary["figures"] = o.summary;
-    io::write_atomic(o.dir / "summary.json", summary.dump(2) + "\n");
-    if (!quiet) {
-      std::fprintf(stderr, "figures: %zu runs (%zu computed, %zu cached) in %.1f s -> %s\n",
-                   reg.points.size() + reg2.points.size() + s3.records.size(), s1.computed + s2.computed + s3.computed,
-                   s1.reused + s2.reused + s3.reused, wall,
-                   o.dir.c_str());
-      if (!o.plot)
-        std::fprintf(stderr,
-                     "figures: PNG plots NOT produced (this executable has no renderer hook); plot data is in "
-                     "%s/plots.json and each figure's CSV\n",
-                     o.dir.c_str());
-      for (const auto& f : o.png_failures) std::fprintf(stderr, "figures: PNG failed: %s\n", f.c_str());
-    }
-    for (const auto& e : errors) std::fprintf(stderr, "microbed figures: run failed: %s\n", e.c_str());
-    return errors.empty() ? 0 : 1;
+      section = "Top-level files.";
+      write_summary(o, all, std::chrono::duration<double>(clock::now() - t0).count(), jobs, quiet);
+      return all.errors.empty() ? 0 : 1;
     } catch (const nlohmann::json::exception& e) {
       throw std::runtime_error(fmt::format("while building {}: {}", section, e.what()));
     }
