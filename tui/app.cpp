@@ -81,7 +81,87 @@ struct Curses {
   Curses& operator=(const Curses&) = delete;
 };
 
-int colour_pair(Color c) { return static_cast<int>(c); }  // pairs 1..7 = Red..White
+
+// w: the frame's data (single mode: one JSON + CSV pair; compare mode: one pair per law).
+void save_data(const Frame& f, const std::string& dir, const std::string& stem, ScreenState& ss) {
+  try {
+    if (f.cols.empty()) {
+      ss.message = "saved " + save_frame(f, dir, stem) + " (+ .csv)";
+    } else {
+      std::string names;
+      for (const ColumnFrame& c : f.cols) {
+        if (c.waiting) continue;
+        Frame one = f;
+        one.cols.clear();
+        one.snap = c.snap;
+        one.series = c.series;
+        one.trace = c.trace;
+        std::string law = c.label;
+        std::replace(law.begin(), law.end(), ':', '-');
+        save_frame(one, dir, stem + "-" + law);
+        names += (names.empty() ? "" : ", ") + law;
+      }
+      ss.message = "saved " + dir + "/" + stem + "-{" + names + "}.json (+ .csv)";
+    }
+    ss.message_is_error = false;
+  } catch (const std::exception& ex) {
+    ss.message = std::string("save failed: ") + ex.what();
+    ss.message_is_error = true;
+  }
+}
+
+#ifdef MICROBED_TUI_HAVE_RENDER
+// p: the column (compare mode: every law side by side) as a PNG, drawn on its own thread.
+std::future<std::string> start_png(const Frame& f, const std::string& path) {
+  std::vector<Snapshot> snaps;
+  std::vector<std::string> labels;
+  for (const ColumnFrame& c : f.cols)
+    if (!c.waiting) {
+      snaps.push_back(c.snap);
+      labels.push_back(c.label);
+    }
+  return std::async(std::launch::async, [snap = f.snap, snaps, labels, path] {
+    if (snaps.empty()) {
+      render::write_column_png(snap, path);
+    } else {
+      render::FrameOptions fo;
+      fo.width = 960 * static_cast<int>(snaps.size());
+      render::write_compare_png(snaps, labels, path, fo);
+    }
+    return path;
+  });
+}
+#endif
+
+// Colour pairs 1..7 when the terminal has colours and they are not switched off (NO_COLOR, --no-colour).
+ColourMode start_colours(bool forced_off) {
+  const char* no_color = std::getenv("NO_COLOR");
+  if (forced_off || (no_color && *no_color) || !has_colors()) return ColourMode::None;
+  start_color();
+  // The terminal's own background where it allows that, black otherwise.
+  const short bg = use_default_colors() == OK ? -1 : COLOR_BLACK;
+  const ColourMode mode = detect_colour_mode(true, COLORS, no_color, forced_off);
+  const short cols[] = {COLOR_RED, COLOR_GREEN, COLOR_YELLOW, COLOR_BLUE, COLOR_MAGENTA, COLOR_CYAN, COLOR_WHITE};
+  if (mode != ColourMode::None)
+    for (int k = 0; k < 7; ++k) init_pair(static_cast<short>(k + 1), cols[k], bg);
+  return mode;
+}
+
+// The composed screen onto the terminal.
+void blit(const Grid& g, const Style& st) {
+  for (int y = 0; y < g.rows(); ++y)
+    for (int x = 0; x < g.cols(); ++x) {
+      const Cell& c = g.at(y, x);
+      attr_t a = A_NORMAL;
+      if (st.colour && c.fg != Color::Default) a |= COLOR_PAIR(static_cast<int>(c.fg));  // pairs 1..7 = Red..White
+      if (c.bold) a |= A_BOLD;
+      if (c.reverse) a |= A_REVERSE;
+      attrset(a);
+      mvaddstr(y, x, c.ch.c_str());
+    }
+  attrset(A_NORMAL);
+  refresh();
+}
 
 }  // namespace
 
@@ -106,21 +186,10 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
   install_crash_signals();
   StopSignals::clear();
   const StopSignals stop_signals({SIGINT, SIGTERM, SIGHUP});
-  ColourMode mode = ColourMode::None;
   int rc = 0;
   {
     Curses curses;
-    const char* no_color = std::getenv("NO_COLOR");
-    if (!o.no_colour && !(no_color && *no_color) && has_colors()) {
-      start_color();
-      // The terminal's own background where it allows that, black otherwise.
-      const short bg = use_default_colors() == OK ? -1 : COLOR_BLACK;
-      mode = detect_colour_mode(true, COLORS, no_color, o.no_colour);
-      const short cols[] = {COLOR_RED, COLOR_GREEN, COLOR_YELLOW, COLOR_BLUE, COLOR_MAGENTA, COLOR_CYAN, COLOR_WHITE};
-      if (mode != ColourMode::None)
-        for (int k = 0; k < 7; ++k) init_pair(static_cast<short>(k + 1), cols[k], bg);
-    }
-    st.colour = mode != ColourMode::None;
+    st.colour = start_colours(o.no_colour) != ColourMode::None;
 
     sim.start();
     ScreenState ss;
@@ -163,32 +232,7 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
               ss.message_is_error = false;
               break;
             case UiAction::SaveData:
-              try {
-                const std::string stem = save_stem(++save_k);
-                if (f->cols.empty()) {
-                  const std::string path = save_frame(*f, o.out_dir, stem);
-                  ss.message = "saved " + path + " (+ .csv)";
-                } else {  // every law's data, one file pair per law
-                  std::string names;
-                  for (const ColumnFrame& c : f->cols) {
-                    if (c.waiting) continue;
-                    Frame one = *f;
-                    one.cols.clear();
-                    one.snap = c.snap;
-                    one.series = c.series;
-                    one.trace = c.trace;
-                    std::string law = c.label;
-                    std::replace(law.begin(), law.end(), ':', '-');
-                    save_frame(one, o.out_dir, stem + "-" + law);
-                    names += (names.empty() ? "" : ", ") + law;
-                  }
-                  ss.message = "saved " + o.out_dir + "/" + stem + "-{" + names + "}.json (+ .csv)";
-                }
-                ss.message_is_error = false;
-              } catch (const std::exception& ex) {
-                ss.message = std::string("save failed: ") + ex.what();
-                ss.message_is_error = true;
-              }
+              save_data(*f, o.out_dir, save_stem(++save_k), ss);
               break;
             case UiAction::SavePng:
 #ifdef MICROBED_TUI_HAVE_RENDER
@@ -196,23 +240,7 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
                 ss.message = "still writing the previous PNG";
               } else {
                 const std::string path = o.out_dir + "/" + save_stem(++save_k) + ".png";
-                std::vector<Snapshot> snaps;
-                std::vector<std::string> labels;
-                for (const ColumnFrame& c : f->cols)
-                  if (!c.waiting) {
-                    snaps.push_back(c.snap);
-                    labels.push_back(c.label);
-                  }
-                png_job = std::async(std::launch::async, [snap = f->snap, snaps, labels, path] {
-                  if (snaps.empty()) {
-                    render::write_column_png(snap, path);
-                  } else {  // every law side by side
-                    render::FrameOptions fo;
-                    fo.width = 960 * static_cast<int>(snaps.size());
-                    render::write_compare_png(snaps, labels, path, fo);
-                  }
-                  return path;
-                });
+                png_job = start_png(*f, path);
                 ss.message = "writing " + path + " ...";
               }
 #else
@@ -258,18 +286,7 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
       int rows = 0, cols = 0;
       getmaxyx(stdscr, rows, cols);
       const Grid g = compose_screen(*f, rows, cols, ss, st);
-      for (int y = 0; y < g.rows(); ++y)
-        for (int x = 0; x < g.cols(); ++x) {
-          const Cell& c = g.at(y, x);
-          attr_t a = A_NORMAL;
-          if (st.colour && c.fg != Color::Default) a |= COLOR_PAIR(colour_pair(c.fg));
-          if (c.bold) a |= A_BOLD;
-          if (c.reverse) a |= A_REVERSE;
-          attrset(a);
-          mvaddstr(y, x, c.ch.c_str());
-        }
-      attrset(A_NORMAL);
-      refresh();
+      blit(g, st);
       if (key_done) {
         ss.key_ms = std::chrono::duration<double, std::milli>(Clock::now() - key_t0).count();
         key_pending = false;

@@ -23,7 +23,9 @@ std::string name_of(Observable w, bool utf8) {
   if (w == Observable::Zbar) return utf8 ? "Z̄" : "Zbar";
   return utf8 ? "τ_D f" : "tauD*f";
 }
-std::string pm(bool utf8) { return utf8 ? "±" : "+-"; }
+std::string pm(bool utf8) {
+  return utf8 ? "±" : "+-";
+}
 std::string val_err(double v, double e, bool utf8) {
   if (!std::isfinite(v)) return "-";
   std::string s = fmt_num(v, 4);
@@ -31,17 +33,26 @@ std::string val_err(double v, double e, bool utf8) {
   return s;
 }
 // The running value of an observable of a column: the last series point (NaN before the first sample).
-double last_value(const ColumnFrame& c, Observable w) { return c.series.empty() ? kNaN : value_of(c.series.back(), w); }
-double last_error(const ColumnFrame& c, Observable w) { return c.series.empty() ? kNaN : error_of(c.series.back(), w); }
+double last_value(const ColumnFrame& c, Observable w) {
+  return c.series.empty() ? kNaN : value_of(c.series.back(), w);
+}
+double last_error(const ColumnFrame& c, Observable w) {
+  return c.series.empty() ? kNaN : error_of(c.series.back(), w);
+}
 }  // namespace
 
 Color law_colour(Law law) {
   switch (law) {
-    case Law::Crc: return Color::Blue;
-    case Law::Vdrc: return Color::Yellow;
-    case Law::Bizon: return Color::Green;
-    case Law::McNamaraFalcon: return Color::Magenta;
-    case Law::Random: return Color::Cyan;
+    case Law::Crc:
+      return Color::Blue;
+    case Law::Vdrc:
+      return Color::Yellow;
+    case Law::Bizon:
+      return Color::Green;
+    case Law::McNamaraFalcon:
+      return Color::Magenta;
+    case Law::Random:
+      return Color::Cyan;
   }
   return Color::Default;
 }
@@ -150,7 +161,8 @@ Grid draw_compare_table(const std::vector<ColumnFrame>& cols, int selected, int 
   return g;
 }
 
-Grid draw_series_overlay(const std::vector<ColumnFrame>& cols, Observable which, int h, int w, const Style& st) {
+Grid draw_series_overlay(const std::vector<ColumnFrame>& cols, Observable which, int h, int w,
+                         const Style& st) {
   Grid g(std::max(h, 0), std::max(w, 0));
   if (h < 1 || w < 12) return g;
   // Header: the name, then each law's current value in its colour.
@@ -158,7 +170,8 @@ Grid draw_series_overlay(const std::vector<ColumnFrame>& cols, Observable which,
   for (const ColumnFrame& c : cols) {
     if (c.waiting) continue;
     x += g.put(0, x, c.label + " " + val_err(last_value(c, which), last_error(c, which), st.utf8),
-               law_colour(c.snap.params.law)) + 2;
+               law_colour(c.snap.params.law)) +
+         2;
   }
   if (h < 3) return g;
   const int gutter = 8, ph = h - 1, pw = w - gutter;
@@ -188,8 +201,12 @@ Grid draw_series_overlay(const std::vector<ColumnFrame>& cols, Observable which,
   for (int r = 1; r < h; ++r) g.set(r, gutter - 1, st.utf8 ? "│" : "|");
   DotCanvas cv(ph, pw, st.utf8);
   const int W = cv.width_px(), H = cv.height_px();
-  auto py_of = [&](double y) { return H - 1 - static_cast<int>(std::lround((y - ymin) / (ymax - ymin) * (H - 1))); };
-  auto px_of = [&](double t) { return t1 > t0 ? static_cast<int>(std::lround((t - t0) / (t1 - t0) * (W - 1))) : W - 1; };
+  auto py_of = [&](double y) {
+    return H - 1 - static_cast<int>(std::lround((y - ymin) / (ymax - ymin) * (H - 1)));
+  };
+  auto px_of = [&](double t) {
+    return t1 > t0 ? static_cast<int>(std::lround((t - t0) / (t1 - t0) * (W - 1))) : W - 1;
+  };
   for (std::size_t i = 0; i < cols.size(); ++i) {
     const Color col = law_colour(cols[i].snap.params.law);
     int lpx = -1, lpy = 0;
@@ -220,7 +237,8 @@ Grid draw_histogram_overlay(const std::vector<const Histogram*>& hs, const std::
   if (h < 3 || w < 12 || !(hi > lo)) return g;
   // Legend on row 0, range on the last row, curves between.
   int x = 0;
-  for (std::size_t i = 0; i < hs.size(); ++i) x += g.put(0, x, (st.utf8 ? "━ " : "- ") + names[i], colours[i]) + 2;
+  for (std::size_t i = 0; i < hs.size(); ++i)
+    x += g.put(0, x, (st.utf8 ? "━ " : "- ") + names[i], colours[i]) + 2;
   g.put(h - 1, 0, fmt_num(lo));
   const std::string hs_ = fmt_num(hi);
   g.put(h - 1, w - display_width(hs_), hs_);
@@ -263,7 +281,8 @@ Grid draw_histogram_overlay(const std::vector<const Histogram*>& hs, const std::
       const int py = H - 1 - static_cast<int>(std::lround(d / peak * (H - 1)));
       // Join vertical jumps so a curve stays connected.
       if (lpy >= 0)
-        for (int y = std::min(lpy, py); y <= std::max(lpy, py); ++y) cv.dot(px, y, colours[i], static_cast<int>(i), '*');
+        for (int y = std::min(lpy, py); y <= std::max(lpy, py); ++y)
+          cv.dot(px, y, colours[i], static_cast<int>(i), '*');
       else
         cv.dot(px, py, colours[i], static_cast<int>(i), '*');
       lpy = py;
@@ -295,14 +314,17 @@ std::string compare_status_text(const Frame& f, bool utf8) {
     s += c.label + " " + (c.waiting ? std::string("waiting") : fmt_count(c.coll_per_s) + "/s");
   }
   s += sep;
-  if (!f.error.empty()) s += "ERROR";
-  else if (f.paused) s += "PAUSED";
+  if (!f.error.empty())
+    s += "ERROR";
+  else if (f.paused)
+    s += "PAUSED";
   else {
     s += "RUN ";
     s += f.speed > 0 ? fmt_num(f.speed) + " cyc/s" : std::string("max");
     if (f.lagging) s += " (lag)";
   }
-  if (f.recording) s += std::string(sep) + (utf8 ? "● REC " : "* REC ") + std::to_string(f.rec_frames) + " frames";
+  if (f.recording)
+    s += std::string(sep) + (utf8 ? "● REC " : "* REC ") + std::to_string(f.rec_frames) + " frames";
   return s;
 }
 
@@ -337,54 +359,51 @@ void message_line(Grid& g, const Frame& f, const ScreenState& s, const Style& st
   g.put(row, cols - rw, right, Color::Cyan);
 }
 
-}  // namespace
-
-Grid compose_compare_screen(const Frame& f, int rows, int cols, const ScreenState& s, const Style& st) {
+// Compact: one block per law, its numbers on the first line, a mini space-time strip below.
+void draw_compact(Grid& g, const CompareLayout& L, const Frame& f, const ScreenState& s, const Style& st) {
   const int k = static_cast<int>(f.cols.size());
-  const CompareLayout L = compare_layout(rows, cols, k);
-  if (L.too_small) return draw_too_small(L.rows, L.cols, L.need_rows, L.need_cols, st.utf8);
-  Grid g(L.rows, L.cols);
   const Params& p = f.snap.params;
-  {
-    std::string t(1, ' ');
-    t.append(compare_status_text(f, st.utf8));
-    g.put(0, 0, t, Color::Default, true);
-    for (int c = 0; c < L.cols; ++c) g.at(0, c).reverse = true;
-  }
-  const double top = shared_top(f, s);
-  if (L.compact) {
-    // One block per law: its numbers on the first line, a mini space-time strip below.
-    double trace_top = p.a0_m();
-    for (const ColumnFrame& c : f.cols)
-      for (const TraceSample& ts : c.trace)
-        for (double z : ts.z) trace_top = std::max(trace_top, z);
-    const HeightMap hm = height_map(p, s.scale == HeightScale::Log ? HeightScale::Log : HeightScale::Fixed, trace_top);
-    for (int i = 0; i < k; ++i) {
-      const ColumnFrame& c = f.cols[static_cast<std::size_t>(i)];
-      const Rect& r = L.block[static_cast<std::size_t>(i)];
-      const Color lc = law_colour(c.snap.params.law);
-      int x = g.put(r.y, 0, (i == f.selected ? (st.utf8 ? "▶" : ">") : " ") + c.label, lc, true) + 1;
-      if (c.waiting) {
-        g.put(r.y, x + 1, c.note);
-        continue;
-      }
-      std::string nums;
-      for (Observable o : kPlottedObservables)
-        nums += "  " + name_of(o, st.utf8) + " " + val_err(last_value(c, o), last_error(c, o), st.utf8);
-      if (i > 0) {
-        const Ratio q = ratio_of(last_value(c, Observable::Lambda), last_error(c, Observable::Lambda),
-                                 last_value(f.cols.front(), Observable::Lambda), last_error(f.cols.front(), Observable::Lambda));
-        nums += "  " + name_of(Observable::Lambda, st.utf8) + "/" + f.cols.front().label + " " + val_err(q.value, q.err, st.utf8);
-      }
-      g.put(r.y, x, nums);
-      if (r.h > 1) g.blit(r.y + 1, 0, draw_spacetime(c.trace, hm, r.h - 1, r.w, st, lc));
+  (void)k, (void)p, (void)s;
+  // One block per law: its numbers on the first line, a mini space-time strip below.
+  double trace_top = p.a0_m();
+  for (const ColumnFrame& c : f.cols)
+    for (const TraceSample& ts : c.trace)
+      for (double z : ts.z) trace_top = std::max(trace_top, z);
+  const HeightMap hm =
+      height_map(p, s.scale == HeightScale::Log ? HeightScale::Log : HeightScale::Fixed, trace_top);
+  for (int i = 0; i < k; ++i) {
+    const ColumnFrame& c = f.cols[static_cast<std::size_t>(i)];
+    const Rect& r = L.block[static_cast<std::size_t>(i)];
+    const Color lc = law_colour(c.snap.params.law);
+    int x = g.put(r.y, 0, (i == f.selected ? (st.utf8 ? "▶" : ">") : " ") + c.label, lc, true) + 1;
+    if (c.waiting) {
+      g.put(r.y, x + 1, c.note);
+      continue;
     }
-    message_line(g, f, s, st, L.rows - 1, L.cols, "compact layout (full needs " + std::to_string(kCompareFullCols) +
-                                                       (st.utf8 ? "×" : "x") + std::to_string(compare_full_rows(k)) + "): ");
-    if (s.help) g.blit(L.help.y, L.help.x, draw_help(L.help.h, L.help.w, st));
-    return g;
+    std::string nums;
+    for (Observable o : kPlottedObservables)
+      nums += "  " + name_of(o, st.utf8) + " " + val_err(last_value(c, o), last_error(c, o), st.utf8);
+    if (i > 0) {
+      const Ratio q = ratio_of(last_value(c, Observable::Lambda), last_error(c, Observable::Lambda),
+                               last_value(f.cols.front(), Observable::Lambda),
+                               last_error(f.cols.front(), Observable::Lambda));
+      nums += "  " + name_of(Observable::Lambda, st.utf8) + "/" + f.cols.front().label + " " +
+              val_err(q.value, q.err, st.utf8);
+    }
+    g.put(r.y, x, nums);
+    if (r.h > 1) g.blit(r.y + 1, 0, draw_spacetime(c.trace, hm, r.h - 1, r.w, st, lc));
   }
+  message_line(g, f, s, st, L.rows - 1, L.cols,
+               "compact layout (full needs " + std::to_string(kCompareFullCols) + (st.utf8 ? "×" : "x") +
+                   std::to_string(compare_full_rows(k)) + "): ");
+}
 
+// Full: the column panels, one height scale for all.
+void draw_columns(Grid& g, const CompareLayout& L, const Frame& f, const ScreenState& s, const Style& st) {
+  const int k = static_cast<int>(f.cols.size());
+  const Params& p = f.snap.params;
+  (void)k, (void)p, (void)s;
+  const double top = shared_top(f, s);
   // Column panels, one height scale for all.
   const HeightMap hm = height_map(p, s.scale, top);
   for (int i = 0; i < k; ++i) {
@@ -400,6 +419,12 @@ Grid compose_compare_screen(const Frame& f, int rows, int cols, const ScreenStat
     }
     g.blit(r.y + 1, r.x + 1, draw_column(c.snap, hm, r.h - 2, r.w - 2, st));
   }
+}
+
+void draw_strips(Grid& g, const CompareLayout& L, const Frame& f, const ScreenState& s, const Style& st) {
+  const int k = static_cast<int>(f.cols.size());
+  const Params& p = f.snap.params;
+  (void)k, (void)p, (void)s;
   // Space-time strips, stacked, one height range.
   {
     const Rect& r = L.spacetime;
@@ -407,14 +432,17 @@ Grid compose_compare_screen(const Frame& f, int rows, int cols, const ScreenStat
     double ttop = p.a0_m();
     double span = 0;
     for (const ColumnFrame& c : f.cols) {
-      const std::size_t n = c.trace.size(), k0 = n > static_cast<std::size_t>(px) ? n - static_cast<std::size_t>(px) : 0;
+      const std::size_t n = c.trace.size(),
+                        k0 = n > static_cast<std::size_t>(px) ? n - static_cast<std::size_t>(px) : 0;
       for (std::size_t j = k0; j < n; ++j)
         for (double z : c.trace[j].z) ttop = std::max(ttop, z);
       if (n > k0) span = std::max(span, c.trace.back().t_cycles - c.trace[k0].t_cycles);
     }
-    const HeightMap sm = height_map(p, s.scale == HeightScale::Log ? HeightScale::Log : HeightScale::Fixed, ttop);
+    const HeightMap sm =
+        height_map(p, s.scale == HeightScale::Log ? HeightScale::Log : HeightScale::Fixed, ttop);
     char title[96];
-    std::snprintf(title, sizeof title, "space-time per law: heights 0..%.0f d, last %.1f cycles", sm.hi / kD, span);
+    std::snprintf(title, sizeof title, "space-time per law: heights 0..%.0f d, last %.1f cycles", sm.hi / kD,
+                  span);
     draw_box(g, r.y, r.x, r.h, r.w, title, st.utf8);
     const int inner = r.h - 2, each = inner / k;
     for (int i = 0; i < k; ++i) {
@@ -425,6 +453,12 @@ Grid compose_compare_screen(const Frame& f, int rows, int cols, const ScreenStat
       g.put(y, r.x + 1, c.label, lc, true);
     }
   }
+}
+
+void draw_table(Grid& g, const CompareLayout& L, const Frame& f, const ScreenState& s, const Style& st) {
+  const int k = static_cast<int>(f.cols.size());
+  const Params& p = f.snap.params;
+  (void)k, (void)p, (void)s;
   {
     const Rect& r = L.table;
     char title[96];
@@ -433,6 +467,12 @@ Grid compose_compare_screen(const Frame& f, int rows, int cols, const ScreenStat
     draw_box(g, r.y, r.x, r.h, r.w, title, st.utf8);
     g.blit(r.y + 1, r.x + 1, draw_compare_table(f.cols, f.selected, r.h - 2, r.w - 2, st));
   }
+}
+
+void draw_plots(Grid& g, const CompareLayout& L, const Frame& f, const ScreenState& s, const Style& st) {
+  const int k = static_cast<int>(f.cols.size());
+  const Params& p = f.snap.params;
+  (void)k, (void)p, (void)s;
   {
     const Rect& r = L.plot;
     draw_box(g, r.y, r.x, r.h, r.w, "running values, overlaid", st.utf8);
@@ -446,6 +486,12 @@ Grid compose_compare_screen(const Frame& f, int rows, int cols, const ScreenStat
       g.blit(r.y + 1, r.x + 1, draw_series_overlay(f.cols, Observable::Lambda, ih, iw, st));
     }
   }
+}
+
+void draw_pdfs(Grid& g, const CompareLayout& L, const Frame& f, const ScreenState& s, const Style& st) {
+  const int k = static_cast<int>(f.cols.size());
+  const Params& p = f.snap.params;
+  (void)k, (void)p, (void)s;
   {
     std::vector<const Histogram*> hv, hr;
     std::vector<Color> colours;
@@ -475,7 +521,30 @@ Grid compose_compare_screen(const Frame& f, int rows, int cols, const ScreenStat
     draw_box(g, b.y, b.x, b.h, b.w, "PDF of r", st.utf8);
     g.blit(b.y + 1, b.x + 1, draw_histogram_overlay(hr, colours, names, b.h - 2, b.w - 2, st, rlo, rhi));
   }
-  message_line(g, f, s, st, L.rows - 1, L.cols, "");
+}
+
+}  // namespace
+
+Grid compose_compare_screen(const Frame& f, int rows, int cols, const ScreenState& s, const Style& st) {
+  const int k = static_cast<int>(f.cols.size());
+  const CompareLayout L = compare_layout(rows, cols, k);
+  if (L.too_small) return draw_too_small(L.rows, L.cols, L.need_rows, L.need_cols, st.utf8);
+  Grid g(L.rows, L.cols);
+  {
+    std::string t(1, ' ');
+    t.append(compare_status_text(f, st.utf8));
+    g.put(0, 0, t, Color::Default, true);
+    for (int c = 0; c < L.cols; ++c) g.at(0, c).reverse = true;
+  }
+  if (L.compact) {
+    draw_compact(g, L, f, s, st);
+    message_line(g, f, s, st, L.rows - 1, L.cols,
+                 "compact layout (full needs " + std::to_string(kCompareFullCols) + (st.utf8 ? "×" : "x") +
+                     std::to_string(compare_full_rows(k)) + "): ");
+  } else {
+    for (auto draw : {draw_columns, draw_strips, draw_table, draw_plots, draw_pdfs}) draw(g, L, f, s, st);
+    message_line(g, f, s, st, L.rows - 1, L.cols, "");
+  }
   if (s.help) g.blit(L.help.y, L.help.x, draw_help(L.help.h, L.help.w, st));
   return g;
 }

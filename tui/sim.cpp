@@ -314,6 +314,108 @@ bool Simulator::take_record_frame() {
   return true;
 }
 
+// One event of the selected column; in compare mode the others are taken on to its time.
+void Simulator::step_event() {
+  paused_ = true;
+  run_until_ = -1;
+  if (!error_.empty()) return;
+  try {
+    Col& sel = cols_[static_cast<std::size_t>(selected_)].s ? cols_[static_cast<std::size_t>(selected_)] : cols_.front();
+    sel.s->step_event();
+    if (compare()) advance_all(sel.s->engine().time_cycles());
+  } catch (const std::exception& ex) {
+    error_ = ex.what();
+  }
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "one event: t=%.6f cyc", clock().engine().time_cycles());
+  say(buf);
+}
+
+void Simulator::set_speed(double speed) {
+  speed_ = speed;
+  anchor_sim_ = clock().engine().time_cycles();
+  anchor_wall_ = Clock::now();
+  lagging_ = false;
+  say(speed_ > 0 ? "speed -> " + fmt_num(speed_) + " cycles per second" : std::string("speed -> as fast as possible"));
+}
+
+void Simulator::select(int dir) {
+  if (!compare()) {
+    say("Tab selects a column in compare mode (explore --compare LAWS)");
+    return;
+  }
+  const int k = static_cast<int>(cols_.size());
+  selected_ = ((selected_ + dir) % k + k) % k;
+  say("selected column " + std::to_string(selected_ + 1) + ": " + cols_[static_cast<std::size_t>(selected_)].entry.name() +
+      " (l/L change its law)");
+}
+
+// ε (r_c for crc) by `delta`; in compare mode every column's r_c and ε together.
+void Simulator::change_restitution(std::vector<Params>& ps, double delta) {
+  const Params& p = ps.front();
+  auto step = [&](double v, double lo) { return std::clamp(std::round((v + delta) * 1000) / 1000, lo, 1.0); };
+  char buf[96];
+  if (compare()) {
+    const double rc = step(p.r_c, 0.0), eps = step(p.eps, 0.01);
+    for (Params& q : ps) {
+      q.r_c = rc;
+      q.eps = eps;
+    }
+    std::snprintf(buf, sizeof buf, "r_c -> %.3f, eps -> %.3f", rc, eps);
+  } else if (p.law == Law::Crc) {
+    ps.front().r_c = step(p.r_c, 0.0);
+    std::snprintf(buf, sizeof buf, "r_c -> %.3f", ps.front().r_c);
+  } else {
+    ps.front().eps = step(p.eps, 0.01);
+    std::snprintf(buf, sizeof buf, "eps -> %.3f", ps.front().eps);
+  }
+  change(ps, buf, false);
+}
+
+// The selected column's law, one step in `dir`; in compare mode the laws stay distinct. Law random draws
+// from that column's r histogram (skipped while it is empty).
+void Simulator::change_law(std::vector<Params>& ps, int dir) {
+  const std::size_t k = static_cast<std::size_t>(selected_);
+  Col& col = cols_[k];
+  Params& q = ps[k];
+  auto used = [&](Law l) {
+    for (std::size_t i = 0; i < cols_.size(); ++i)
+      if (i != k && cols_[i].entry.law == l) return true;
+    return false;
+  };
+  const Histogram* rh = col.s ? &col.s->measurement().r_all : nullptr;
+  std::string skipped;
+  const Law from = q.law;
+  Law l = from;
+  for (std::size_t tries = 0; tries < std::size(kAllLaws); ++tries) {
+    l = next_law(l, dir);
+    if (used(l)) continue;
+    if (l == Law::Random && !(rh && set_random_pdf(*rh, q))) {
+      skipped = "law random skipped (no r histogram yet); ";
+      continue;
+    }
+    break;
+  }
+  if (l == from || used(l)) {
+    say("no other law free for this column");
+    return;
+  }
+  q.law = l;
+  std::string what = skipped + "law -> " + std::string(law_name(l));
+  if (l == Law::Random) what += " (P(r) from the current r histogram)";
+  if (!col.s) {  // random:auto waiting: becomes an ordinary column of law l from the shared initial state
+    SessionOptions so;
+    so.warm_up = false;
+    col.s = std::make_unique<Session>(q, so);
+    col.s->begin_measurement();
+    col.s->advance_to(clock().engine().time_cycles());
+    col.s->on_sample = [this, &col](const Session&) { record_sample(col); };
+  }
+  col.entry = CompareEntry{l, false};
+  if (compare()) what = col.entry.name() + " column: " + what;
+  change(ps, what, false);
+}
+
 void Simulator::apply(const Command& c) {
   std::vector<Params> ps = all_params();
   auto each = [&](auto&& f) {
@@ -330,20 +432,7 @@ void Simulator::apply(const Command& c) {
       say(paused_ ? "paused" : "running");
       break;
     case Cmd::StepEvent:
-      paused_ = true;
-      run_until_ = -1;
-      if (error_.empty()) {
-        try {
-          // Compare mode: one event of the selected column, the others on to its time.
-          Col& sel = cols_[static_cast<std::size_t>(selected_)].s ? cols_[static_cast<std::size_t>(selected_)] : cols_.front();
-          sel.s->step_event();
-          if (compare()) advance_all(sel.s->engine().time_cycles());
-        } catch (const std::exception& ex) {
-          error_ = ex.what();
-        }
-        std::snprintf(buf, sizeof buf, "one event: t=%.6f cyc", clock().engine().time_cycles());
-        say(buf);
-      }
+      step_event();
       break;
     case Cmd::StepCycle:
       paused_ = true;
@@ -364,50 +453,9 @@ void Simulator::apply(const Command& c) {
       change(ps, "g -> " + g_label(g) + " g0", false);
       break;
     }
-    case Cmd::Law: {
-      // The selected column's law; in compare mode the laws stay distinct.
-      const std::size_t k = static_cast<std::size_t>(selected_);
-      Col& col = cols_[k];
-      Params& q = ps[k];
-      const int dir = c.value >= 0 ? 1 : -1;
-      auto used = [&](Law l) {
-        for (std::size_t i = 0; i < cols_.size(); ++i)
-          if (i != k && cols_[i].entry.law == l) return true;
-        return false;
-      };
-      const Histogram* rh = col.s ? &col.s->measurement().r_all : nullptr;
-      std::string skipped;
-      const Law from = q.law;
-      Law l = from;
-      for (std::size_t tries = 0; tries < std::size(kAllLaws); ++tries) {
-        l = next_law(l, dir);
-        if (used(l)) continue;
-        if (l == Law::Random && !(rh && set_random_pdf(*rh, q))) {
-          skipped = "law random skipped (no r histogram yet); ";
-          continue;
-        }
-        break;
-      }
-      if (l == from || used(l)) {
-        say("no other law free for this column");
-        break;
-      }
-      q.law = l;
-      std::string what = skipped + "law -> " + std::string(law_name(l));
-      if (l == Law::Random) what += " (P(r) from the current r histogram)";
-      if (!col.s) {  // random:auto waiting: becomes an ordinary column of law l from the shared initial state
-        SessionOptions so;
-        so.warm_up = false;
-        col.s = std::make_unique<Session>(q, so);
-        col.s->begin_measurement();
-        col.s->advance_to(clock().engine().time_cycles());
-        col.s->on_sample = [this, &col](const Session&) { record_sample(col); };
-      }
-      col.entry = CompareEntry{l, false};
-      if (compare()) what = col.entry.name() + " column: " + what;
-      change(ps, what, false);
+    case Cmd::Law:
+      change_law(ps, c.value >= 0 ? 1 : -1);
       break;
-    }
     case Cmd::N: {
       const int n = std::max(1, p.n + static_cast<int>(c.value));
       each([&](Params& q) { q.n = n; });
@@ -415,22 +463,7 @@ void Simulator::apply(const Command& c) {
       break;
     }
     case Cmd::Restitution:
-      if (compare()) {  // every column's: r_c and ε together
-        const double rc = std::clamp(std::round((p.r_c + c.value) * 1000) / 1000, 0.0, 1.0);
-        const double eps = std::clamp(std::round((p.eps + c.value) * 1000) / 1000, 0.01, 1.0);
-        each([&](Params& q) {
-          q.r_c = rc;
-          q.eps = eps;
-        });
-        std::snprintf(buf, sizeof buf, "r_c -> %.3f, eps -> %.3f", rc, eps);
-      } else if (p.law == Law::Crc) {
-        ps.front().r_c = std::clamp(std::round((p.r_c + c.value) * 1000) / 1000, 0.0, 1.0);
-        std::snprintf(buf, sizeof buf, "r_c -> %.3f", ps.front().r_c);
-      } else {
-        ps.front().eps = std::clamp(std::round((p.eps + c.value) * 1000) / 1000, 0.01, 1.0);
-        std::snprintf(buf, sizeof buf, "eps -> %.3f", ps.front().eps);
-      }
-      change(ps, buf, false);
+      change_restitution(ps, c.value);
       break;
     case Cmd::Tc: {
       // From the t_c in force (scaled by default), fixed in seconds from then on.
@@ -440,18 +473,10 @@ void Simulator::apply(const Command& c) {
       break;
     }
     case Cmd::Speed:
-      speed_ = next_speed(speed_, c.value >= 0 ? 1 : -1);
-      anchor_sim_ = clock().engine().time_cycles();
-      anchor_wall_ = Clock::now();
-      lagging_ = false;
-      say(speed_ > 0 ? "speed -> " + fmt_num(speed_) + " cycles per second" : std::string("speed -> as fast as possible"));
+      set_speed(next_speed(speed_, c.value >= 0 ? 1 : -1));
       break;
     case Cmd::FlatOut:
-      speed_ = speed_ > 0 ? 0.0 : opt_.speed > 0 ? opt_.speed : 5.0;
-      anchor_sim_ = clock().engine().time_cycles();
-      anchor_wall_ = Clock::now();
-      lagging_ = false;
-      say(speed_ > 0 ? "speed -> " + fmt_num(speed_) + " cycles per second" : std::string("speed -> as fast as possible"));
+      set_speed(speed_ > 0 ? 0.0 : opt_.speed > 0 ? opt_.speed : 5.0);
       break;
     case Cmd::ResetStats:
       reset_stats("reset");
@@ -463,14 +488,7 @@ void Simulator::apply(const Command& c) {
       break;
     }
     case Cmd::Select:
-      if (compare()) {
-        const int k = static_cast<int>(cols_.size());
-        selected_ = ((selected_ + (c.value >= 0 ? 1 : -1)) % k + k) % k;
-        say("selected column " + std::to_string(selected_ + 1) + ": " + cols_[static_cast<std::size_t>(selected_)].entry.name() +
-            " (l/L change its law)");
-      } else {
-        say("Tab selects a column in compare mode (explore --compare LAWS)");
-      }
+      select(c.value >= 0 ? 1 : -1);
       break;
     case Cmd::Record:
       toggle_record();

@@ -100,6 +100,11 @@ class Simulator {
   void loop();
   bool iterate(Clock::time_point now);  // one round; returns false when asked to quit
   void apply(const Command& c);
+  void step_event();
+  void set_speed(double speed);
+  void select(int dir);
+  void change_restitution(std::vector<Params>& ps, double delta);
+  void change_law(std::vector<Params>& ps, int dir);
   void change(std::vector<Params> np, const std::string& what, bool restart_column);
   void reset_stats(const std::string& why);
   void record_sample(Col& c);
