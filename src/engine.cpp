@@ -107,6 +107,7 @@ void Engine::reconfigure(const Params& p) {
   lasting_rate_ = p.lasting_rate;
   lasting_off_rate_ = p.lasting_off_rate;
   lasting_on_ = false;
+  low_windows_ = 0;
   rest_tc_ = p.resting == Resting::Tc;
   fast_trig_ = p.fast_math;
   law_ = RestitutionLaw(p);
@@ -442,7 +443,14 @@ void Engine::lasting_window(double t) {
   if (!(span >= period_)) return;
   const double rate = static_cast<double>(c_.collisions - win_c0_) * period_ / (span * p_.n);
   if (lasting_on_) c_.lasting_time_s += span;
-  lasting_on_ = lasting_on_ ? rate > lasting_off_rate_ : rate > lasting_rate_;
+  // Off again only when no rod rests on the base and the rate has stayed low for kLastingOffWindows windows in
+  // a row: a resting stack is itself a lasting contact, and a column that rests or flies between bursts would
+  // otherwise meet each burst in pure TC (docs/MODEL.md).
+  low_windows_ = rate > lasting_off_rate_ || n_rest_ > 0 ? 0 : low_windows_ + 1;
+  const bool on = lasting_on_ ? low_windows_ < kLastingOffWindows : rate > lasting_rate_;
+  c_.lasting_on += on && !lasting_on_;
+  c_.lasting_off += !on && lasting_on_;
+  lasting_on_ = on;
   win_t0_ = t;
   win_c0_ = c_.collisions;
 }

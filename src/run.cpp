@@ -82,6 +82,8 @@ nlohmann::json RunResult::to_json() const {
   j["contact_time_fraction"] = num(contact_time_fraction);
   j["guard_dissipation_fraction"] = num(guard_dissipation_fraction);
   j["lasting_engaged_fraction"] = num(lasting_engaged_fraction);
+  j["lasting_switched_on"] = lasting_switched_on;
+  j["lasting_switched_off"] = lasting_switched_off;
   j["dissipation_merge"] = num(d_merge);
   j["dissipation_rest"] = num(d_rest);
   j["dissipation_stack"] = num(d_stack);

@@ -237,6 +237,8 @@ RunResult Session::result(double wall_s) const {
   res.collisions_per_s = wall_s > 0 ? (warm_done_ + c.collisions) / wall_s : 0;
   res.worst_ledger_error = e.worst_ledger_error();
   res.lasting_engaged_fraction = o.lasting_engaged_fraction;
+  res.lasting_switched_on = c.lasting_on;
+  res.lasting_switched_off = c.lasting_off;
   res.d_merge = c.d_merge;
   res.d_rest = c.d_rest;
   res.d_stack = c.d_stack;

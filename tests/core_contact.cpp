@@ -344,6 +344,7 @@ TEST_CASE("the hard regime engages the lasting treatment and says how much of th
   const RunResult r = run_protocol(p);
   CHECK(r.merges > 0);
   CHECK(r.lasting_engaged_fraction > 0.5);
+  CHECK(r.lasting_switched_on >= 1);
   CHECK(r.guard_dissipation_fraction > 0.01);
   CHECK(r.guard_dissipation_fraction <= 1.0);
   CHECK(r.d_merge + r.d_rest + r.d_stack == doctest::Approx(r.guard_dissipation_fraction * r.power_diss *
@@ -353,3 +354,17 @@ TEST_CASE("the hard regime engages the lasting treatment and says how much of th
   CHECK(warned);
 }
 
+
+TEST_CASE("the hard regime: once engaged, the treatment stays on through the column's lulls" *
+          doctest::skip(kStatisticsSkipped)) {
+  // The whole protocol of the preset (200 cycles). The treatment switches off only when no rod rests on the base
+  // and the rate has stayed below the off rate for several windows: before that rule it switched off in every
+  // lull (6 times in these 200 cycles) and met each following burst in pure TC, ~8e6 collisions per cycle for a
+  // cycle or more (113 million collisions in all instead of 22 million).
+  const RunResult r = run_protocol(scenario::hard_regime());
+  MESSAGE("switched on " << r.lasting_switched_on << ", off " << r.lasting_switched_off << "; " << r.collisions
+                         << " collisions; engaged " << r.lasting_engaged_fraction);
+  CHECK(r.lasting_switched_off == 0);
+  CHECK(r.lasting_engaged_fraction > 0.95);
+  CHECK(r.collisions < 50000000);
+}

@@ -72,6 +72,8 @@ struct Counters {
   double d_stack = 0;                // bounces on the resting stack (part of d_plate)
   double rest_time_rods = 0;         // ∫ n_rest dt, rod·s (committed part)
   double lasting_time_s = 0;         // time with contact model lasting engaged (the windows it was on in), s
+  std::uint64_t lasting_on = 0;      // times contact model lasting switched on
+  std::uint64_t lasting_off = 0;     // ... and off
 };
 
 class ValidationError : public std::runtime_error {
@@ -272,6 +274,8 @@ class Engine {
   bool lasting_on_ = false;
   double win_t0_ = 0;             // start of the rate window, s since epoch
   std::uint64_t win_c0_ = 0;      // collisions at its start
+  int low_windows_ = 0;           // consecutive windows below the off rate with no rod resting
+  static constexpr int kLastingOffWindows = 3;
   void lasting_window(double t);  // close the window if a cycle has passed; switch lasting on or off
   bool rest_tc_ = true;      // resting rule tc (else: only the round-off floor)
   bool fast_trig_ = true;    // fastmath::sincos for the plate (else libm)

@@ -29,6 +29,7 @@ struct RunResult {
   double guard_dissipation_fraction = 0, d_merge = 0, d_rest = 0, d_stack = 0;
   // Share of the measurement during which contact model lasting was engaged (0: pure TC throughout).
   double lasting_engaged_fraction = 0;
+  std::uint64_t lasting_switched_on = 0, lasting_switched_off = 0;  // times it switched on / off (measurement)
   double sim_time_s = 0, wall_s = 0, collisions_per_s = 0;
   double worst_ledger_error = 0;
   // Length of the batches behind the error bars (cycles), and the factor by which those error bars are
