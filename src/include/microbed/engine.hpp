@@ -151,6 +151,11 @@ class Engine {
   void check_invariants() const;
   // Largest relative energy-ledger error seen by the validating mode.
   double worst_ledger_error() const { return worst_ledger_; }
+  // Checkpoints (checkpoint.cpp, outside the event loop): everything that changes as the column runs, to
+  // the last bit; load_state() into an Engine built from the same parameters restores it exactly (the
+  // derived constants and the law's tables are the constructor's). The observer is not part of it.
+  void save_state(ckpt::Writer& w) const;
+  void load_state(ckpt::Reader& r);
 
 #ifdef MICROBED_FAULT_INJECTION
   // Arm one fault: it corrupts the first event at which it applies, from the `at`-th event after this

@@ -1,6 +1,7 @@
 #pragma once
 // Restitution laws r(v), v = |relative normal speed| at impact (docs/PHYSICS.md §2), and the
 // deterministic RNG used by the random law and the initial state.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -17,6 +18,11 @@ class Rng {
   void reseed(std::uint64_t seed);
   std::uint64_t next();
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0,1)
+  // The generator's whole state (checkpoints).
+  std::array<std::uint64_t, 4> state() const { return {s_[0], s_[1], s_[2], s_[3]}; }
+  void set_state(const std::array<std::uint64_t, 4>& s) {
+    for (int i = 0; i < 4; ++i) s_[i] = s[i];
+  }
 
  private:
   std::uint64_t s_[4];

@@ -46,6 +46,8 @@ class BatchMean {
   // The completed batches (their means) and their common size; a partial last batch is not included.
   const std::vector<double>& batches() const { return batches_; }
   std::uint64_t batch_size() const { return batch_size_; }
+  void save(ckpt::Writer& w) const;  // checkpoints (checkpoint.cpp)
+  void load(ckpt::Reader& r);
 
  private:
   static constexpr int kBatches = 32;
@@ -138,6 +140,11 @@ class Measurement : public CollisionObserver {
   }
   // Fraction of the velocity samples outside the PDF's range (the extremes seen are v_min, v_max, m/s).
   double v_out_of_range_fraction() const;
+  bool keeps_sequence() const { return keep_sequence_; }
+  bool keeps_series() const { return keep_series_; }
+  // Checkpoints (checkpoint.cpp): every accumulator, the kept r sequence and series, the open interval.
+  void save_state(ckpt::Writer& w) const;
+  void load_state(ckpt::Reader& r);
 
   Histogram r_all, r_pair, r_plate, v_hist;
   std::vector<double> r_sequence;   // r in collision order (when kept)

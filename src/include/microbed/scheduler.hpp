@@ -41,6 +41,11 @@
 
 namespace microbed {
 
+namespace ckpt {
+class Writer;
+class Reader;
+}  // namespace ckpt
+
 class Scheduler {
  public:
   static constexpr double kNever = std::numeric_limits<double>::infinity();
@@ -166,6 +171,10 @@ class Scheduler {
     if (rest_min_ != kNever) rest_min_ -= dt;
     dirty_ = true;  // a shift can make two keys equal: the lowest slot of the minimum may change
   }
+  // Checkpoints (checkpoint.cpp): every array as it is, with the cached minimum; load() resizes to the
+  // stored slot count and structure first. The prefetch hint is the owner's to set again.
+  void save(ckpt::Writer& w) const;
+  void load(ckpt::Reader& r);
 
  private:
   // Minimum of a block and the first position holding a value, without branches on the data (the

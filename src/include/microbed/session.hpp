@@ -62,6 +62,7 @@ class Session {
   Session& operator=(const Session&) = delete;
 
   const Params& params() const { return e_->params(); }
+  const SessionOptions& options() const { return opt_; }
   const Engine& engine() const { return *e_; }
   const Measurement& measurement() const { return *m_; }
   std::shared_ptr<Measurement> measurement_ptr() const { return m_; }
@@ -98,6 +99,15 @@ class Session {
   double stats_since_cycles() const { return stats_t0_cycles_; }
   // Collisions since the Session began (warm-up and every statistics restart included).
   std::uint64_t total_collisions() const { return coll_base_ + e_->counters().collisions; }
+
+  // The protocol's sample limit (run --resume measures longer than the run it continues).
+  void set_sample_limit(std::uint64_t n) { opt_.sample_limit = n; }
+
+  // Checkpoints (checkpoint.cpp; save_checkpoint/load_checkpoint are the way in): the protocol position,
+  // the engine and the measurement. load_state() expects a Session built from the stored parameters and
+  // options; the observers (add_observer, on_sample) are the caller's to attach again.
+  void save_state(ckpt::Writer& w) const;
+  void load_state(ckpt::Reader& r);
 
   // Observables over `duration_s` of measurement (default: the time since the statistics restarted).
   Observables observables(double duration_s = -1) const;
