@@ -113,6 +113,15 @@ nlohmann::json RunResult::to_json() const {
 }
 
 RunResult run_protocol(const Params& p, const RunOptions& opt) {
+  SessionOptions so;
+  so.keep_sequence = opt.keep_sequence;
+  so.keep_series = opt.keep_series;
+  Session s(p, so);
+  return continue_protocol(s, opt);
+}
+
+RunResult continue_protocol(Session& s, const RunOptions& opt) {
+  const Params& p = s.params();
   const auto t_wall0 = std::chrono::steady_clock::now();
   auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_wall0).count(); };
   auto check_wall = [&] {
@@ -120,33 +129,42 @@ RunResult run_protocol(const Params& p, const RunOptions& opt) {
       throw std::runtime_error(fmt::format("run exceeded its wall-time limit of {} s", p.max_wall_s));
   };
   const auto total = static_cast<std::uint64_t>(std::llround(p.cycles * p.samples_per_cycle));
-  SessionOptions so;
-  so.keep_sequence = opt.keep_sequence;
-  so.keep_series = opt.keep_series;
-  so.sample_limit = total;
-  Session s(p, so);
+  s.set_sample_limit(total);
   for (const auto& [o, warm] : opt.observers) s.add_observer(o, warm);
   if (opt.on_sample) s.on_sample = opt.on_sample;
   const auto stopped = [&] { return opt.stop && opt.stop(); };
+  // Checkpoints: only read the Session (the run is the same with or without them).
+  const bool periodic = opt.checkpoint && opt.checkpoint_every > 0;
+  double next_checkpoint = 0;
+  const auto checkpoint_due = [&] {
+    if (!periodic || s.engine().time_cycles() < next_checkpoint) return;
+    opt.checkpoint(s);
+    next_checkpoint = (std::floor(s.engine().time_cycles() / opt.checkpoint_every) + 1) * opt.checkpoint_every;
+  };
+  checkpoint_due();
 
-  // 1. Warm-up: warmup·N collisions, in chunks (progress, wall limit).
-  const std::uint64_t warm = s.warmup_target();
-  const std::uint64_t chunk = std::max<std::uint64_t>(1, std::min<std::uint64_t>(warm / 50 + 1, 1'000'000));
-  while (!s.warm_up(chunk)) {
-    if (opt.progress) opt.progress(0.2 * static_cast<double>(s.warmup_collisions()) / warm, "warmup");
-    check_wall();
-    if (stopped()) {
-      RunResult r = s.result(wall());
-      r.stopped = true;
-      return r;
+  if (!s.measuring()) {
+    // 1. Warm-up: warmup·N collisions, in chunks (progress, wall limit).
+    const std::uint64_t warm = s.warmup_target();
+    const std::uint64_t chunk = std::max<std::uint64_t>(1, std::min<std::uint64_t>(warm / 50 + 1, 1'000'000));
+    while (!s.warm_up(chunk)) {
+      if (opt.progress) opt.progress(0.2 * static_cast<double>(s.warmup_collisions()) / warm, "warmup");
+      check_wall();
+      if (stopped()) {
+        RunResult r = s.result(wall());
+        r.stopped = true;
+        return r;
+      }
+      checkpoint_due();
     }
+    // 2. To the next whole plate cycle.
+    s.begin_measurement();
   }
-  // 2. To the next whole plate cycle; 3. measure for T cycles on the sample grid.
-  s.begin_measurement();
+  // 3. Measure for T cycles on the sample grid (from the grid index reached: 0 unless resumed).
   const double start = s.measure_start();
   const std::uint64_t report_every = std::max<std::uint64_t>(1, total / 100);
   const bool may_stop = static_cast<bool>(opt.stop);
-  for (std::uint64_t k = 0; k < total; ++k) {
+  for (std::uint64_t k = s.grid_index(); k < total; ++k) {
     s.advance_to(start + static_cast<double>(k) / p.samples_per_cycle);
     if (k % report_every == 0) {
       if (opt.progress) opt.progress(0.2 + 0.8 * static_cast<double>(k) / total, "measure");
@@ -157,7 +175,9 @@ RunResult run_protocol(const Params& p, const RunOptions& opt) {
       r.stopped = true;
       return r;
     }
+    checkpoint_due();
   }
+  if (opt.checkpoint) opt.checkpoint(s);
   s.advance_to(start + p.cycles);
   return s.result(wall());
 }

@@ -55,12 +55,27 @@ struct RunOptions {
   std::function<void(const Session&)> on_sample;
   std::vector<std::pair<CollisionObserver*, bool>> observers;
   std::function<bool()> stop;
+  // Checkpoints (run --save-state, --checkpoint-every): `checkpoint` is called with the Session at
+  // positions from which the protocol resumes exactly (continue_protocol): between two warm-up chunks,
+  // and in the measurement just after a sample (grid index k: the samples 0..k-1 are taken, the engine
+  // stands at sample k-1's time). With checkpoint_every > 0 (cycles of the engine's clock, the warm-up
+  // included): once at the start, then at the first such position at or after every multiple of
+  // checkpoint_every cycles. Always at the end: after the last sample, before the final advance to
+  // t0 + cycles (so that a continuation with more cycles takes the uninterrupted run's path). Not called
+  // after `stop` ended the run.
+  std::function<void(const Session&)> checkpoint;
+  double checkpoint_every = 0;
 };
 
 // Warm-up to warmup·N collisions, align to the next whole cycle, measure for `cycles` cycles with
 // samples_per_cycle samples per cycle. Throws std::invalid_argument for invalid params and
 // ValidationError when the validating mode finds a violation.
 RunResult run_protocol(const Params& p, const RunOptions& opt = {});
+// The rest of the protocol for a Session at one of the positions above (a fresh Session, or one restored
+// from a checkpoint), measuring up to its params().cycles: run_protocol(p, opt) is this on Session(p).
+// A checkpoint of a run of T1 cycles restored with cycles T1 + T2 gives bit for bit the run of T1 + T2
+// cycles (tests/core_checkpoint.cpp). Sets the Session's sample limit to cycles · samples_per_cycle.
+RunResult continue_protocol(Session& s, const RunOptions& opt = {});
 
 // JSON of every parameter actually used, derived ω, f, v_c, A0 (m), g (m/s²) included.
 nlohmann::json params_to_json(const Params& p);
