@@ -2,7 +2,9 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <filesystem>
@@ -10,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "microbed/checkpoint.hpp"
 #include "microbed/cli.hpp"
 #include "microbed/io.hpp"
 #include "microbed/output.hpp"
@@ -202,6 +205,55 @@ struct Exports {
     return keys;
   }
 };
+struct CheckpointArgs {
+  std::string save_state, resume, every_text;
+  double every = 0;
+};
+
+void add_checkpoint_options(CLI::App& app, CheckpointArgs& c) {
+  app.add_option("--save-state", c.save_state,
+                 "write the run's complete state to FILE at its end, to continue it exactly with --resume "
+                 "(docs/EXPORTS.md, \"Checkpoints\")")
+      ->type_name("FILE");
+  app.add_option("--checkpoint-every", c.every_text,
+                 "rewrite --save-state FILE (atomically) every CYCLES plate cycles of the run, warm-up included; "
+                 "Ctrl-C then leaves the last one")
+      ->type_name("CYCLES");
+  app.add_option("--resume", c.resume,
+                 "continue the run saved in FILE (its parameters); --cycles T then measures T cycles more than it "
+                 "planned, bit for bit the run of that total")
+      ->type_name("FILE");
+}
+
+// The options a resumed run may take: the rest are the checkpoint's.
+constexpr const char* kResumeAllowed =
+    "--cycles, --save-state, --checkpoint-every, --json, --out, --quiet, --trajectory, --trajectory-every, --events, "
+    "--events-max, --events-warmup";
+
+// Checks the checkpoint options' values and paths (exit 2, one line, before anything runs).
+void check_checkpoint_options(const CheckpointArgs& c, const CLI::App& app, const cli::RunArgs& args) {
+  if (app.count("--resume")) {
+    if (c.resume.empty()) throw cli::UsageError("--resume '': needs a checkpoint file");
+    std::string bad;
+    if (args.preset_given) bad = "--preset";
+    else if (args.config_given) bad = "--config";
+    else if (args.validate) bad = "--validate";
+    for (const auto& [name, v] : args.given)
+      if (bad.empty() && name != "cycles") bad = "--" + name;
+    if (!bad.empty())
+      throw cli::UsageError(fmt::format(
+          "{} cannot be given with --resume (the parameters come from the checkpoint; allowed: {})", bad,
+          kResumeAllowed));
+  }
+  if (app.count("--checkpoint-every")) {
+    if (!app.count("--save-state")) throw cli::UsageError("--checkpoint-every needs --save-state FILE");
+    char* end = nullptr;
+    const double x = std::strtod(c.every_text.c_str(), &end);
+    if (c.every_text.empty() || *end != '\0' || !(x > 0) || !std::isfinite(x))
+      throw cli::UsageError(fmt::format("--checkpoint-every '{}': must be a number of cycles > 0", c.every_text));
+  }
+  if (app.count("--save-state")) cli::usable_out_file("--save-state", c.save_state);
+}
 }  // namespace
 
 int run_main(int argc, char** argv) {
@@ -218,10 +270,37 @@ int run_main(int argc, char** argv) {
   app.get_option("--out")->each([&](const std::string&) { out_given = true; });
   ExportArgs x;
   add_export_options(app, x);
+  CheckpointArgs ck;
+  add_checkpoint_options(app, ck);
   if (auto rc = cli::parse(app, argc, argv, "run")) return *rc;
   return cli::guarded_main("run", [&] {
     if (out_given && out.empty()) throw cli::UsageError("--out '': needs a folder name");
-    const Params p = cli::resolve(args);
+    check_checkpoint_options(ck, app, args);
+    if (app.count("--checkpoint-every")) ck.every = std::strtod(ck.every_text.c_str(), nullptr);
+    // A resumed run: the Session and its parameters from the checkpoint, measuring --cycles more.
+    std::unique_ptr<Session> resumed;
+    if (!ck.resume.empty()) {
+      double more = 0;
+      if (const auto it = args.given.find("cycles"); it != args.given.end()) {
+        Params q;
+        cli::apply_option(q, "cycles", it->second);
+        more = q.cycles;
+        if (!(more >= 0))
+          throw cli::UsageError(fmt::format("--cycles {}: with --resume, the cycles to measure beyond the "
+                                            "checkpoint's run must be >= 0", it->second));
+      }
+      try {
+        resumed = read_checkpoint(ck.resume, [more](Params& q) { q.cycles += more; });
+      } catch (const CheckpointError& e) {
+        throw cli::UsageError(fmt::format("--resume {}", e.what()));
+      }
+      const SessionOptions& so = resumed->options();
+      if (!out.empty() && !(so.keep_sequence && so.keep_series))
+        throw cli::UsageError(fmt::format("--out {}: the checkpoint {} has no r sequence and time series (its run "
+                                          "had no --out); resume it without --out",
+                                          out, ck.resume));
+    }
+    const Params p = resumed ? resumed->params() : cli::resolve(args);
     check_export_values(x, app, p);
     check_export_paths(x, out, false);
     if (!out.empty()) {
@@ -239,10 +318,39 @@ int run_main(int argc, char** argv) {
     if (!quiet) opt.progress = stderr_progress("run");
     Exports exports;
     exports.open(x, p, opt);
-    const RunResult r = run_protocol(p, opt);
+    std::uint64_t checkpoints = 0;
+    std::string last_checkpoint;  // where the protocol was, for the interrupted message
+    // Test hook (tests/e2e/checkpoint.sh): SIGINT to itself right after the K-th checkpoint, a Ctrl-C at a
+    // known point of the run.
+    const char* sigint_env = std::getenv("MICROBED_TEST_SIGINT_AFTER_CHECKPOINT");
+    const long sigint_after = sigint_env ? std::atol(sigint_env) : 0;
+    if (!ck.save_state.empty()) {
+      opt.checkpoint = [&, file = ck.save_state](const Session& s) {
+        write_checkpoint(file, s);
+        ++checkpoints;
+        last_checkpoint =
+            s.measuring() ? fmt::format("measurement, {} of {} samples taken", s.grid_index(),
+                                        std::llround(s.params().cycles * s.params().samples_per_cycle))
+                          : fmt::format("warm-up, {} of {} collisions", s.warmup_collisions(), s.warmup_target());
+        if (sigint_after > 0 && checkpoints == static_cast<std::uint64_t>(sigint_after)) std::raise(SIGINT);
+      };
+      opt.checkpoint_every = ck.every;
+      if (!exports.stop_signals) {  // Ctrl-C stops between samples and leaves the last checkpoint
+        StopSignals::clear();
+        exports.stop_signals.emplace();
+        opt.stop = [] { return StopSignals::caught() != 0; };
+      }
+    }
+    const RunResult r = resumed ? continue_protocol(*resumed, opt) : run_protocol(p, opt);
     const nlohmann::json export_keys = exports.close(x, p, command);
     if (r.stopped) {
-      std::fprintf(stderr, "microbed run: interrupted; the exports hold what was done (%s)\n", export_keys.dump().c_str());
+      std::string what;
+      if (exports.traj || exports.events) what = "the exports hold what was done (" + export_keys.dump() + ")";
+      if (!ck.save_state.empty())
+        what += (what.empty() ? "" : "; ") +
+                (checkpoints > 0 ? ck.save_state + " holds the last checkpoint (" + last_checkpoint + ")"
+                                 : "no checkpoint was written to " + ck.save_state);
+      std::fprintf(stderr, "microbed run: interrupted; %s\n", what.c_str());
       return 128 + StopSignals::caught();
     }
     for (const auto& w : r.warnings) std::fprintf(stderr, "microbed run: warning: %s\n", w.c_str());
