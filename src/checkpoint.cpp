@@ -64,6 +64,19 @@ void get_hist(ckpt::Reader& r, Histogram& h) {
 }
 }  // namespace
 
+// Tripwires (x86-64, libstdc++; padding can hide a small member, so not a proof): a new member of these
+// classes changes their size. If it is a parameter or changes as the column runs, save and load it below
+// and raise kCheckpointFormat; then update the size here. (The fault-injection build adds a member to
+// Engine that is never saved: test builds only.)
+#if defined(__x86_64__) && defined(__GLIBCXX__) && !defined(MICROBED_FAULT_INJECTION)
+static_assert(sizeof(Params) == 256, "Params changed: update put_params/get_params");
+static_assert(sizeof(Engine) == 1088, "Engine changed: update Engine::save_state/load_state");
+static_assert(sizeof(Scheduler) == 176, "Scheduler changed: update Scheduler::save/load");
+static_assert(sizeof(Measurement) == 1152, "Measurement changed: update Measurement::save_state/load_state");
+static_assert(sizeof(Histogram) == 72 && sizeof(BatchMean) == 64, "Histogram/BatchMean changed: update their save/load");
+static_assert(sizeof(Session) == 216 && sizeof(SessionOptions) == 16, "Session changed: update Session::save_state/load_state");
+#endif
+
 // ---- the byte stream -----------------------------------------------------------------------------
 
 void ckpt::Writer::put_params(const Params& p) {
