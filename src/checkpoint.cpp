@@ -178,10 +178,10 @@ void Scheduler::save(ckpt::Writer& w) const {
   w.put(rest_min_);
 }
 
-void Scheduler::load(ckpt::Reader& r) {
+void Scheduler::load(ckpt::Reader& r, int slots) {
   const auto n = r.get<std::int32_t>();
   const bool linear = r.get_bool();
-  if (n < 1) r.fail("scheduler slot count");
+  if (n != std::max(slots, 1)) r.fail("scheduler slot count differs from N");
   resize(n, linear);  // the levels and their offsets follow from the slot count
   const std::size_t nt = time_.size(), ns = store_.size(), na = arg1_.size();
   r.get_vec_n(time_, nt, "scheduler keys");
@@ -251,8 +251,7 @@ void Engine::load_state(ckpt::Reader& r) {
   n_rest_ = r.get<std::int32_t>();
   if (n_rest_ < 0 || n_rest_ > p_.n) r.fail("resting stack size");
   rest_since_ = r.get<double>();
-  sched_.load(r);
-  if (sched_.slots() != kPair0 + std::max(0, p_.n - 1)) r.fail("scheduler slot count differs from N");
+  sched_.load(r, kPair0 + std::max(0, p_.n - 1));
   sched_.set_prefetch(rods_.data(), sizeof(Rod), rods_.size(), -kPair0 - 1, -kPair0 + 2);
   epoch_ = r.get<std::int64_t>();
   now_ = r.get<double>();
@@ -327,7 +326,9 @@ void Measurement::load_state(ckpt::Reader& r) {
     get_hist(r, *h);
     if (h->counts.empty()) r.fail("an empty histogram");
   }
-  if (r_all.bins() != p_.r_bins || v_hist.bins() != p_.v_bins) r.fail("histogram bins differ from the parameters");
+  if (r_all.bins() != p_.r_bins || r_pair.bins() != p_.r_bins || r_plate.bins() != p_.r_bins ||
+      v_hist.bins() != p_.v_bins)
+    r.fail("histogram bins differ from the parameters");
   r.get_vec(r_sequence);
   r_sequence_truncated = r.get_bool();
   const auto rows = r.get<std::uint64_t>();

@@ -79,7 +79,7 @@ class Writer {
     using T = typename V::value_type;
     static_assert(std::is_arithmetic_v<T>);
     put<std::uint64_t>(v.size());
-    buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    if (!v.empty()) buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
   void put_params(const Params& p);
   std::string& bytes() { return buf_; }
@@ -110,7 +110,7 @@ class Reader {
     const auto n = get<std::uint64_t>();
     if (n > (b_.size() - pos_) / sizeof(T)) fail("a vector longer than the file");
     v.resize(n);
-    std::memcpy(v.data(), b_.data() + pos_, n * sizeof(T));
+    if (n > 0) std::memcpy(v.data(), b_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
   }
   // A vector of exactly n elements (an array whose size the parameters fix).

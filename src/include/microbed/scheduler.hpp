@@ -172,9 +172,10 @@ class Scheduler {
     dirty_ = true;  // a shift can make two keys equal: the lowest slot of the minimum may change
   }
   // Checkpoints (checkpoint.cpp): every array as it is, with the cached minimum; load() resizes to the
-  // stored slot count and structure first. The prefetch hint is the owner's to set again.
+  // stored slot count (which must be `slots`) and structure first. The prefetch hint is the owner's to set
+  // again.
   void save(ckpt::Writer& w) const;
-  void load(ckpt::Reader& r);
+  void load(ckpt::Reader& r, int slots);
 
  private:
   // Minimum of a block and the first position holding a value, without branches on the data (the
