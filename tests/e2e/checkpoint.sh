@@ -5,7 +5,8 @@
 #      minus its timing keys, and --out's pdf_r.csv, pdf_v.csv, series.csv, r_sequence.npy byte for byte;
 #      for VDRC, random (with an --r-pdf file) and a dense column at g with merges and rests (checked > 0);
 #   2. a run of T1 cycles resumed with --cycles T2 is the run of T1 + T2 cycles;
-#   3. SIGINT leaves the last complete checkpoint and no temporary file; exit 130;
+#   3. SIGINT leaves the last complete checkpoint and no temporary file; exit 130; a Ctrl-C from outside,
+#      wherever it lands, resumes to the whole run as well;
 #   4. bad input: exit 2, one line on stderr naming the problem, nothing on stdout, nothing written.
 # The SIGINT comes from the run itself (MICROBED_TEST_SIGINT_AFTER_CHECKPOINT=K: right after the K-th
 # checkpoint), so the split points are known. Usage: checkpoint.sh MICROBED SOURCE_DIR
@@ -120,6 +121,28 @@ cmp -s t1.ckpt t1.orig.ckpt && say "T1 + T2: --save-state of the resumed run did
 same_json vdrc.whole.json t1.again.json || say "the resumed run's own checkpoint does not give its result"
 [ "$fail" -eq 0 ] && echo "T1 = 60 cycles resumed with --cycles 90 = the 150-cycle run"
 fail=$((fail | was))
+
+# ---- 3. a Ctrl-C from outside, at whatever point it lands ---------------------------------------------
+# (A background job of a script ignores SIGINT: python puts the default back before exec'ing the run.)
+long=(--cycles 60000 --warmup 300 --seed 5)
+"$bin" run --quiet --json "${long[@]}" >long.whole.json 2>/dev/null || say "long: whole run failed"
+"$py" -c 'import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); os.execvp(sys.argv[1], sys.argv[1:])' \
+  "$bin" run --quiet --json "${long[@]}" --save-state long.ckpt --checkpoint-every 2000 >long.int.json 2>long.int.err &
+pid=$!
+for _ in $(seq 1 200); do [ -f long.ckpt ] && break; sleep 0.02; done
+sleep 0.2
+kill -INT $pid 2>/dev/null
+wait $pid; rc=$?
+if [ "$rc" -eq 130 ]; then
+  ls -a | grep -q '\.tmp\.' && say "long: temporary files left after SIGINT"
+  "$bin" run --quiet --json --resume long.ckpt >long.json 2>/dev/null || say "long: resume failed"
+  same_json long.whole.json long.json && echo "long: Ctrl-C from outside ($(sed -n 's/.*last checkpoint (\(.*\))$/\1/p' long.int.err)), resumed = whole" ||
+    say "long: resumed run --json differs from the whole run"
+elif [ "$rc" -eq 0 ]; then
+  echo "long: the run finished before the Ctrl-C arrived (nothing to resume; not a failure)"
+else
+  say "long: interrupted run exited $rc ($(cat long.int.err))"
+fi
 
 # ---- 4. bad input ----------------------------------------------------------------------------------------
 good=vdrc.k60.ckpt
