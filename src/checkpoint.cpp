@@ -70,7 +70,7 @@ void get_hist(ckpt::Reader& r, Histogram& h) {
 // Engine that is never saved: test builds only.)
 #if defined(__x86_64__) && defined(__GLIBCXX__) && !defined(MICROBED_FAULT_INJECTION)
 static_assert(sizeof(Params) == 256, "Params changed: update put_params/get_params");
-static_assert(sizeof(Engine) == 1088, "Engine changed: update Engine::save_state/load_state");
+static_assert(sizeof(Engine) == 1104, "Engine changed: update Engine::save_state/load_state");
 static_assert(sizeof(Scheduler) == 176, "Scheduler changed: update Scheduler::save/load");
 static_assert(sizeof(Measurement) == 1152, "Measurement changed: update Measurement::save_state/load_state");
 static_assert(sizeof(Histogram) == 72 && sizeof(BatchMean) == 64, "Histogram/BatchMean changed: update their save/load");
@@ -198,7 +198,7 @@ void Scheduler::load(ckpt::Reader& r, int slots) {
 // ---- Engine ----------------------------------------------------------------------------------------
 
 // Tripwires: a new field in these records must be saved below (and the format version raised).
-static_assert(sizeof(Counters) == 19 * 8, "Counters changed: update Engine::save_state/load_state");
+static_assert(sizeof(Counters) == 21 * 8, "Counters changed: update Engine::save_state/load_state");
 
 void Engine::save_state(ckpt::Writer& w) const {
   static_assert(sizeof(Rod) == 48, "Engine::Rod changed: update Engine::save_state/load_state");
@@ -228,6 +228,7 @@ void Engine::save_state(ckpt::Writer& w) const {
   w.put_bool(lasting_on_);
   w.put(win_t0_);
   w.put(win_c0_);
+  w.put<std::int32_t>(low_windows_);
   w.put(rng_.state());
   w.put_bool(allow_lookahead_);
   w.put<std::int32_t>(la_score_);
@@ -264,6 +265,8 @@ void Engine::load_state(ckpt::Reader& r) {
   lasting_on_ = r.get_bool();
   win_t0_ = r.get<double>();
   win_c0_ = r.get<std::uint64_t>();
+  low_windows_ = r.get<std::int32_t>();
+  if (low_windows_ < 0) r.fail("lasting contact's quiet windows");
   rng_.set_state(r.get<std::array<std::uint64_t, 4>>());
   allow_lookahead_ = r.get_bool();
   la_score_ = r.get<std::int32_t>();
