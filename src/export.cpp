@@ -132,15 +132,20 @@ TrajectoryWriter::TrajectoryWriter(const fs::path& path, const Params& p)
 
 void TrajectoryWriter::frame(const Engine& e) {
   e.state(z_, v_);
-  for (double z : z_) top_ = std::max(top_, z);
+  frame(e.time_s(), e.time_cycles(), e.plate_z(), e.plate_v(), z_, v_);
+}
+
+void TrajectoryWriter::frame(double time_s, double t_cycles, double plate_z, double plate_v,
+                             const std::vector<double>& z, const std::vector<double>& v) {
+  for (double x : z) top_ = std::max(top_, x);
   const double box = top_ + kD;
   buf_.clear();
   fmt::format_to(std::back_inserter(buf_),
                  "{}\nLattice=\"{:.17g} 0 0 0 {:.17g} 0 0 0 {:.17g}\" Properties=species:S:1:pos:R:3:velocities:R:3:id:I:1 "
                  "Time={:.17g} cycle={:.17g} plate_z={:.17g} plate_v={:.17g}{}\n",
-                 z_.size(), kD, kD, box, e.time_s(), e.time_cycles(), e.plate_z(), e.plate_v(), fixed_);
-  for (std::size_t i = 0; i < z_.size(); ++i)
-    fmt::format_to(std::back_inserter(buf_), "Fe 0 0 {:.17g} 0 0 {:.17g} {}\n", z_[i], v_[i], i);
+                 z.size(), kD, kD, box, time_s, t_cycles, plate_z, plate_v, fixed_);
+  for (std::size_t i = 0; i < z.size(); ++i)
+    fmt::format_to(std::back_inserter(buf_), "Fe 0 0 {:.17g} 0 0 {:.17g} {}\n", z[i], i < v.size() ? v[i] : 0.0, i);
   file_.write(buf_.data(), buf_.size());
   ++frames_;
 }

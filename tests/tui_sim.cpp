@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <thread>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "microbed/compare.hpp"
@@ -265,6 +266,18 @@ TEST_CASE("save: JSON and CSV of the current frame") {
   const std::string csv = io::read_file(dir / "t.csv");
   CHECK(csv.rfind("t_cycles,lambda,lambda_err,zbar,zbar_err,tau_d_f,tau_d_f_err\n", 0) == 0);
   CHECK(std::count(csv.begin(), csv.end(), '\n') == static_cast<long>(f->series.size()) + 1);
+  // The space-time trace as an extended-XYZ trajectory: one frame per trace sample, N + 2 lines each, the
+  // sample's time, the rods' heights and velocities to the last digit printed (17 significant).
+  REQUIRE(!f->trace.empty());
+  const std::string xyz = io::read_file(dir / "t.xyz");
+  const std::size_t n = f->snap.z.size();
+  CHECK(std::count(xyz.begin(), xyz.end(), '\n') == static_cast<long>(f->trace.size() * (n + 2)));
+  CHECK(xyz.rfind(std::to_string(n) + "\nLattice=", 0) == 0);
+  const TraceSample& last = f->trace.back();
+  CHECK(xyz.find(fmt::format("cycle={:.17g}", last.t_cycles)) != std::string::npos);
+  CHECK(xyz.find(fmt::format("Fe 0 0 {:.17g} 0 0 {:.17g} {}\n", last.z.back(), last.v.back(), n - 1)) != std::string::npos);
+  CHECK(last.v.size() == n);
+  CHECK(last.time_s == doctest::Approx(last.t_cycles * f->snap.params.period()).epsilon(1e-12));
   std::filesystem::remove_all(dir);
   CHECK(save_stem(3).rfind("explore-", 0) == 0);
 }

@@ -86,7 +86,7 @@ struct Curses {
 void save_data(const Frame& f, const std::string& dir, const std::string& stem, ScreenState& ss) {
   try {
     if (f.cols.empty()) {
-      ss.message = "saved " + save_frame(f, dir, stem) + " (+ .csv)";
+      ss.message = "saved " + save_frame(f, dir, stem) + " (+ .csv, .xyz)";
     } else {
       std::string names;
       for (const ColumnFrame& c : f.cols) {
@@ -101,7 +101,7 @@ void save_data(const Frame& f, const std::string& dir, const std::string& stem, 
         save_frame(one, dir, stem + "-" + law);
         names += (names.empty() ? "" : ", ") + law;
       }
-      ss.message = "saved " + dir + "/" + stem + "-{" + names + "}.json (+ .csv)";
+      ss.message = "saved " + dir + "/" + stem + "-{" + names + "}.json (+ .csv, .xyz)";
     }
     ss.message_is_error = false;
   } catch (const std::exception& ex) {

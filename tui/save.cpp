@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "microbed/export.hpp"
 #include "microbed/io.hpp"
 
 namespace microbed::tui {
@@ -84,6 +85,11 @@ std::string save_frame(const Frame& f, const std::string& dir, const std::string
   const auto json = base.string() + ".json";
   io::write_atomic(json, frame_json(f));
   io::write_atomic(base.string() + ".csv", series_csv(f));
+  if (!f.trace.empty()) {  // the space-time trace as an extended-XYZ trajectory (OVITO, ASE)
+    TrajectoryWriter tw(base.string() + ".xyz", f.snap.params);
+    for (const TraceSample& t : f.trace) tw.frame(t.time_s, t.t_cycles, t.plate_z, t.plate_v, t.z, t.v);
+    tw.finish();
+  }
   return json;
 }
 

@@ -138,11 +138,12 @@ void Simulator::record_sample(Col& c) {
   ++c.samples_since_reset;
   TraceSample ts;
   ts.t_cycles = e.time_cycles();
+  ts.time_s = e.time_s();
   ts.plate_z = e.plate_z();
-  std::vector<double> v;
-  e.state(ts.z, v);
+  ts.plate_v = e.plate_v();
+  e.state(ts.z, ts.v);
   c.trace.push_back(std::move(ts));
-  // Keep the copy published 25 times a second small for big columns (~200k heights at most).
+  // Keep the copy published 25 times a second small for big columns (~200k heights and velocities at most).
   const std::size_t cap = std::max<std::size_t>(
       64, std::min<std::size_t>(opt_.trace_len, 200000 / (std::max(e.n(), 1) * cols_.size())));
   while (c.trace.size() > cap) c.trace.pop_front();

@@ -168,6 +168,15 @@ wait_for main "saved " 3 || fail "w did not save"
 ls "$WORK"/explore-*.json >/dev/null 2>&1 && ok "saved $(ls "$WORK"/explore-*.json | head -1 | xargs basename)" || fail "no JSON written"
 python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['params']['n']==11 and d['params']['law']=='bizon'" \
   "$(ls "$WORK"/explore-*.json | head -1)" 2>/dev/null || fail "saved JSON content"
+# ... and the space-time trace as an extended-XYZ trajectory that ASE reads (Debian's python3-ase).
+xyz=$(ls "$WORK"/explore-*.xyz 2>/dev/null | head -1)
+if [ -n "$xyz" ] && /usr/bin/python3 -c "
+import sys, ase.io
+fr = ase.io.read(sys.argv[1], index=':')
+assert len(fr) >= 2 and len(fr[0]) == 11, (len(fr), len(fr[0]))
+z = fr[-1].positions[:, 2]
+assert all(a <= b for a, b in zip(z, z[1:])), z
+print('w trajectory:', len(fr), 'frames of', len(fr[0]), 'rods')" "$xyz"; then ok "w wrote a trajectory ASE reads"; else fail "w trajectory ($xyz)"; fi
 
 # q quits with 0 and the terminal restored.
 tm main send-keys -t main 'q'

@@ -54,6 +54,10 @@ class TrajectoryWriter {
  public:
   TrajectoryWriter(const std::filesystem::path& path, const Params& p);  // .xyz, or .xyz.gz for gzip
   void frame(const Engine& e);
+  // A frame from recorded data (the dashboard's space-time trace): heights z (m) and velocities v (m/s) from
+  // the bottom, the plate's position and velocity, the time in s and in cycles.
+  void frame(double time_s, double t_cycles, double plate_z, double plate_v, const std::vector<double>& z,
+             const std::vector<double>& v);
   void finish();
   std::uint64_t frames() const { return frames_; }
 

@@ -13,8 +13,10 @@ namespace microbed::tui {
 // Rod heights at one sample time (for the space-time strip).
 struct TraceSample {
   double t_cycles = 0;
-  double plate_z = 0;            // m
+  double time_s = 0;             // s since the column's start
+  double plate_z = 0, plate_v = 0;  // m, m/s
   std::vector<double> z;         // m, bottom to top
+  std::vector<double> v;         // m/s (for the trajectory `w` saves)
 };
 
 // Running observables at one moment (for the time series), NaN where not yet defined.

@@ -9,7 +9,8 @@ namespace microbed::tui {
 
 std::string frame_json(const Frame& f);
 std::string series_csv(const Frame& f);
-// Write <dir>/<stem>.json and <dir>/<stem>.csv atomically; returns the JSON path. Throws
+// Write <dir>/<stem>.json, <dir>/<stem>.csv and (when the frame has a space-time trace) <dir>/<stem>.xyz, the
+// trace as an extended-XYZ trajectory, atomically; returns the JSON path. Throws
 // std::runtime_error naming the path on failure.
 std::string save_frame(const Frame& f, const std::string& dir, const std::string& stem);
 // A file stem like "explore-20261212-140102-3" (local time, counter k).
