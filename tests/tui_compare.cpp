@@ -14,26 +14,13 @@
 #include "microbed/tui/record.hpp"
 #include "microbed/tui/screen.hpp"
 #include "microbed/tui/sim.hpp"
+#include "tui_helpers.hpp"
 
 using namespace microbed;
 using namespace microbed::tui;
+using namespace microbed::tui::test;
 
 namespace {
-Params quick() {
-  Params p = scenario::paper_default();  // N=10, Γ=10
-  p.g_scale = 1.0;                       // short periods: many cycles per test second
-  return p;
-}
-template <class Pred>
-bool run_until(Simulator& sim, Pred done, double deadline_s = 60) {
-  // The deadline only turns a hang into a failure; no verdict depends on the machine's speed.
-  const auto t0 = std::chrono::steady_clock::now();
-  while (!done(*sim.frame())) {
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > deadline_s) return false;
-    sim.run_for(0.02);
-  }
-  return true;
-}
 // A sink that keeps what it is given and can refuse (full).
 struct FakeSink : FrameSink {
   std::vector<RecordFrame> got;

@@ -16,28 +16,13 @@
 #include "microbed/io.hpp"
 #include "microbed/tui/save.hpp"
 #include "microbed/tui/sim.hpp"
+#include "tui_helpers.hpp"
 
 using namespace microbed;
 using namespace microbed::tui;
+using namespace microbed::tui::test;
 
 namespace {
-Params quick() {
-  Params p = scenario::paper_default();  // N=10, VDRC, Γ=10, 1e-4 g
-  p.g_scale = 1.0;                          // short periods: many cycles per test second
-  return p;
-}
-// Run the simulator (without its thread) in short slices until `done(frame)` holds. No verdict depends on
-// how fast the machine is: the deadline (60 s of wall time, ~1000 times what an idle machine needs) only
-// turns a hang into a failure.
-template <class Pred>
-bool run_until(Simulator& sim, Pred done, double deadline_s = 60) {
-  const auto t0 = std::chrono::steady_clock::now();
-  while (!done(*sim.frame())) {
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > deadline_s) return false;
-    sim.run_for(0.02);
-  }
-  return true;
-}
 // The same for the simulator's own thread: poll its frames.
 template <class Pred>
 bool poll_until(const Simulator& sim, Pred done, double deadline_s = 60) {

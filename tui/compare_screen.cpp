@@ -12,17 +12,6 @@ namespace microbed::tui {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double value_of(const SeriesPoint& p, Observable w) {
-  return w == Observable::Lambda ? p.lambda : w == Observable::Zbar ? p.zbar : p.tau_d_f;
-}
-double error_of(const SeriesPoint& p, Observable w) {
-  return w == Observable::Lambda ? p.lambda_err : w == Observable::Zbar ? p.zbar_err : p.tau_d_f_err;
-}
-std::string name_of(Observable w, bool utf8) {
-  if (w == Observable::Lambda) return utf8 ? "λ" : "lambda";
-  if (w == Observable::Zbar) return utf8 ? "Z̄" : "Zbar";
-  return utf8 ? "τ_D f" : "tauD*f";
-}
 std::string pm(bool utf8) {
   return utf8 ? "±" : "+-";
 }
@@ -34,10 +23,10 @@ std::string val_err(double v, double e, bool utf8) {
 }
 // The running value of an observable of a column: the last series point (NaN before the first sample).
 double last_value(const ColumnFrame& c, Observable w) {
-  return c.series.empty() ? kNaN : value_of(c.series.back(), w);
+  return c.series.empty() ? kNaN : observable_value(c.series.back(), w);
 }
 double last_error(const ColumnFrame& c, Observable w) {
-  return c.series.empty() ? kNaN : error_of(c.series.back(), w);
+  return c.series.empty() ? kNaN : observable_error(c.series.back(), w);
 }
 }  // namespace
 
@@ -128,12 +117,12 @@ Grid draw_compare_table(const std::vector<ColumnFrame>& cols, int selected, int 
   int x = lw;
   g.put(0, 0, "law");
   for (Observable o : kPlottedObservables) {
-    g.put(0, x, name_of(o, u), Color::Default, true);
+    g.put(0, x, observable_name(o, u), Color::Default, true);
     x += vw;
   }
   if (ratios)
     for (Observable o : kPlottedObservables) {
-      g.put(0, x, name_of(o, u) + "/" + first, Color::Default, true);
+      g.put(0, x, observable_name(o, u) + "/" + first, Color::Default, true);
       x += 14;
     }
   for (std::size_t i = 0; i < cols.size() && static_cast<int>(i) + 1 < h; ++i) {
@@ -166,7 +155,7 @@ Grid draw_series_overlay(const std::vector<ColumnFrame>& cols, Observable which,
   Grid g(std::max(h, 0), std::max(w, 0));
   if (h < 1 || w < 12) return g;
   // Header: the name, then each law's current value in its colour.
-  int x = g.put(0, 0, name_of(which, st.utf8) + ":", Color::Default, true) + 1;
+  int x = g.put(0, 0, observable_name(which, st.utf8) + ":", Color::Default, true) + 1;
   for (const ColumnFrame& c : cols) {
     if (c.waiting) continue;
     x += g.put(0, x, c.label + " " + val_err(last_value(c, which), last_error(c, which), st.utf8),
@@ -174,59 +163,9 @@ Grid draw_series_overlay(const std::vector<ColumnFrame>& cols, Observable which,
          2;
   }
   if (h < 3) return g;
-  const int gutter = 8, ph = h - 1, pw = w - gutter;
-  if (pw < 4) return g;
-  double ymin = INFINITY, ymax = -INFINITY, t0 = INFINITY, t1 = -INFINITY;
-  for (const ColumnFrame& c : cols)
-    for (const SeriesPoint& p : c.series) {
-      const double y = value_of(p, which);
-      if (!std::isfinite(y)) continue;
-      ymin = std::min(ymin, y);
-      ymax = std::max(ymax, y);
-      t0 = std::min(t0, p.t_cycles);
-      t1 = std::max(t1, p.t_cycles);
-    }
-  if (!(ymax >= ymin)) {
-    g.put(1 + ph / 2, gutter, "(no samples yet)");
-    return g;
-  }
-  const double scale = std::max(std::fabs(ymin), std::fabs(ymax));
-  if (scale == 0 || ymax - ymin <= 1e-9 * scale) {
-    const double pad = scale > 0 ? 0.05 * scale : 1.0;
-    ymin -= pad;
-    ymax += pad;
-  }
-  g.put(1, 0, fmt_num(ymax, 3));
-  g.put(h - 1, 0, fmt_num(ymin, 3));
-  for (int r = 1; r < h; ++r) g.set(r, gutter - 1, st.utf8 ? "│" : "|");
-  DotCanvas cv(ph, pw, st.utf8);
-  const int W = cv.width_px(), H = cv.height_px();
-  auto py_of = [&](double y) {
-    return H - 1 - static_cast<int>(std::lround((y - ymin) / (ymax - ymin) * (H - 1)));
-  };
-  auto px_of = [&](double t) {
-    return t1 > t0 ? static_cast<int>(std::lround((t - t0) / (t1 - t0) * (W - 1))) : W - 1;
-  };
-  for (std::size_t i = 0; i < cols.size(); ++i) {
-    const Color col = law_colour(cols[i].snap.params.law);
-    int lpx = -1, lpy = 0;
-    for (const SeriesPoint& p : cols[i].series) {
-      const double y = value_of(p, which);
-      if (!std::isfinite(y)) continue;
-      const int px = px_of(p.t_cycles), py = py_of(y);
-      if (lpx >= 0 && px > lpx) {
-        for (int xx = lpx; xx <= px; ++xx) {
-          const double a = double(xx - lpx) / (px - lpx);
-          cv.dot(xx, static_cast<int>(std::lround(lpy + a * (py - lpy))), col, static_cast<int>(i), '*');
-        }
-      } else {
-        cv.dot(px, py, col, static_cast<int>(i), '*');
-      }
-      lpx = px;
-      lpy = py;
-    }
-  }
-  g.blit(1, gutter, cv.grid());
+  std::vector<SeriesLine> lines;
+  for (const ColumnFrame& c : cols) lines.push_back(SeriesLine{&c.series, law_colour(c.snap.params.law)});
+  g.blit(1, 0, draw_series_plot(lines, which, h - 1, w, st));
   return g;
 }
 
@@ -246,29 +185,9 @@ Grid draw_histogram_overlay(const std::vector<const Histogram*>& hs, const std::
   const int W = cv.width_px(), H = cv.height_px();
   std::vector<std::vector<double>> dens(hs.size(), std::vector<double>(static_cast<std::size_t>(W), 0.0));
   double peak = 0;
-  const double cw = (hi - lo) / W;
   for (std::size_t i = 0; i < hs.size(); ++i) {
-    const Histogram& hg = *hs[i];
-    double total = 0;
-    for (double c : hg.counts) total += c;
-    if (total <= 0 || hg.bins() == 0) continue;
-    const double bw = hg.width();
-    for (int b = 0; b < hg.bins(); ++b) {
-      const double c = hg.counts[static_cast<std::size_t>(b)];
-      if (c <= 0) continue;
-      const double b0 = hg.lo + b * bw, b1 = b0 + bw;
-      const int c0 = std::max(0, static_cast<int>(std::floor((b0 - lo) / cw)));
-      const int c1 = std::min(W - 1, static_cast<int>(std::floor((b1 - lo) / cw)));
-      for (int k = c0; k <= c1; ++k) {
-        const double a0 = lo + k * cw, a1 = a0 + cw;
-        const double ov = std::min(a1, b1) - std::max(a0, b0);
-        if (ov > 0) dens[i][static_cast<std::size_t>(k)] += c * ov / bw;
-      }
-    }
-    for (double& d : dens[i]) {
-      d /= total * cw;
-      peak = std::max(peak, d);
-    }
+    dens[i] = density_columns(*hs[i], lo, hi, W);
+    for (double d : dens[i]) peak = std::max(peak, d);
   }
   if (peak <= 0) {
     g.put(h / 2, std::max(0, (w - 9) / 2), "(no data)");
@@ -314,17 +233,7 @@ std::string compare_status_text(const Frame& f, bool utf8) {
     s += c.label + " " + (c.waiting ? std::string("waiting") : fmt_count(c.coll_per_s) + "/s");
   }
   s += sep;
-  if (!f.error.empty())
-    s += "ERROR";
-  else if (f.paused)
-    s += "PAUSED";
-  else {
-    s += "RUN ";
-    s += f.speed > 0 ? fmt_num(f.speed) + " cyc/s" : std::string("max");
-    if (f.lagging) s += " (lag)";
-  }
-  if (f.recording)
-    s += std::string(sep) + (utf8 ? "● REC " : "* REC ") + std::to_string(f.rec_frames) + " frames";
+  s += status_state(f, utf8);
   return s;
 }
 
@@ -336,27 +245,6 @@ double shared_top(const Frame& f, const ScreenState& s) {
   for (const ColumnFrame& c : f.cols)
     for (double z : c.snap.z) top = std::max(top, z);
   return top;
-}
-
-void message_line(Grid& g, const Frame& f, const ScreenState& s, const Style& st, int row, int cols,
-                  const std::string& extra) {
-  char right[96];
-  if (s.key_ms >= 0)
-    std::snprintf(right, sizeof right, "  ? help  q quit  %3.0f fps  key %.0f ms ", s.fps, s.key_ms);
-  else
-    std::snprintf(right, sizeof right, "  ? help  q quit  %3.0f fps ", s.fps);
-  const int rw = display_width(right);
-  std::string msg = !f.error.empty() ? "ERROR: " + f.error : extra + s.message;
-  const bool err = !f.error.empty() || s.message_is_error;
-  auto cells = utf8_cells(msg);
-  const int room = cols - rw - 1;
-  if (static_cast<int>(cells.size()) > room && room > 1) {
-    msg.clear();
-    for (int k = 0; k < room - 1; ++k) msg += cells[static_cast<std::size_t>(k)];
-    msg += st.utf8 ? "…" : "~";
-  }
-  g.put(row, 1, msg, err ? Color::Red : Color::Yellow, err);
-  g.put(row, cols - rw, right, Color::Cyan);
 }
 
 // Compact: one block per law, its numbers on the first line, a mini space-time strip below.
@@ -382,20 +270,17 @@ void draw_compact(Grid& g, const CompareLayout& L, const Frame& f, const ScreenS
     }
     std::string nums;
     for (Observable o : kPlottedObservables)
-      nums += "  " + name_of(o, st.utf8) + " " + val_err(last_value(c, o), last_error(c, o), st.utf8);
+      nums += "  " + observable_name(o, st.utf8) + " " + val_err(last_value(c, o), last_error(c, o), st.utf8);
     if (i > 0) {
       const Ratio q = ratio_of(last_value(c, Observable::Lambda), last_error(c, Observable::Lambda),
                                last_value(f.cols.front(), Observable::Lambda),
                                last_error(f.cols.front(), Observable::Lambda));
-      nums += "  " + name_of(Observable::Lambda, st.utf8) + "/" + f.cols.front().label + " " +
+      nums += "  " + observable_name(Observable::Lambda, st.utf8) + "/" + f.cols.front().label + " " +
               val_err(q.value, q.err, st.utf8);
     }
     g.put(r.y, x, nums);
     if (r.h > 1) g.blit(r.y + 1, 0, draw_spacetime(c.trace, hm, r.h - 1, r.w, st, lc));
   }
-  message_line(g, f, s, st, L.rows - 1, L.cols,
-               "compact layout (full needs " + std::to_string(kCompareFullCols) + (st.utf8 ? "×" : "x") +
-                   std::to_string(compare_full_rows(k)) + "): ");
 }
 
 // Full: the column panels, one height scale for all.
@@ -538,12 +423,12 @@ Grid compose_compare_screen(const Frame& f, int rows, int cols, const ScreenStat
   }
   if (L.compact) {
     draw_compact(g, L, f, s, st);
-    message_line(g, f, s, st, L.rows - 1, L.cols,
-                 "compact layout (full needs " + std::to_string(kCompareFullCols) + (st.utf8 ? "×" : "x") +
-                     std::to_string(compare_full_rows(k)) + "): ");
+    draw_message_line(g, f, s, st, L.rows - 1, L.cols,
+                      "compact layout (full needs " + std::to_string(kCompareFullCols) +
+                          (st.utf8 ? "×" : "x") + std::to_string(compare_full_rows(k)) + "): ");
   } else {
     for (auto draw : {draw_columns, draw_strips, draw_table, draw_plots, draw_pdfs}) draw(g, L, f, s, st);
-    message_line(g, f, s, st, L.rows - 1, L.cols, "");
+    draw_message_line(g, f, s, st, L.rows - 1, L.cols, "");
   }
   if (s.help) g.blit(L.help.y, L.help.x, draw_help(L.help.h, L.help.w, st));
   return g;

@@ -20,6 +20,27 @@ void track_heights(ScreenState& s, const Frame& f) {
   s.follow_top = top >= s.follow_top ? top : 0.97 * s.follow_top + 0.03 * top;
 }
 
+void draw_message_line(Grid& g, const Frame& f, const ScreenState& s, const Style& st, int row, int cols,
+                       const std::string& prefix) {
+  char right[96];
+  if (s.key_ms >= 0)
+    std::snprintf(right, sizeof right, "  ? help  q quit  %3.0f fps  key %.0f ms ", s.fps, s.key_ms);
+  else
+    std::snprintf(right, sizeof right, "  ? help  q quit  %3.0f fps ", s.fps);
+  const int rw = display_width(right);
+  std::string msg = !f.error.empty() ? "ERROR: " + f.error : prefix + s.message;
+  const bool err = !f.error.empty() || s.message_is_error;
+  auto cells = utf8_cells(msg);
+  const int room = cols - rw - 1;
+  if (static_cast<int>(cells.size()) > room && room > 1) {
+    msg.clear();
+    for (int k = 0; k < room - 1; ++k) msg += cells[static_cast<size_t>(k)];
+    msg += st.utf8 ? "…" : "~";
+  }
+  g.put(row, 1, msg, err ? Color::Red : Color::Yellow, err);
+  g.put(row, cols - rw, right, Color::Cyan);
+}
+
 Grid compose_screen(const Frame& f, int rows, int cols, const ScreenState& s, const Style& st) {
   if (!f.cols.empty()) return compose_compare_screen(f, rows, cols, s, st);
   const Layout L = layout(rows, cols);
@@ -55,7 +76,8 @@ Grid compose_screen(const Frame& f, int rows, int cols, const ScreenState& s, co
     const size_t n = f.trace.size(), k0 = n > static_cast<size_t>(px) ? n - static_cast<size_t>(px) : 0;
     for (size_t k = k0; k < n; ++k)
       for (double z : f.trace[k].z) top = std::max(top, z);
-    const HeightMap hm = height_map(p, s.scale == HeightScale::Log ? HeightScale::Log : HeightScale::Fixed, top);
+    const HeightMap hm =
+        height_map(p, s.scale == HeightScale::Log ? HeightScale::Log : HeightScale::Fixed, top);
     char title[96];
     const double span = n > k0 ? f.trace.back().t_cycles - f.trace[k0].t_cycles : 0.0;
     std::snprintf(title, sizeof title, "space-time: heights 0..%.0f d, last %.1f cycles", hm.hi / kD, span);
@@ -79,8 +101,7 @@ Grid compose_screen(const Frame& f, int rows, int cols, const ScreenState& s, co
     draw_box(g, r.y, r.x, r.h, r.w, "PDF of v (m/s)", st.utf8);
     double vlo = 0, vhi = 0;
     v_view_range(f.snap.v_hist, vlo, vhi);
-    g.blit(r.y + 1, r.x + 1,
-           draw_histogram(f.snap.v_hist, r.h - 2, r.w - 2, st, 0.0, vlo, vhi, ""));
+    g.blit(r.y + 1, r.x + 1, draw_histogram(f.snap.v_hist, r.h - 2, r.w - 2, st, 0.0, vlo, vhi, ""));
   }
   {
     const Rect& r = L.hist_r;
@@ -93,27 +114,7 @@ Grid compose_screen(const Frame& f, int rows, int cols, const ScreenState& s, co
     g.blit(r.y + 1, r.x + 1, draw_histogram(f.snap.r_hist, r.h - 2, r.w - 2, st, p.r_c, lo, hi, ""));
   }
 
-  // Message line.
-  {
-    char right[96];
-    if (s.key_ms >= 0)
-      std::snprintf(right, sizeof right, "  ? help  q quit  %3.0f fps  key %.0f ms ", s.fps, s.key_ms);
-    else
-      std::snprintf(right, sizeof right, "  ? help  q quit  %3.0f fps ", s.fps);
-    const int rw = display_width(right);
-    std::string msg = !f.error.empty() ? "ERROR: " + f.error : s.message;
-    const bool err = !f.error.empty() || s.message_is_error;
-    auto cells = utf8_cells(msg);
-    const int room = L.cols - rw - 1;
-    if (static_cast<int>(cells.size()) > room && room > 1) {
-      msg.clear();
-      for (int k = 0; k < room - 1; ++k) msg += cells[static_cast<size_t>(k)];
-      msg += st.utf8 ? "…" : "~";
-    }
-    g.put(L.rows - 1, 1, msg, err ? Color::Red : Color::Yellow, err);
-    g.put(L.rows - 1, L.cols - rw, right, Color::Cyan);
-  }
-
+  draw_message_line(g, f, s, st, L.rows - 1, L.cols, "");
   if (s.help) g.blit(L.help.y, L.help.x, draw_help(L.help.h, L.help.w, st));
   return g;
 }
@@ -125,37 +126,106 @@ KeyResult map_key(int ch) {
     k.cmd = Command{c, v};
   };
   switch (ch) {
-    case 'q': case 'Q': k.action = UiAction::Quit; break;
-    case '?': case 'h': k.action = UiAction::Help; break;
-    case 'v': k.action = UiAction::CycleScale; break;
-    case 'p': k.action = UiAction::SavePng; break;
-    case 'w': k.action = UiAction::SaveData; break;
-    case 'R': cmd(Cmd::Record); break;
-    case '\t': cmd(Cmd::Select, 1); break;
-    case kKeyBtab: cmd(Cmd::Select, -1); break;
-    case ' ': cmd(Cmd::TogglePause); break;
-    case '.': cmd(Cmd::StepEvent); break;
-    case 'c': cmd(Cmd::StepCycle); break;
-    case '+': case '=': case kKeyUp: cmd(Cmd::Gamma, 0.1); break;
-    case '-': case '_': case kKeyDown: cmd(Cmd::Gamma, -0.1); break;
-    case ']': case kKeyPgUp: cmd(Cmd::Gamma, 1.0); break;
-    case '[': case kKeyPgDn: cmd(Cmd::Gamma, -1.0); break;
-    case 'g': cmd(Cmd::GScale, 1); break;
-    case 'G': cmd(Cmd::GScale, -1); break;
-    case 'l': cmd(Cmd::Law, 1); break;
-    case 'L': cmd(Cmd::Law, -1); break;
-    case 'N': cmd(Cmd::N, 1); break;
-    case 'n': cmd(Cmd::N, -1); break;
-    case 'E': cmd(Cmd::Restitution, 0.01); break;
-    case 'e': cmd(Cmd::Restitution, -0.01); break;
-    case 'T': cmd(Cmd::Tc, 10.0); break;
-    case 't': cmd(Cmd::Tc, 0.1); break;
-    case 'S': cmd(Cmd::Speed, 1); break;
-    case 's': cmd(Cmd::Speed, -1); break;
-    case 'f': cmd(Cmd::FlatOut); break;
-    case 'r': cmd(Cmd::ResetStats); break;
-    case 'x': cmd(Cmd::NewSeed); break;
-    default: break;
+    case 'q':
+    case 'Q':
+      k.action = UiAction::Quit;
+      break;
+    case '?':
+    case 'h':
+      k.action = UiAction::Help;
+      break;
+    case 'v':
+      k.action = UiAction::CycleScale;
+      break;
+    case 'p':
+      k.action = UiAction::SavePng;
+      break;
+    case 'w':
+      k.action = UiAction::SaveData;
+      break;
+    case 'R':
+      cmd(Cmd::Record);
+      break;
+    case '\t':
+      cmd(Cmd::Select, 1);
+      break;
+    case kKeyBtab:
+      cmd(Cmd::Select, -1);
+      break;
+    case ' ':
+      cmd(Cmd::TogglePause);
+      break;
+    case '.':
+      cmd(Cmd::StepEvent);
+      break;
+    case 'c':
+      cmd(Cmd::StepCycle);
+      break;
+    case '+':
+    case '=':
+    case kKeyUp:
+      cmd(Cmd::Gamma, 0.1);
+      break;
+    case '-':
+    case '_':
+    case kKeyDown:
+      cmd(Cmd::Gamma, -0.1);
+      break;
+    case ']':
+    case kKeyPgUp:
+      cmd(Cmd::Gamma, 1.0);
+      break;
+    case '[':
+    case kKeyPgDn:
+      cmd(Cmd::Gamma, -1.0);
+      break;
+    case 'g':
+      cmd(Cmd::GScale, 1);
+      break;
+    case 'G':
+      cmd(Cmd::GScale, -1);
+      break;
+    case 'l':
+      cmd(Cmd::Law, 1);
+      break;
+    case 'L':
+      cmd(Cmd::Law, -1);
+      break;
+    case 'N':
+      cmd(Cmd::N, 1);
+      break;
+    case 'n':
+      cmd(Cmd::N, -1);
+      break;
+    case 'E':
+      cmd(Cmd::Restitution, 0.01);
+      break;
+    case 'e':
+      cmd(Cmd::Restitution, -0.01);
+      break;
+    case 'T':
+      cmd(Cmd::Tc, 10.0);
+      break;
+    case 't':
+      cmd(Cmd::Tc, 0.1);
+      break;
+    case 'S':
+      cmd(Cmd::Speed, 1);
+      break;
+    case 's':
+      cmd(Cmd::Speed, -1);
+      break;
+    case 'f':
+      cmd(Cmd::FlatOut);
+      break;
+    case 'r':
+      cmd(Cmd::ResetStats);
+      break;
+    case 'x':
+      cmd(Cmd::NewSeed);
+      break;
+    default:
+      break;
   }
   return k;
 }

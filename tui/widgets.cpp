@@ -186,55 +186,40 @@ Grid draw_spacetime(const std::vector<TraceSample>& trace, const HeightMap& hm, 
 // ---------------------------------------------------------------------------------------------
 // Observables
 
-namespace {
-double value_of(const SeriesPoint& p, Observable which) {
+double observable_value(const SeriesPoint& p, Observable which) {
   return which == Observable::Lambda ? p.lambda : which == Observable::Zbar ? p.zbar : p.tau_d_f;
 }
-double error_of(const SeriesPoint& p, Observable which) {
+double observable_error(const SeriesPoint& p, Observable which) {
   return which == Observable::Lambda ? p.lambda_err : which == Observable::Zbar ? p.zbar_err : p.tau_d_f_err;
 }
-std::string name_of(Observable which, bool utf8) {
+std::string observable_name(Observable which, bool utf8) {
   if (which == Observable::Lambda) return utf8 ? "λ" : "lambda";
   if (which == Observable::Zbar) return utf8 ? "Z̄" : "Zbar";
   return utf8 ? "τ_D f" : "tauD*f";
 }
+
+namespace {
 Color colour_of(Observable which) {
   return which == Observable::Lambda ? Color::Green : which == Observable::Zbar ? Color::Cyan : Color::Magenta;
 }
 }  // namespace
 
-Grid draw_series(const std::vector<SeriesPoint>& series, Observable which, int h, int w, const Style& st) {
+Grid draw_series_plot(const std::vector<SeriesLine>& lines, Observable which, int h, int w, const Style& st) {
   Grid g(std::max(h, 0), std::max(w, 0));
-  if (h < 1 || w < 8) return g;
-  std::string head = name_of(which, st.utf8) + " = ";
-  double cur = kNaN, err = kNaN;
-  if (!series.empty()) {
-    cur = value_of(series.back(), which);
-    err = error_of(series.back(), which);
-  }
-  head += fmt_num(cur, 4);
-  if (std::isfinite(err)) head += (st.utf8 ? " ± " : " +- ") + fmt_num(err, 2);
-  // λ's and Z̄'s error bars while the batches are not much longer than τ_D f: probably this many times too
-  // small (docs/TUI.md).
-  if (which != Observable::TauDf && std::isfinite(err) && !series.empty() && series.back().err_factor >= kErrorCorrelationWarn)
-    head += fmt::format(" (err {}{:.1f}?)", st.utf8 ? "×" : "x", series.back().err_factor);
-  g.put(0, 0, head, colour_of(which), true);
-  if (h < 3) return g;
-  // Plot area under the header with a left gutter for the y range.
-  const int gutter = 8;
-  const int ph = h - 1, pw = w - gutter;
-  if (pw < 4) return g;
+  const int gutter = 8, pw = w - gutter;
+  if (h < 2 || pw < 4) return g;
   double ymin = INFINITY, ymax = -INFINITY, t0 = INFINITY, t1 = -INFINITY;
-  for (const auto& p : series) {
-    const double y = value_of(p, which);
-    if (!std::isfinite(y)) continue;
-    ymin = std::min(ymin, y);
-    ymax = std::max(ymax, y);
-    t0 = std::min(t0, p.t_cycles);
-    t1 = std::max(t1, p.t_cycles);
-  }
+  for (const SeriesLine& l : lines)
+    for (const auto& p : *l.series) {
+      const double y = observable_value(p, which);
+      if (!std::isfinite(y)) continue;
+      ymin = std::min(ymin, y);
+      ymax = std::max(ymax, y);
+      t0 = std::min(t0, p.t_cycles);
+      t1 = std::max(t1, p.t_cycles);
+    }
   if (!(ymax >= ymin)) {
-    g.put(1 + ph / 2, gutter, "(no samples yet)");
+    g.put(h / 2, gutter, "(no samples yet)");
     return g;
   }
   const double yscale = std::max(std::fabs(ymin), std::fabs(ymax));
@@ -253,16 +238,10 @@ Grid draw_series(const std::vector<SeriesPoint>& series, Observable which, int h
     }
     return pad_right(t, gutter - 1);
   };
-  g.put(1, 0, tick(ymax));
+  g.put(0, 0, tick(ymax));
   g.put(h - 1, 0, tick(ymin));
-  if (which == Observable::Lambda && t1 > t0) {  // the time span of the plots, right-aligned on the first header
-    char span[64];
-    std::snprintf(span, sizeof span, "t = %.1f .. %.1f cyc", t0, t1);
-    const int x = w - display_width(span);
-    if (x > display_width(head) + 2) g.put(0, x, span);
-  }
-  for (int r = 1; r < h; ++r) g.set(r, gutter - 1, st.utf8 ? "│" : "|");
-  DotCanvas cv(ph, pw, st.utf8);
+  for (int r = 0; r < h; ++r) g.set(r, gutter - 1, st.utf8 ? "│" : "|");
+  DotCanvas cv(h, pw, st.utf8);
   const int W = cv.width_px(), H = cv.height_px();
   auto py_of = [&](double y) {
     return H - 1 - static_cast<int>(std::lround((y - ymin) / (ymax - ymin) * (H - 1)));
@@ -270,23 +249,58 @@ Grid draw_series(const std::vector<SeriesPoint>& series, Observable which, int h
   auto px_of = [&](double t) {
     return t1 > t0 ? static_cast<int>(std::lround((t - t0) / (t1 - t0) * (W - 1))) : W - 1;
   };
-  int lpx = -1, lpy = 0;
-  for (const auto& p : series) {
-    const double y = value_of(p, which);
-    if (!std::isfinite(y)) continue;
-    const int px = px_of(p.t_cycles), py = py_of(y);
-    if (lpx >= 0 && px > lpx) {  // join with a straight segment
-      for (int x = lpx; x <= px; ++x) {
-        const double a = px == lpx ? 1.0 : double(x - lpx) / (px - lpx);
-        cv.dot(x, static_cast<int>(std::lround(lpy + a * (py - lpy))), colour_of(which), 0, '*');
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    int lpx = -1, lpy = 0;
+    for (const auto& p : *lines[i].series) {
+      const double y = observable_value(p, which);
+      if (!std::isfinite(y)) continue;
+      const int px = px_of(p.t_cycles), py = py_of(y);
+      if (lpx >= 0 && px > lpx) {  // join with a straight segment
+        for (int x = lpx; x <= px; ++x) {
+          const double a = double(x - lpx) / (px - lpx);
+          cv.dot(x, static_cast<int>(std::lround(lpy + a * (py - lpy))), lines[i].colour, static_cast<int>(i), '*');
+        }
+      } else {
+        cv.dot(px, py, lines[i].colour, static_cast<int>(i), '*');
       }
-    } else {
-      cv.dot(px, py, colour_of(which), 0, '*');
+      lpx = px;
+      lpy = py;
     }
-    lpx = px;
-    lpy = py;
   }
-  g.blit(1, gutter, cv.grid());
+  g.blit(0, gutter, cv.grid());
+  return g;
+}
+
+Grid draw_series(const std::vector<SeriesPoint>& series, Observable which, int h, int w, const Style& st) {
+  Grid g(std::max(h, 0), std::max(w, 0));
+  if (h < 1 || w < 8) return g;
+  std::string head = observable_name(which, st.utf8) + " = ";
+  double cur = kNaN, err = kNaN;
+  if (!series.empty()) {
+    cur = observable_value(series.back(), which);
+    err = observable_error(series.back(), which);
+  }
+  head += fmt_num(cur, 4);
+  if (std::isfinite(err)) head += (st.utf8 ? " ± " : " +- ") + fmt_num(err, 2);
+  // λ's and Z̄'s error bars while the batches are not much longer than τ_D f: probably this many times too
+  // small (docs/TUI.md).
+  if (which != Observable::TauDf && std::isfinite(err) && !series.empty() && series.back().err_factor >= kErrorCorrelationWarn)
+    head += fmt::format(" (err {}{:.1f}?)", st.utf8 ? "×" : "x", series.back().err_factor);
+  g.put(0, 0, head, colour_of(which), true);
+  if (h < 3) return g;
+  double t0 = INFINITY, t1 = -INFINITY;
+  for (const auto& p : series)
+    if (std::isfinite(observable_value(p, which))) {
+      t0 = std::min(t0, p.t_cycles);
+      t1 = std::max(t1, p.t_cycles);
+    }
+  if (which == Observable::Lambda && t1 > t0) {  // the time span of the plots, right-aligned on the first header
+    char span[64];
+    std::snprintf(span, sizeof span, "t = %.1f .. %.1f cyc", t0, t1);
+    const int x = w - display_width(span);
+    if (x > display_width(head) + 2) g.put(0, x, span);
+  }
+  g.blit(1, 0, draw_series_plot({SeriesLine{&series, colour_of(which)}}, which, h - 1, w, st));
   return g;
 }
 
@@ -342,6 +356,28 @@ void v_view_range(const Histogram& hgm, double& lo, double& hi) {
   hi = std::min(hgm.hi, m);
 }
 
+std::vector<double> density_columns(const Histogram& h, double lo, double hi, int n) {
+  std::vector<double> dens(static_cast<std::size_t>(std::max(n, 0)), 0.0);
+  double total = 0;
+  for (double c : h.counts) total += c;
+  if (n <= 0 || total <= 0 || h.bins() == 0 || !(hi > lo)) return dens;
+  const double cw = (hi - lo) / n, bw = h.width();
+  for (int b = 0; b < h.bins(); ++b) {
+    const double c = h.counts[static_cast<std::size_t>(b)];
+    if (c <= 0) continue;
+    const double b0 = h.lo + b * bw, b1 = b0 + bw;
+    const int c0 = std::max(0, static_cast<int>(std::floor((b0 - lo) / cw)));
+    const int c1 = std::min(n - 1, static_cast<int>(std::floor((b1 - lo) / cw)));
+    for (int k = c0; k <= c1; ++k) {
+      const double a0 = lo + k * cw, a1 = a0 + cw;
+      const double ov = std::min(a1, b1) - std::max(a0, b0);
+      if (ov > 0) dens[static_cast<std::size_t>(k)] += c * ov / bw;
+    }
+  }
+  for (double& d : dens) d /= total * cw;
+  return dens;
+}
+
 Grid draw_histogram(const Histogram& hgm, int h, int w, const Style& st, double mark, double x_lo,
                     double x_hi, const std::string& label) {
   Grid g(std::max(h, 0), std::max(w, 0));
@@ -360,25 +396,10 @@ Grid draw_histogram(const Histogram& hgm, int h, int w, const Style& st, double 
     return g;
   }
   // Density per display column by overlap with the histogram's bins.
-  std::vector<double> dens(static_cast<size_t>(w), 0.0);
-  const double cw = (hi - lo) / w, bw = hgm.width();
-  for (int b = 0; b < hgm.bins(); ++b) {
-    const double c = hgm.counts[static_cast<size_t>(b)];
-    if (c <= 0) continue;
-    const double b0 = hgm.lo + b * bw, b1 = b0 + bw;
-    const int c0 = std::max(0, static_cast<int>(std::floor((b0 - lo) / cw)));
-    const int c1 = std::min(w - 1, static_cast<int>(std::floor((b1 - lo) / cw)));
-    for (int k = c0; k <= c1; ++k) {
-      const double a0 = lo + k * cw, a1 = a0 + cw;
-      const double ov = std::min(a1, b1) - std::max(a0, b0);
-      if (ov > 0) dens[static_cast<size_t>(k)] += c * ov / bw;
-    }
-  }
+  const double cw = (hi - lo) / w;
+  std::vector<double> dens = density_columns(hgm, lo, hi, w);
   double peak = 0;
-  for (double& d : dens) {
-    d /= in_total * cw;
-    peak = std::max(peak, d);
-  }
+  for (double d : dens) peak = std::max(peak, d);
   static const char* kBlocks[9] = {" ", "▁", "▂", "▃", "▄", "▅", "▆", "▇", "█"};
   const int mark_col = std::isfinite(mark) && mark >= lo && mark <= hi
                            ? std::min(w - 1, static_cast<int>(std::floor((mark - lo) / cw + 1e-9)))
@@ -444,6 +465,11 @@ std::string status_text(const Frame& f, bool utf8) {
   std::snprintf(buf, sizeof buf, "TC %.1f%%%s", 100.0 * f.tc_fraction, f.tc_fraction > 0.1 ? "!" : "");
   s += buf;
   s += sep;
+  return s + status_state(f, utf8);
+}
+
+std::string status_state(const Frame& f, bool utf8) {
+  std::string s;
   if (!f.error.empty()) s += "ERROR";
   else if (f.paused) s += "PAUSED";
   else {
@@ -451,7 +477,7 @@ std::string status_text(const Frame& f, bool utf8) {
     s += f.speed > 0 ? fmt_num(f.speed) + " cyc/s" : std::string("max");
     if (f.lagging) s += " (lag)";
   }
-  if (f.recording) s += std::string(sep) + (utf8 ? "● REC " : "* REC ") + std::to_string(f.rec_frames) + " frames";
+  if (f.recording) s += std::string(utf8 ? " │ ● REC " : " | * REC ") + std::to_string(f.rec_frames) + " frames";
   return s;
 }
 

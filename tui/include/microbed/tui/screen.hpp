@@ -27,6 +27,10 @@ struct ScreenState {
 // Update follow_top / max_top from a new frame.
 void track_heights(ScreenState& s, const Frame& f);
 Grid compose_screen(const Frame& f, int rows, int cols, const ScreenState& s, const Style& st);
+// The message line at `row`: the last message (after `prefix`) or the engine's error, and on the right the
+// key hints, the UI's frame rate and the last key's latency.
+void draw_message_line(Grid& g, const Frame& f, const ScreenState& s, const Style& st, int row, int cols,
+                       const std::string& prefix);
 
 // UI-local actions (everything else goes to the simulator as a Command).
 enum class UiAction { None, Quit, Help, CycleScale, SavePng, SaveData, Command };

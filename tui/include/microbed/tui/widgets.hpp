@@ -40,13 +40,26 @@ Grid draw_spacetime(const std::vector<TraceSample>& trace, const HeightMap& hm, 
 // The running observables the dashboard plots.
 enum class Observable { Lambda, Zbar, TauDf };
 inline constexpr Observable kPlottedObservables[] = {Observable::Lambda, Observable::Zbar, Observable::TauDf};
+double observable_value(const SeriesPoint& p, Observable which);
+double observable_error(const SeriesPoint& p, Observable which);  // its error bar
+std::string observable_name(Observable which, bool utf8);         // "λ" / "lambda", ...
 
 // One observable as a labelled time series: a header line "name value ± err" and a line plot below
 // it with its y-range.
 Grid draw_series(const std::vector<SeriesPoint>& series, Observable which, int h, int w, const Style& st);
+// The plot part of draw_series (no header): y range on a left gutter, one line per series in its colour,
+// all on one time axis and one y range (the compare mode's overlay).
+struct SeriesLine {
+  const std::vector<SeriesPoint>* series;
+  Color colour;
+};
+Grid draw_series_plot(const std::vector<SeriesLine>& lines, Observable which, int h, int w, const Style& st);
 // All three observables stacked (or side by side when the panel is wide and short).
 Grid draw_observables(const std::vector<SeriesPoint>& series, int h, int w, const Style& st);
 
+// The PDF of h resampled onto n equal columns over [lo, hi] (each column's density by overlap with the bins,
+// normalised by all of h's counts); zeros when h is empty.
+std::vector<double> density_columns(const Histogram& h, double lo, double hi, int n);
 // A histogram as vertical bars (1/8-cell blocks when utf8, '#' otherwise), resampled to the width;
 // `mark` (if finite) is drawn as a '|' column; the bottom line labels the range.
 // x_lo/x_hi restrict the range shown (NaN = the histogram's range).
@@ -61,6 +74,8 @@ void v_view_range(const Histogram& hgm, double& lo, double& hi);
 
 // The status line (exactly `w` cells).
 std::string status_text(const Frame& f, bool utf8);
+// Its last part: ERROR, PAUSED or RUNNING and the speed, and the recording's frames.
+std::string status_state(const Frame& f, bool utf8);
 // Short form of g_scale: "1", "1e-2", ...
 std::string g_label(double g_scale);
 // Keys and what they do, one per line ("key  description"); the help overlay shows them all.
