@@ -111,7 +111,7 @@ Grid draw_compare_table(const std::vector<ColumnFrame>& cols, int selected, int 
   const bool u = st.utf8;
   // Columns: law | λ | Z̄ | τ_D f | λ/λ₁ | Z̄/Z̄₁ | τ/τ₁ (the ratios when wide enough).
   const int lw = 13;
-  const bool ratios = w >= lw + 3 * 15 + 3 * 14;
+  const bool ratios = w >= lw + 3 * 15 + 3 * 15;
   const int vw = ratios ? 15 : std::max(10, (w - lw) / 3);
   const std::string first = cols.front().label;
   int x = lw;
@@ -123,7 +123,7 @@ Grid draw_compare_table(const std::vector<ColumnFrame>& cols, int selected, int 
   if (ratios)
     for (Observable o : kPlottedObservables) {
       g.put(0, x, observable_name(o, u) + "/" + first, Color::Default, true);
-      x += 14;
+      x += 15;
     }
   for (std::size_t i = 0; i < cols.size() && static_cast<int>(i) + 1 < h; ++i) {
     const ColumnFrame& c = cols[i];
@@ -144,7 +144,7 @@ Grid draw_compare_table(const std::vector<ColumnFrame>& cols, int selected, int 
         const Ratio r = ratio_of(last_value(c, o), last_error(c, o), last_value(cols.front(), o),
                                  last_error(cols.front(), o));
         g.put(y, x, val_err(r.value, r.err, u), lc);
-        x += 14;
+        x += 15;
       }
   }
   return g;
