@@ -414,9 +414,10 @@ int spacetime_main(int argc, char** argv) {
     so.log_height = log;
     if (cs.compare()) write_compare_spacetime_png(sts, cs.labels, out, so);
     else write_spacetime_png(sts.front(), out, so);
-    std::printf("wrote %s (%dx%d, %g cycles from t = %g, %d samples per cycle%s%s)\n", out.c_str(), w, h, k,
-                sts.front().t_cycles.front(), per_cycle, cs.compare() ? ", laws " : "",
-                cs.compare() ? compare_names(parse_compare(compare, true, false)).c_str() : "");
+    std::string laws;
+    for (const std::string& l : cs.labels) laws += (laws.empty() ? ", laws " : ",") + l;
+    std::printf("wrote %s (%dx%d, %g cycles from t = %g, %d samples per cycle%s)\n", out.c_str(), w, h, k,
+                sts.front().t_cycles.front(), per_cycle, laws.c_str());
     return 0;
   });
 }
