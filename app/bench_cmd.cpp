@@ -1,5 +1,5 @@
 // `microbed bench`: collisions per second of the event loop, one core, per case (docs/PERFORMANCE.md).
-#include "commands.hpp"
+#include "microbed/app/commands.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -10,7 +10,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "microbed/cli.hpp"
+#include "microbed/app/cli.hpp"
 #include "microbed/engine.hpp"
 
 namespace microbed {

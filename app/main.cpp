@@ -6,16 +6,16 @@
 #include <cstring>
 #include <string_view>
 
-#include "commands.hpp"
-#include "microbed/cli.hpp"
+#include "microbed/app/commands.hpp"
+#include "microbed/app/cli.hpp"
 #include "microbed/map.hpp"
 #include "microbed/study.hpp"
 #ifdef MICROBED_HAVE_RENDER
-#include "plotters.hpp"
-#include "microbed/render/cli.hpp"
+#include "microbed/app/plotters.hpp"
+#include "microbed/app/commands.hpp"
 #endif
 #ifdef MICROBED_HAVE_TUI
-#include "microbed/tui/cli.hpp"
+#include "microbed/app/commands.hpp"
 #endif
 
 namespace {

@@ -11,9 +11,9 @@
 
 #include <fmt/format.h>
 
-#include "commands.hpp"
+#include "microbed/app/commands.hpp"
 #include "microbed/checkpoint.hpp"
-#include "microbed/cli.hpp"
+#include "microbed/app/cli.hpp"
 #include "microbed/io.hpp"
 #include "microbed/output.hpp"
 #include "microbed/run.hpp"

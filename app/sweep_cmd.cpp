@@ -8,11 +8,11 @@
 
 #include <fmt/format.h>
 
-#include "microbed/cli.hpp"
+#include "microbed/app/cli.hpp"
 #include "microbed/io.hpp"
 #include "microbed/map.hpp"
-#include "microbed/slurm.hpp"
-#include "commands.hpp"
+#include "microbed/app/slurm.hpp"
+#include "microbed/app/commands.hpp"
 #include "microbed/sweep.hpp"
 
 namespace microbed::study {
@@ -22,11 +22,14 @@ using nlohmann::json;
 
 namespace {
 
-// Run options that may be grid axes, in grid order (the last varies fastest).
-const char* kAxisOrder[] = {"law", "n", "g-scale", "r", "eps", "vc", "a0", "tc", "lasting-span", "lasting-count", "lasting-rate", "lasting-off-rate", "cycles", "warmup",
-                            "samples-per-cycle", "r-bins", "v-bins", "v-range", "gamma", "seed"};
-// Always grid axes when given (even with one value), so their column is labelled in the output.
-const std::set<std::string> kAlwaysAxis = {"gamma", "g-scale", "law", "n", "r", "seed"};
+// Run options that may be grid axes, in grid order (the last varies fastest): the option table's axis ranks.
+std::vector<const cli::RunOption*> axis_options() {
+  std::vector<const cli::RunOption*> v;
+  for (const cli::RunOption& o : cli::run_options())
+    if (o.axis_rank >= 0) v.push_back(&o);
+  std::sort(v.begin(), v.end(), [](auto* a, auto* b) { return a->axis_rank < b->axis_rank; });
+  return v;
+}
 
 const char* kSweepFooter = R"(
 Grid options: --gamma, --g-scale, --law, --n, --r, --seed take a LIST (and so does any other numeric
@@ -54,135 +57,170 @@ std::string join_args(int argc, char** argv) {
 
 }  // namespace
 
+namespace {
+
+// The options of `microbed sweep` besides the run options.
+struct SweepArgs {
+  std::string out, shard_text = "1/1", csv_file, jsonl_file;
+  int jobs = 0;
+  bool point_dirs = false, quiet = false, dry_run = false;
+  SlurmArgs slurm;
+};
+
+void add_sweep_options(CLI::App& app, SweepArgs& a) {
+  app.add_option("--out", a.out, "sweep folder: per-point files, results.csv/.jsonl; resumes when it exists")
+      ->type_name("DIR")
+      ->check(cli::non_empty("a folder name"));
+  app.add_option("--jobs,-j", a.jobs, "points run at once (default 0 = all cores)")
+      ->type_name("INT")
+      ->check(cli::non_empty("an integer >= 0 (0 = all cores)"));
+  app.add_option("--shard", a.shard_text, "run only the K-th of M disjoint parts of the grid (default 1/1)")
+      ->type_name("K/M");
+  app.add_flag("--point-dirs", a.point_dirs, "also write DIR/point-<index>/ (result.json, r_pdf.csv, v_pdf.csv)");
+  app.add_option("--csv", a.csv_file, "also write the table as CSV to FILE")
+      ->type_name("FILE")
+      ->check(cli::non_empty("a file name"));
+  app.add_option("--jsonl", a.jsonl_file, "also write the table as JSON lines to FILE")
+      ->type_name("FILE")
+      ->check(cli::non_empty("a file name"));
+  app.add_flag("--quiet,-q", a.quiet, "no progress on stderr");
+  app.add_flag("--dry-run", a.dry_run, "list the points of this shard (index, hash, label) and stop");
+  add_slurm_options(app, a.slurm);
+}
+
+// Grid axes out of the run options (taken out of `given`); the rest stay fixed.
+std::vector<GridAxis> grid_axes(cli::RunArgs& args) {
+  std::vector<GridAxis> axes;
+  for (const cli::RunOption* o : axis_options()) {
+    const std::string name(o->name);
+    auto it = args.given.find(name);
+    if (it == args.given.end()) continue;
+    const std::string v = it->second;
+    if (o->always_axis || v.find_first_of(",:") != std::string::npos) {
+      axes.push_back(GridAxis{name, parse_axis_values(name, v)});
+      args.given.erase(it);
+    }
+  }
+  return axes;
+}
+
+// Every output is checked before anything is made or run: a bad one must not cost the sweep. A table
+// file inside the --out folder is checked once that folder exists.
+void check_outputs(const SweepArgs& a) {
+  auto in_out = [&](const std::string& f) {
+    return !a.out.empty() &&
+           (fs::path(f).parent_path() / "").lexically_normal() == (fs::path(a.out) / "").lexically_normal();
+  };
+  if (!a.csv_file.empty() && !in_out(a.csv_file)) cli::usable_out_file("--csv", a.csv_file);
+  if (!a.jsonl_file.empty() && !in_out(a.jsonl_file)) cli::usable_out_file("--jsonl", a.jsonl_file);
+  if (!a.out.empty()) cli::usable_out_dir("--out", a.out);
+  if (!a.csv_file.empty() && in_out(a.csv_file)) cli::usable_out_file("--csv", a.csv_file);
+  if (!a.jsonl_file.empty() && in_out(a.jsonl_file)) cli::usable_out_file("--jsonl", a.jsonl_file);
+}
+
+// DIR/sweep.json: what the sweep is (its grid, shard and points), with a note when DIR held another.
+void write_sweep_manifest(const SweepArgs& a, const std::string& command, const std::vector<GridAxis>& axes,
+                          const Params& base, std::size_t total, const Shard& shard,
+                          const std::vector<SweepPoint>& mine) {
+  json m;
+  m["command"] = command;
+  m["version"] = MICROBED_VERSION;
+  m["axes"] = json::array();
+  for (const auto& ax : axes) m["axes"].push_back({{"name", ax.name}, {"values", ax.values}});
+  m["total_points"] = total;
+  m["shard"] = fmt::format("{}/{}", shard.k, shard.m);
+  m["base_params"] = params_to_json(base);
+  m["base_hash"] = point_hash(base);
+  m["points"] = json::array();
+  for (const auto& p : mine) m["points"].push_back({{"index", p.index}, {"hash", p.hash}, {"label", p.label()}});
+  const fs::path mf = fs::path(a.out) / "sweep.json";
+  if (fs::exists(mf)) {
+    const json old = json::parse(io::read_file(mf));
+    if (old.value("base_hash", "") != m["base_hash"] || old.value("axes", json()) != m["axes"] ||
+        old.value("shard", "") != m["shard"])
+      std::fprintf(stderr,
+                   "microbed sweep: note: %s held a different sweep (grid, shard or fixed options); its finished "
+                   "points are reused only where every parameter matches\n",
+                   a.out.c_str());
+  }
+  io::write_atomic(mf, m.dump(2) + "\n");
+}
+
+// The table of the finished points: results.csv/.jsonl in --out, --csv, --jsonl, or stdout.
+void write_tables(const SweepArgs& a, const SweepOutcome& res) {
+  std::vector<json> rows;
+  for (const auto& r : res.records) rows.push_back(flat_row(r));
+  const std::string csv = rows_to_csv(rows), jsonl = rows_to_jsonl(rows);
+  if (!a.out.empty()) {
+    io::write_atomic(fs::path(a.out) / "results.csv", csv);
+    io::write_atomic(fs::path(a.out) / "results.jsonl", jsonl);
+  }
+  if (!a.csv_file.empty()) io::write_atomic(a.csv_file, csv);
+  if (!a.jsonl_file.empty()) io::write_atomic(a.jsonl_file, jsonl);
+  if (a.out.empty() && a.csv_file.empty() && a.jsonl_file.empty()) std::fputs(csv.c_str(), stdout);
+}
+
+// Runs this shard's points (or lists them, or hands them to Slurm); the exit status.
+int sweep_body(const CLI::App& app, SweepArgs& a, cli::RunArgs& args, const std::string& command) {
+  const std::vector<GridAxis> axes = grid_axes(args);
+  // A random-law axis needs its PDF loaded per point; the base must be valid on its own.
+  const Params base = cli::resolve(args);
+  const Shard shard = parse_shard(a.shard_text);
+  if (a.point_dirs && a.out.empty()) throw cli::UsageError("--point-dirs needs --out DIR");
+  if (a.jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0 (0 = all cores)", a.jobs));
+  const auto all = expand_grid(base, axes);
+  check_slurm_args(a.slurm);
+  if (a.slurm.active()) {  // a Slurm job array of shards instead of running here
+    if (app.count("--shard") || a.dry_run || !a.csv_file.empty() || !a.jsonl_file.empty())
+      throw cli::UsageError("--shard, --dry-run, --csv and --jsonl do not go with --slurm-script/--slurm-submit (the "
+                            "array makes the shards; its merge step writes --out's results.csv and results.jsonl)");
+    return slurm_main(sweep_slurm_job(app, a.slurm, a.out, a.jobs, all.size()), a.slurm);
+  }
+  std::vector<SweepPoint> mine;
+  for (const auto& p : all)
+    if (in_shard(p.index, shard)) mine.push_back(p);
+  if (a.dry_run) {
+    for (const auto& p : mine) std::printf("%zu %s %s\n", p.index, p.hash.c_str(), p.label().c_str());
+    return 0;
+  }
+  check_outputs(a);
+  if (!a.out.empty()) write_sweep_manifest(a, command, axes, base, all.size(), shard, mine);
+  if (!a.quiet)
+    std::fprintf(stderr, "sweep: %zu points in the grid, %zu in shard %d/%d, %d jobs%s\n", all.size(), mine.size(),
+                 shard.k, shard.m, a.jobs > 0 ? a.jobs : static_cast<int>(std::thread::hardware_concurrency()),
+                 a.out.empty() ? " (no --out: not resumable)" : "");
+  SweepOptions so;
+  so.jobs = a.jobs;
+  so.out = a.out;
+  so.point_dirs = a.point_dirs;
+  so.quiet = a.quiet;
+  const SweepOutcome res = run_sweep(mine, so);
+  write_tables(a, res);
+  if (!a.quiet)
+    std::fprintf(stderr, "sweep: %zu computed, %zu reused, %zu failed in %.1f s%s%s\n", res.computed, res.reused,
+                 res.errors.size(), res.wall_s, a.out.empty() ? "" : "; table in ",
+                 a.out.empty() ? "" : (fs::path(a.out) / "results.csv").c_str());
+  if (res.interrupted) {
+    std::fprintf(stderr, "microbed sweep: interrupted; %zu of %zu points are finished%s\n", res.records.size(),
+                 mine.size(), a.out.empty() ? "" : "; rerun the same command to resume");
+    return 130;
+  }
+  for (const auto& e : res.errors) std::fprintf(stderr, "microbed sweep: %s\n", e.c_str());
+  return res.errors.empty() ? 0 : 1;
+}
+
+}  // namespace
+
 int sweep_main(int argc, char** argv) {
   CLI::App app{"A grid of run points in parallel; resumable (--out DIR) and shardable (--shard K/M).",
                "microbed sweep"};
   cli::RunArgs args;
   cli::add_run_options(app, args);
-  std::string out, shard_text = "1/1", csv_file, jsonl_file;
-  int jobs = 0;
-  bool point_dirs = false, quiet = false, dry_run = false, keep_going = true;
-  app.add_option("--out", out, "sweep folder: per-point files, results.csv/.jsonl; resumes when it exists")
-      ->type_name("DIR")
-      ->check(cli::non_empty("a folder name"));
-  app.add_option("--jobs,-j", jobs, "points run at once (default 0 = all cores)")
-      ->type_name("INT")
-      ->check(cli::non_empty("an integer >= 0 (0 = all cores)"));
-  app.add_option("--shard", shard_text, "run only the K-th of M disjoint parts of the grid (default 1/1)")
-      ->type_name("K/M");
-  app.add_flag("--point-dirs", point_dirs, "also write DIR/point-<index>/ (result.json, r_pdf.csv, v_pdf.csv)");
-  app.add_option("--csv", csv_file, "also write the table as CSV to FILE")
-      ->type_name("FILE")
-      ->check(cli::non_empty("a file name"));
-  app.add_option("--jsonl", jsonl_file, "also write the table as JSON lines to FILE")
-      ->type_name("FILE")
-      ->check(cli::non_empty("a file name"));
-  app.add_flag("--quiet,-q", quiet, "no progress on stderr");
-  app.add_flag("--dry-run", dry_run, "list the points of this shard (index, hash, label) and stop");
-  (void)keep_going;
-  SlurmArgs slurm;
-  add_slurm_options(app, slurm);
+  SweepArgs a;
+  add_sweep_options(app, a);
   app.footer(kSweepFooter);
   if (auto rc = cli::parse(app, argc, argv, "sweep")) return *rc;
-
-  return cli::guarded_main("sweep", [&]() -> int {
-    // Grid axes out of the run options; the rest are fixed.
-    std::vector<GridAxis> axes;
-    for (const char* name : kAxisOrder) {
-      auto it = args.given.find(name);
-      if (it == args.given.end()) continue;
-      const std::string v = it->second;
-      if (kAlwaysAxis.count(name) || v.find_first_of(",:") != std::string::npos) {
-        axes.push_back(GridAxis{name, parse_axis_values(name, v)});
-        args.given.erase(it);
-      }
-    }
-    // A random-law axis needs its PDF loaded per point; the base must be valid on its own.
-    const Params base = cli::resolve(args);
-    const Shard shard = parse_shard(shard_text);
-    if (point_dirs && out.empty()) throw cli::UsageError("--point-dirs needs --out DIR");
-    if (jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0 (0 = all cores)", jobs));
-    const auto all = expand_grid(base, axes);
-    check_slurm_args(slurm);
-    if (slurm.active()) {  // a Slurm job array of shards instead of running here
-      if (app.count("--shard") || dry_run || !csv_file.empty() || !jsonl_file.empty())
-        throw cli::UsageError("--shard, --dry-run, --csv and --jsonl do not go with --slurm-script/--slurm-submit (the "
-                              "array makes the shards; its merge step writes --out's results.csv and results.jsonl)");
-      return slurm_main(sweep_slurm_job(app, slurm, out, jobs, all.size()), slurm);
-    }
-    std::vector<SweepPoint> mine;
-    for (const auto& p : all)
-      if (in_shard(p.index, shard)) mine.push_back(p);
-    if (dry_run) {
-      for (const auto& p : mine) std::printf("%zu %s %s\n", p.index, p.hash.c_str(), p.label().c_str());
-      return 0;
-    }
-    // Every output is checked before anything is made or run: a bad one must not cost the sweep.
-    // A table file inside the --out folder is checked once that folder exists.
-    auto in_out = [&](const std::string& f) {
-      return !out.empty() && (fs::path(f).parent_path() / "").lexically_normal() == (fs::path(out) / "").lexically_normal();
-    };
-    if (!csv_file.empty() && !in_out(csv_file)) cli::usable_out_file("--csv", csv_file);
-    if (!jsonl_file.empty() && !in_out(jsonl_file)) cli::usable_out_file("--jsonl", jsonl_file);
-    if (!out.empty()) cli::usable_out_dir("--out", out);
-    if (!csv_file.empty() && in_out(csv_file)) cli::usable_out_file("--csv", csv_file);
-    if (!jsonl_file.empty() && in_out(jsonl_file)) cli::usable_out_file("--jsonl", jsonl_file);
-    if (!out.empty()) {
-      json m;
-      m["command"] = "microbed " + join_args(argc, argv);
-      m["version"] = MICROBED_VERSION;
-      m["axes"] = json::array();
-      for (const auto& a : axes) m["axes"].push_back({{"name", a.name}, {"values", a.values}});
-      m["total_points"] = all.size();
-      m["shard"] = fmt::format("{}/{}", shard.k, shard.m);
-      m["base_params"] = params_to_json(base);
-      m["base_hash"] = point_hash(base);
-      m["points"] = json::array();
-      for (const auto& p : mine) m["points"].push_back({{"index", p.index}, {"hash", p.hash}, {"label", p.label()}});
-      const fs::path mf = fs::path(out) / "sweep.json";
-      if (fs::exists(mf)) {
-        const json old = json::parse(io::read_file(mf));
-        if (old.value("base_hash", "") != m["base_hash"] || old.value("axes", json()) != m["axes"] ||
-            old.value("shard", "") != m["shard"])
-          std::fprintf(stderr,
-                       "microbed sweep: note: %s held a different sweep (grid, shard or fixed options); its finished "
-                       "points are reused only where every parameter matches\n",
-                       out.c_str());
-      }
-      io::write_atomic(mf, m.dump(2) + "\n");
-    }
-    if (!quiet)
-      std::fprintf(stderr, "sweep: %zu points in the grid, %zu in shard %d/%d, %d jobs%s\n", all.size(), mine.size(),
-                   shard.k, shard.m, jobs > 0 ? jobs : static_cast<int>(std::thread::hardware_concurrency()),
-                   out.empty() ? " (no --out: not resumable)" : "");
-    SweepOptions so;
-    so.jobs = jobs;
-    so.out = out;
-    so.point_dirs = point_dirs;
-    so.quiet = quiet;
-    const SweepOutcome res = run_sweep(mine, so);
-    std::vector<json> rows;
-    for (const auto& r : res.records) rows.push_back(flat_row(r));
-    const std::string csv = rows_to_csv(rows), jsonl = rows_to_jsonl(rows);
-    if (!out.empty()) {
-      io::write_atomic(fs::path(out) / "results.csv", csv);
-      io::write_atomic(fs::path(out) / "results.jsonl", jsonl);
-    }
-    if (!csv_file.empty()) io::write_atomic(csv_file, csv);
-    if (!jsonl_file.empty()) io::write_atomic(jsonl_file, jsonl);
-    if (out.empty() && csv_file.empty() && jsonl_file.empty()) std::fputs(csv.c_str(), stdout);
-    if (!quiet)
-      std::fprintf(stderr, "sweep: %zu computed, %zu reused, %zu failed in %.1f s%s%s\n", res.computed, res.reused,
-                   res.errors.size(), res.wall_s, out.empty() ? "" : "; table in ",
-                   out.empty() ? "" : (fs::path(out) / "results.csv").c_str());
-    if (res.interrupted) {
-      std::fprintf(stderr, "microbed sweep: interrupted; %zu of %zu points are finished%s\n", res.records.size(),
-                   mine.size(), out.empty() ? "" : "; rerun the same command to resume");
-      return 130;
-    }
-    for (const auto& e : res.errors) std::fprintf(stderr, "microbed sweep: %s\n", e.c_str());
-    return res.errors.empty() ? 0 : 1;
-  });
+  return cli::guarded_main("sweep", [&]() -> int { return sweep_body(app, a, args, "microbed " + join_args(argc, argv)); });
 }
 
 int merge_main(int argc, char** argv) {

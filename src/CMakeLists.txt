@@ -1,4 +1,5 @@
-# microbed::core — the engine, run protocol, observers, analysis, study and shared CLI helpers.
+# microbed::core — the engine, the Session (run protocol), observers, analysis, the study (sweeps, map,
+# figures) and the run-option table. No command-line library and no front-end header: app/ owns those.
 file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 find_package(ZLIB REQUIRED)  # .xyz.gz trajectories
 add_library(microbed_core STATIC ${CORE_SOURCES})
@@ -11,7 +12,7 @@ if(MICROBED_FAULT_INJECTION)
   target_compile_definitions(microbed_core PUBLIC MICROBED_FAULT_INJECTION=1)
 endif()
 target_link_libraries(microbed_core
-  PUBLIC nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
+  PUBLIC nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE fmt::fmt PkgConfig::TOMLPP PkgConfig::FFTW Eigen3::Eigen ZLIB::ZLIB)
 
 # Profile-guided optimisation of the event loop (see the top-level CMakeLists.txt).

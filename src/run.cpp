@@ -1,5 +1,6 @@
 #include "microbed/run.hpp"
 
+#include "microbed/options.hpp"
 #include "microbed/session.hpp"
 
 #include <chrono>
@@ -11,35 +12,11 @@ namespace microbed {
 
 nlohmann::json params_to_json(const Params& p) {
   nlohmann::json j;
-  j["n"] = p.n;
-  j["law"] = std::string(law_name(p.law));
-  j["r"] = p.r_c;
-  j["eps"] = p.eps;
-  j["vc"] = p.vc();
-  j["gamma"] = p.gamma;
-  j["g_scale"] = p.g_scale;
-  j["a0"] = p.a0;
-  j["cycles"] = p.cycles;
-  j["warmup"] = p.warmup;
-  j["samples_per_cycle"] = p.samples_per_cycle;
-  j["tc"] = p.tc_s();  // the t_c in force, s
+  // Every run option under its key (the option table), then what the options imply.
+  for (const cli::RunOption& o : cli::run_options())
+    if (nlohmann::json v = o.to_json(p); !v.is_null()) j[cli::json_key(o.name)] = std::move(v);
   j["tc_rule"] = std::string(tc_rule_name(p.tc_rule));
-  j["seed"] = p.seed;
-  j["contact"] = std::string(contact_name(p.contact));
-  if (p.contact == Contact::Lasting) {
-    j["lasting_span"] = p.lasting_span;
-    j["lasting_count"] = p.lasting_count;
-    j["lasting_rate"] = p.lasting_rate;
-    j["lasting_off_rate"] = p.lasting_off_rate;
-  }
-  j["resting"] = p.resting == Resting::Tc ? "tc" : "off";
-  j["fast_math"] = p.fast_math;
-  if (!p.r_pdf.empty()) j["r_pdf"] = p.r_pdf;
   if (p.law == Law::Random) j["r_pdf_bins"] = p.r_pdf_density.size();
-  j["r_bins"] = p.r_bins;
-  j["v_bins"] = p.v_bins;
-  j["v_range"] = p.v_range;
-  j["validate"] = p.validate;
   // Derived.
   j["d_m"] = kD;
   j["g0"] = kG0;

@@ -4,6 +4,7 @@ include(doctest)
 #   tests/study_*.cpp  -> microbed_study_tests
 #   tests/render_*.cpp -> microbed_render_tests
 #   tests/tui_*.cpp    -> microbed_tui_tests
+#   tests/app_*.cpp    -> microbed_app_tests (the command layer: CLI11 options, map and Slurm commands)
 # Shell-level end-to-end tests: tests/e2e/*.sh, each registered as a CTest test.
 set(MICROBED_BIN $<TARGET_FILE:microbed>)
 function(microbed_test_exe name pattern)
@@ -21,6 +22,7 @@ function(microbed_test_exe name pattern)
 endfunction()
 microbed_test_exe(microbed_core_tests "core_*.cpp")
 microbed_test_exe(microbed_study_tests "study_*.cpp")
+microbed_test_exe(microbed_app_tests "app_*.cpp" microbed::app)
 if(MICROBED_WITH_RENDER)
   microbed_test_exe(microbed_render_tests "render_*.cpp" microbed::render)
 endif()

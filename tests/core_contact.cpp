@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core_helpers.hpp"
-#include "microbed/cli.hpp"
+#include "microbed/options.hpp"
 #include "microbed/run.hpp"
 
 using namespace microbed;

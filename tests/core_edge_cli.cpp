@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-#include "microbed/cli.hpp"
+#include "microbed/options.hpp"
 
 using namespace microbed;
 
@@ -116,13 +116,3 @@ TEST_CASE("edge cli: --r-pdf cells with trailing text are refused") {
   CHECK(rpdf_refused("0.5,0.7,1junk\n0.7,1.0,2\n"));
 }
 
-// Regression (found by the hardening work): an empty --preset '' or --config '' was silently ignored, so
-// a script whose variable is unset ran the defaults.
-TEST_CASE("edge cli: an empty --config or --preset is refused") {
-  CLI::App app;
-  cli::RunArgs args;
-  cli::add_run_options(app, args);
-  const char* argv[] = {"run", "--config", ""};
-  app.parse(3, const_cast<char**>(argv));
-  CHECK_THROWS_AS(cli::resolve(args), cli::UsageError);
-}

@@ -17,7 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "microbed/cli.hpp"
+#include "microbed/options.hpp"
 #include "microbed/run.hpp"
 
 using namespace microbed;

@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <set>
 
-#include "microbed/cli.hpp"
+#include "microbed/options.hpp"
 #include "microbed/io.hpp"
 #include "microbed/run.hpp"
 #include "microbed/sweep.hpp"

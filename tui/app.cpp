@@ -16,7 +16,7 @@
 #include <curses.h>
 
 #include "microbed/stop_signals.hpp"
-#include "microbed/cli.hpp"
+#include "microbed/options.hpp"
 #include "microbed/tui/app.hpp"
 #include "microbed/tui/record.hpp"
 #include "microbed/tui/save.hpp"

@@ -14,7 +14,7 @@
 #include <thread>
 
 #include "microbed/analysis.hpp"
-#include "microbed/cli.hpp"
+#include "microbed/options.hpp"
 #include "microbed/io.hpp"
 #include "microbed/map.hpp"
 #include "microbed/study.hpp"
@@ -961,129 +961,101 @@ bool interrupted(const SweepOutcome& s) {
 
 }  // namespace
 
-int figures_main(int argc, char** argv, const Plotters& plotters) {
-  CLI::App app{"The data (and plots) of the paper's figures 3-8, the Bizon comparison, Z̄ and τ_D f versions.",
-               "microbed figures"};
-  std::string out;
-  bool quick = false, quiet = false;
-  int jobs = 0;
-  std::vector<std::string> only;
-  app.add_option("--out", out, "output folder (figure folders, plots.json, summary.json, cache/)")
-      ->required()
-      ->type_name("DIR")
-      ->check(cli::non_empty("a folder name"));
-  app.add_flag("--quick", quick, "small statistics for CI (about a minute on 2 cores)");
-  app.add_option("--jobs,-j", jobs, "runs at once (default 0 = all cores)")
-      ->type_name("INT")
-      ->check(cli::non_empty("an integer >= 0 (0 = all cores)"));
-  app.add_flag("--quiet,-q", quiet, "no progress on stderr");
-  std::string gammas7;
-  auto* g7opt =
-      app.add_option(
-             "--fig7-gammas", gammas7,
-             "fig 7's Γ grid instead of the default (a list as in sweep: 1.5,2,3 or log:2:50:9); e.g. to add "
-             "Γ = 1.5, which sets the plot's axis by one guard-dominated point (docs/REPRODUCTION.md)")
-          ->type_name("LIST");
-  app.footer(R"(
-Full statistics: the paper's protocol (30000 collisions per rod warm-up, T = 5000 cycles, 10 samples per
-cycle), seeds 1-4 per point, Γ = 1.5 2 3 5 7 10 15 20 30 50 (figs 5, 6), Γ = 2 ... 50 (fig 7; --fig7-gammas), CRC r grid
-1 - r = log:0.01:0.08:16,0.005,0.002,0.001 (docs/STUDY.md). --quick: 500 cycles, 3000 collisions per rod, seeds 1-2, Γ = 3 10 30.
-Every run is cached by its parameters in DIR/cache: a rerun or an interrupted run recomputes only what is
-missing. PNGs are written only when the executable has the renderer (see plots.json otherwise).)");
-  if (auto rc = cli::parse(app, argc, argv, "figures")) return *rc;
-  return cli::guarded_main("figures", [&]() -> int {
-    std::string section = "setup";
-    try {
-      using clock = std::chrono::steady_clock;
-      const auto t0 = clock::now();
-      if (jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0 (0 = all cores)", jobs));
-      Config c = make_config(quick);
-      if (g7opt->count() > 0) {
-        std::vector<double> g7;
-        try {
-          g7 = parse_number_list(gammas7);
-        } catch (const std::exception& e) {
-          throw cli::UsageError(fmt::format("--fig7-gammas {}: {}", gammas7, e.what()));
-        }
-        for (double g : g7)
-          if (!(g > 0) || !std::isfinite(g))
-            throw cli::UsageError(
-                fmt::format("--fig7-gammas {}: every Γ must be a finite number > 0 (got {})", gammas7, g));
-        if (g7.empty()) throw cli::UsageError(fmt::format("--fig7-gammas {}: needs at least one Γ", gammas7));
-        c.gammas7 = g7;
-      }
-      Output o;
-      o.dir = out;
-      o.plot = plotters.plot;
-      cli::usable_out_dir("--out", out);
-      o.common = {{"quick", quick},
-                  {"cycles", c.cycles},
-                  {"warmup_collisions_per_rod", c.warmup},
-                  {"samples_per_cycle", 10},
-                  {"seeds", c.seeds},
-                  {"r_bins", c.r_bins},
-                  {"spectrum_cycles", c.spectrum_cycles},
-                  {"max_wall_s_per_run", c.max_wall_s},
-                  {"tc_s_at_1e-4_g", Params{}.tc_s()},
-                  {"tc_rule", std::string(tc_rule_name(Params{}.tc_rule))},
-                  {"eps", 0.92},
-                  {"a0_d", 1.0},
-                  {"fig7_gammas", c.gammas7}};
+namespace {
 
-      // ---- Stage 1: every run that does not need another run's output.
-      section = "Stage 1";
-      Registry reg;
-      register_stage1(c, reg);
-      SweepOptions so;
-      so.jobs = jobs;
-      so.out = o.dir / "cache";
-      so.index_in_name = false;
-      so.quiet = quiet;
-      so.runner = runner;
-      so.label = "figures (stage 1)";
-      if (!quiet)
-        std::fprintf(stderr, "figures: stage 1, %zu runs (%s statistics)\n", reg.points.size(),
-                     quick ? "quick" : "full");
-      std::map<std::string, json> rec;
-      Stages all;
-      SweepOutcome s1 = run_sweep(reg.points, so);
-      all.add(s1, reg.points.size());
-      keep(rec, s1);
-      if (interrupted(s1)) return 130;
-      Study st(c, o, rec);
+// The parameters common to every figure, for summary.json.
+json common_of(const Config& c, bool quick) {
+  return {{"quick", quick},
+          {"cycles", c.cycles},
+          {"warmup_collisions_per_rod", c.warmup},
+          {"samples_per_cycle", 10},
+          {"seeds", c.seeds},
+          {"r_bins", c.r_bins},
+          {"spectrum_cycles", c.spectrum_cycles},
+          {"max_wall_s_per_run", c.max_wall_s},
+          {"tc_s_at_1e-4_g", Params{}.tc_s()},
+          {"tc_rule", std::string(tc_rule_name(Params{}.tc_rule))},
+          {"eps", 0.92},
+          {"a0_d", 1.0},
+          {"fig7_gammas", c.gammas7}};
+}
 
-      // ---- Stage 2: law random drawing from the measured VDRC PDF of the same point (and seed).
-      section = "Stage 2";
-      Registry reg2;
-      register_stage2(st, reg2);
-      so.label = "figures (stage 2)";
-      if (!quiet) std::fprintf(stderr, "figures: stage 2, %zu runs of law random\n", reg2.points.size());
-      SweepOutcome s2 = run_sweep(reg2.points, so);
-      all.add(s2, reg2.points.size());
-      keep(rec, s2);
-      if (interrupted(s2)) return 130;
+// Runs one stage's points (cached), keeping the records; false when interrupted.
+bool run_stage(const Registry& reg, SweepOptions& so, const char* label, std::map<std::string, json>& rec,
+               Stages& all) {
+  so.label = label;
+  SweepOutcome s = run_sweep(reg.points, so);
+  all.add(s, reg.points.size());
+  keep(rec, s);
+  return !interrupted(s);
+}
 
-      for (const FigureSpec& f : kFigures) {
-        section = f.section;
-        f.make(st);
-      }
+// Every figure once the runs are cached; the exit status.
+int figures_body(const FiguresOptions& fo, const Plotters& plotters, std::string& section) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  if (fo.jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0 (0 = all cores)", fo.jobs));
+  Config c = make_config(fo.quick);
+  if (fo.gammas7) c.gammas7 = *fo.gammas7;
+  Output o;
+  o.dir = fo.out;
+  o.plot = plotters.plot;
+  cli::usable_out_dir("--out", fo.out);
+  o.common = common_of(c, fo.quick);
+  SweepOptions so;
+  so.jobs = fo.jobs;
+  so.out = o.dir / "cache";
+  so.index_in_name = false;
+  so.quiet = fo.quiet;
+  so.runner = runner;
+  std::map<std::string, json> rec;
+  Stages all;
 
-      // ---- fig 9, beyond the paper: the (Γ, g) phase map (map.hpp), through the same cache.
-      section = "fig 9";
-      json map_results;
-      const SweepOutcome s3 =
-          run_map_figure(o.dir / "fig9_map", so.out, quick, jobs, quiet, plotters.heatmap, map_results);
-      all.add(s3, s3.records.size());
-      if (interrupted(s3)) return 130;
-      o.summary["fig9_map"] = map_results;
+  // ---- Stage 1: every run that does not need another run's output.
+  section = "Stage 1";
+  Registry reg;
+  register_stage1(c, reg);
+  if (!fo.quiet)
+    std::fprintf(stderr, "figures: stage 1, %zu runs (%s statistics)\n", reg.points.size(),
+                 fo.quick ? "quick" : "full");
+  if (!run_stage(reg, so, "figures (stage 1)", rec, all)) return 130;
+  Study st(c, o, rec);
 
-      section = "Top-level files.";
-      write_summary(o, all, std::chrono::duration<double>(clock::now() - t0).count(), jobs, quiet);
-      return all.errors.empty() ? 0 : 1;
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(fmt::format("while building {}: {}", section, e.what()));
-    }
-  });
+  // ---- Stage 2: law random drawing from the measured VDRC PDF of the same point (and seed).
+  section = "Stage 2";
+  Registry reg2;
+  register_stage2(st, reg2);
+  if (!fo.quiet) std::fprintf(stderr, "figures: stage 2, %zu runs of law random\n", reg2.points.size());
+  if (!run_stage(reg2, so, "figures (stage 2)", rec, all)) return 130;
+
+  for (const FigureSpec& f : kFigures) {
+    section = f.section;
+    f.make(st);
+  }
+
+  // ---- fig 9, beyond the paper: the (Γ, g) phase map (map.hpp), through the same cache.
+  section = "fig 9";
+  json map_results;
+  const SweepOutcome s3 =
+      run_map_figure(o.dir / "fig9_map", so.out, fo.quick, fo.jobs, fo.quiet, plotters.heatmap, map_results);
+  all.add(s3, s3.records.size());
+  if (interrupted(s3)) return 130;
+  o.summary["fig9_map"] = map_results;
+
+  section = "Top-level files.";
+  write_summary(o, all, std::chrono::duration<double>(clock::now() - t0).count(), fo.jobs, fo.quiet);
+  return all.errors.empty() ? 0 : 1;
+}
+
+}  // namespace
+
+int run_figures(const FiguresOptions& fo, const Plotters& plotters) {
+  std::string section = "setup";
+  try {
+    return figures_body(fo, plotters, section);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(fmt::format("while building {}: {}", section, e.what()));
+  }
 }
 
 }  // namespace microbed::study

@@ -18,7 +18,7 @@
 
 #include <fmt/format.h>
 
-#include "microbed/cli.hpp"
+#include "microbed/options.hpp"
 #include "microbed/io.hpp"
 #include "microbed/stop_signals.hpp"
 
@@ -199,8 +199,10 @@ static std::vector<std::string> parse_axis_values_impl(const std::string& name, 
     }
     return out;
   }
-  if (name == "r-pdf") return split(spec, ',');
-  if (name == "seed" || name == "n" || name == "samples-per-cycle" || name == "r-bins" || name == "v-bins") {
+  const cli::RunOption* o = cli::find_run_option(name);
+  const cli::OptionKind kind = o ? o->kind : cli::OptionKind::Real;
+  if (kind == cli::OptionKind::Text || kind == cli::OptionKind::Choice) return split(spec, ',');
+  if (kind == cli::OptionKind::Integer) {
     for (double x : parse_number_list(spec)) {
       if (x != std::floor(x) || x < 0 || x > 1.8e19)
         throw cli::UsageError(fmt::format("--{} '{}': {} is not a non-negative integer", name, spec, format_number(x)));
@@ -392,61 +394,52 @@ void write_point_dir(const fs::path& dir, const json& rec) {
 
 }  // namespace
 
-SweepOutcome run_sweep(const std::vector<SweepPoint>& points, const SweepOptions& opt) {
-  using clock = std::chrono::steady_clock;
-  const auto t0 = clock::now();
-  SweepOutcome out;
-  const PointRunner runner = opt.runner ? opt.runner : PointRunner(run_point);
-  const bool on_disk = !opt.out.empty();
-  const fs::path pdir = opt.out / "points";
-  if (on_disk) io::ensure_writable_dir(pdir);
+namespace {
 
-  // 1. Finished points are reused.
-  std::vector<json> records(points.size());
-  std::vector<std::size_t> todo;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    bool have = false;
-    if (on_disk) {
-      const fs::path f = pdir / point_file_name(points[i], opt.index_in_name);
-      std::error_code ec;
-      if (fs::is_regular_file(f, ec)) {
-        try {
-          json j = json::parse(io::read_file(f));
-          if (j.value("hash", "") == points[i].hash) {
-            j["index"] = points[i].index;  // a cache hit may come from another grid
-            j["label"] = points[i].label();
-            json g = json::object();
-            for (const auto& [k, v] : points[i].coords) g[k] = v;
-            j["grid"] = g;
-            records[i] = std::move(j);
-            have = true;
-          }
-        } catch (const std::exception&) {
-          have = false;  // unreadable (cannot happen with atomic writes): recompute
-        }
-      }
-    }
-    if (have) ++out.reused;
-    else todo.push_back(i);
+using SweepClock = std::chrono::steady_clock;
+
+// The record of a finished point in the cache, relabelled for this grid, or null (missing, another
+// point's hash, unreadable — atomic writes make the last impossible, and it is recomputed anyway).
+json cached_record(const fs::path& pdir, const SweepPoint& pt, bool index_in_name) {
+  const fs::path f = pdir / point_file_name(pt, index_in_name);
+  std::error_code ec;
+  if (!fs::is_regular_file(f, ec)) return nullptr;
+  try {
+    json j = json::parse(io::read_file(f));
+    if (j.value("hash", "") != pt.hash) return nullptr;
+    j["index"] = pt.index;  // a cache hit may come from another grid
+    j["label"] = pt.label();
+    json g = json::object();
+    for (const auto& [k, v] : pt.coords) g[k] = v;
+    j["grid"] = g;
+    return j;
+  } catch (const std::exception&) {
+    return nullptr;
   }
+}
 
-  // 2. Workers.
-  int jobs = opt.jobs > 0 ? opt.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  jobs = std::max(1, std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, todo.size()))));
-  std::atomic<std::size_t> next{0};
-  std::atomic<std::size_t> done{0};
+// One sweep in progress: the points to run, shared by the worker threads (next point, progress per
+// worker, records) and the status line.
+struct SweepRun {
+  const std::vector<SweepPoint>& points;
+  const SweepOptions& opt;
+  PointRunner runner;
+  fs::path pdir;
+  bool on_disk, tty;
+  SweepClock::time_point t0;
+  SweepOutcome& out;
+  std::vector<json>& records;
+  std::vector<std::size_t> todo;
+  std::atomic<std::size_t> next{0}, done{0};
   std::atomic<std::uint64_t> collisions{0};
   std::mutex mu;  // guards records, out.errors, progress output
-  std::vector<std::atomic<double>> frac(static_cast<std::size_t>(jobs));
-  for (auto& f : frac) f.store(-1.0);
-  const bool tty = !opt.quiet && ::isatty(STDERR_FILENO);
-  const std::size_t n_todo = todo.size();
+  std::vector<std::atomic<double>> frac;  // each worker's progress through its point, -1 when idle
 
-  StopSignals::clear();
-  std::optional<StopSignals> stop_signals(std::in_place);  // SIGINT/SIGTERM: finish the running points' files, stop
+  double elapsed() const { return std::chrono::duration<double>(SweepClock::now() - t0).count(); }
 
-  auto status = [&](bool final_line) {
-    const double el = std::chrono::duration<double>(clock::now() - t0).count();
+  // The terminal's one-line progress bar (redrawn in place).
+  void status(bool final_line) {
+    const double el = elapsed();
     double partial = 0;
     for (auto& f : frac) {
       const double v = f.load();
@@ -454,65 +447,71 @@ SweepOutcome run_sweep(const std::vector<SweepPoint>& points, const SweepOptions
     }
     const double eq = static_cast<double>(done.load()) + partial;
     const double rate = el > 0 ? static_cast<double>(collisions.load()) / el : 0;
-    const double eta = eq > 0 ? el * (static_cast<double>(n_todo) - eq) / eq : NAN;
+    const double eta = eq > 0 ? el * (static_cast<double>(todo.size()) - eq) / eq : NAN;
     const std::size_t all_done = done.load() + out.reused;
-    if (tty) {
-      const int width = 30;
-      const double f = points.empty() ? 1.0 : (static_cast<double>(out.reused) + eq) / points.size();
-      const int fill = std::clamp(static_cast<int>(f * width + 0.5), 0, width);
-      std::fprintf(stderr, "\r%s [%s%s] %zu/%zu points  %s coll/s  %s left   ", opt.label.c_str(),
-                   std::string(fill, '#').c_str(), std::string(width - fill, '.').c_str(), all_done, points.size(),
-                   fmt_rate(rate).c_str(), final_line ? "0s" : fmt_duration(eta).c_str());
-      if (final_line) std::fputc('\n', stderr);
-      std::fflush(stderr);
+    if (!tty) return;
+    const int width = 30;
+    const double f = points.empty() ? 1.0 : (static_cast<double>(out.reused) + eq) / points.size();
+    const int fill = std::clamp(static_cast<int>(f * width + 0.5), 0, width);
+    std::fprintf(stderr, "\r%s [%s%s] %zu/%zu points  %s coll/s  %s left   ", opt.label.c_str(),
+                 std::string(fill, '#').c_str(), std::string(width - fill, '.').c_str(), all_done, points.size(),
+                 fmt_rate(rate).c_str(), final_line ? "0s" : fmt_duration(eta).c_str());
+    if (final_line) std::fputc('\n', stderr);
+    std::fflush(stderr);
+  }
+
+  // Without a terminal, a line per finished point with its warnings (under mu).
+  void report_done(const SweepPoint& pt, const json& rec, std::size_t d) {
+    if (opt.quiet || tty) return;
+    const double el = elapsed();
+    const double eta = el * static_cast<double>(todo.size() - d) / static_cast<double>(d);
+    std::fprintf(stderr, "%s: %zu/%zu done  point %zu (%s)  %.1f s  %s coll/s  %s left\n", opt.label.c_str(),
+                 d + out.reused, points.size(), pt.index, pt.label().c_str(), rec["result"].value("wall_s", 0.0),
+                 fmt_rate(el > 0 ? collisions.load() / el : 0).c_str(), fmt_duration(eta).c_str());
+    for (const auto& wmsg : rec["result"].value("warnings", json::array()))
+      std::fprintf(stderr, "%s:   warning at point %zu: %s\n", opt.label.c_str(), pt.index,
+                   wmsg.get<std::string>().c_str());
+  }
+
+  // Runs point i on worker w and files its record (on disk first: atomically).
+  void run_one(int w, std::size_t i) {
+    const SweepPoint& pt = points[i];
+    auto& my_frac = frac[static_cast<std::size_t>(w)];
+    RunOptions ro;
+    ro.progress = [&my_frac](double f, const char*) {
+      my_frac.store(f);
+      if (StopSignals::caught() != 0) throw Interrupted{};
+    };
+    my_frac.store(0.0);
+    json rec = runner(pt, ro);
+    const std::uint64_t c = rec["result"].value("collisions", std::uint64_t{0}) +
+                            rec["result"].value("warmup_collisions", std::uint64_t{0});
+    if (on_disk) {
+      io::write_atomic(pdir / point_file_name(pt, opt.index_in_name), rec.dump() + "\n");
+      if (opt.point_dirs) write_point_dir(opt.out / fmt::format("point-{:06}", pt.index), rec);
     }
-  };
+    collisions.fetch_add(c);
+    my_frac.store(-1.0);
+    const std::size_t d = done.fetch_add(1) + 1;
+    std::lock_guard<std::mutex> lock(mu);
+    report_done(pt, rec, d);
+    records[i] = std::move(rec);
+  }
 
-  if (!opt.quiet && out.reused > 0)
-    std::fprintf(stderr, "%s: %zu of %zu points already finished in %s, %zu to run\n", opt.label.c_str(), out.reused,
-                 points.size(), opt.out.c_str(), n_todo);
-
-  auto worker = [&](int w) {
+  // A worker thread: takes the next point until none is left or a stop signal came.
+  void work(int w) {
     while (StopSignals::caught() == 0) {
       const std::size_t k = next.fetch_add(1);
       if (k >= todo.size()) break;
       const std::size_t i = todo[k];
-      const SweepPoint& pt = points[i];
-      RunOptions ro;
-      ro.progress = [&, w](double f, const char*) {
-        frac[static_cast<std::size_t>(w)].store(f);
-        if (StopSignals::caught() != 0) throw Interrupted{};
-      };
-      frac[static_cast<std::size_t>(w)].store(0.0);
       try {
-        json rec = runner(pt, ro);
-        const std::uint64_t c = rec["result"].value("collisions", std::uint64_t{0}) +
-                                rec["result"].value("warmup_collisions", std::uint64_t{0});
-        if (on_disk) {
-          io::write_atomic(pdir / point_file_name(pt, opt.index_in_name), rec.dump() + "\n");
-          if (opt.point_dirs) write_point_dir(opt.out / fmt::format("point-{:06}", pt.index), rec);
-        }
-        collisions.fetch_add(c);
-        frac[static_cast<std::size_t>(w)].store(-1.0);
-        const std::size_t d = done.fetch_add(1) + 1;
-        std::lock_guard<std::mutex> lock(mu);
-        if (!opt.quiet && !tty) {
-          const double el = std::chrono::duration<double>(clock::now() - t0).count();
-          const double eta = el * static_cast<double>(n_todo - d) / static_cast<double>(d);
-          std::fprintf(stderr, "%s: %zu/%zu done  point %zu (%s)  %.1f s  %s coll/s  %s left\n", opt.label.c_str(),
-                       d + out.reused, points.size(), pt.index, pt.label().c_str(),
-                       rec["result"].value("wall_s", 0.0), fmt_rate(el > 0 ? collisions.load() / el : 0).c_str(),
-                       fmt_duration(eta).c_str());
-          for (const auto& wmsg : rec["result"].value("warnings", json::array()))
-            std::fprintf(stderr, "%s:   warning at point %zu: %s\n", opt.label.c_str(), pt.index,
-                         wmsg.get<std::string>().c_str());
-        }
-        records[i] = std::move(rec);
+        run_one(w, i);
       } catch (const Interrupted&) {
         frac[static_cast<std::size_t>(w)].store(-1.0);
         break;
       } catch (const std::exception& e) {
         frac[static_cast<std::size_t>(w)].store(-1.0);
+        const SweepPoint& pt = points[i];
         std::lock_guard<std::mutex> lock(mu);
         out.errors.push_back(fmt::format("point {} ({}): {}", pt.index, pt.label(), e.what()));
         if (!opt.quiet)
@@ -520,26 +519,58 @@ SweepOutcome run_sweep(const std::vector<SweepPoint>& points, const SweepOptions
                        pt.label().c_str(), e.what());
       }
     }
-  };
+  }
 
-  std::vector<std::thread> threads;
-  std::atomic<bool> finished{false};
-  std::thread monitor;
-  if (tty && n_todo > 0)
-    monitor = std::thread([&] {
-      while (!finished.load()) {
-        {
-          std::lock_guard<std::mutex> lock(mu);
-          status(false);
+  // `jobs` workers, and on a terminal a thread redrawing the status line twice a second.
+  void run_workers(int jobs) {
+    std::vector<std::thread> threads;
+    std::atomic<bool> finished{false};
+    std::thread monitor;
+    if (tty && !todo.empty())
+      monitor = std::thread([&] {
+        while (!finished.load()) {
+          {
+            std::lock_guard<std::mutex> lock(mu);
+            status(false);
+          }
+          for (int t = 0; t < 5 && !finished.load(); ++t) std::this_thread::sleep_for(std::chrono::milliseconds(100));
         }
-        for (int t = 0; t < 5 && !finished.load(); ++t) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      }
-    });
-  for (int w = 0; w < jobs; ++w) threads.emplace_back(worker, w);
-  for (auto& t : threads) t.join();
-  finished.store(true);
-  if (monitor.joinable()) monitor.join();
-  if (tty && n_todo > 0) status(true);
+      });
+    for (int w = 0; w < jobs; ++w) threads.emplace_back([this, w] { work(w); });
+    for (auto& t : threads) t.join();
+    finished.store(true);
+    if (monitor.joinable()) monitor.join();
+    if (tty && !todo.empty()) status(true);
+  }
+};
+
+}  // namespace
+
+SweepOutcome run_sweep(const std::vector<SweepPoint>& points, const SweepOptions& opt) {
+  SweepOutcome out;
+  std::vector<json> records(points.size());
+  SweepRun run{points, opt, opt.runner ? opt.runner : PointRunner(run_point), opt.out / "points", !opt.out.empty(),
+               !opt.quiet && ::isatty(STDERR_FILENO), SweepClock::now(), out, records};
+  if (run.on_disk) io::ensure_writable_dir(run.pdir);
+
+  // 1. Finished points are reused.
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (run.on_disk) records[i] = cached_record(run.pdir, points[i], opt.index_in_name);
+    if (!records[i].is_null()) ++out.reused;
+    else run.todo.push_back(i);
+  }
+  if (!opt.quiet && out.reused > 0)
+    std::fprintf(stderr, "%s: %zu of %zu points already finished in %s, %zu to run\n", opt.label.c_str(), out.reused,
+                 points.size(), opt.out.c_str(), run.todo.size());
+
+  // 2. Workers; SIGINT/SIGTERM finish the running points' files and stop.
+  int jobs = opt.jobs > 0 ? opt.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  jobs = std::max(1, std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, run.todo.size()))));
+  run.frac = std::vector<std::atomic<double>>(static_cast<std::size_t>(jobs));
+  for (auto& f : run.frac) f.store(-1.0);
+  StopSignals::clear();
+  std::optional<StopSignals> stop_signals(std::in_place);
+  run.run_workers(jobs);
   stop_signals.reset();
   out.interrupted = StopSignals::caught() != 0;
 
@@ -547,9 +578,9 @@ SweepOutcome run_sweep(const std::vector<SweepPoint>& points, const SweepOptions
     if (!r.is_null()) out.records.push_back(std::move(r));
   std::sort(out.records.begin(), out.records.end(),
             [](const json& a, const json& b) { return a["index"].get<std::size_t>() < b["index"].get<std::size_t>(); });
-  out.computed = done.load();
-  out.collisions = collisions.load();
-  out.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
+  out.computed = run.done.load();
+  out.collisions = run.collisions.load();
+  out.wall_s = run.elapsed();
   return out;
 }
 

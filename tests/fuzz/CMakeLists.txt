@@ -10,8 +10,9 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 set(fuzz_flags -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
 set(src ${PROJECT_SOURCE_DIR}/src)
-add_library(microbed_fuzz_core STATIC ${src}/cli.cpp ${src}/params.cpp ${src}/laws.cpp ${src}/engine.cpp)
-target_include_directories(microbed_fuzz_core PUBLIC ${src}/include)
+add_library(microbed_fuzz_core STATIC ${src}/options.cpp ${PROJECT_SOURCE_DIR}/app/cli.cpp ${src}/params.cpp
+  ${src}/laws.cpp ${src}/engine.cpp)
+target_include_directories(microbed_fuzz_core PUBLIC ${src}/include ${PROJECT_SOURCE_DIR}/app/include)
 target_compile_definitions(microbed_fuzz_core PUBLIC
   MICROBED_VERSION="${PROJECT_VERSION}" MICROBED_ASSETS_DIR="${MICROBED_ASSETS_DIR}")
 target_compile_options(microbed_fuzz_core PRIVATE -fsanitize=fuzzer-no-link ${fuzz_flags})

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "fuzz_common.hpp"
-#include "microbed/cli.hpp"
+#include "microbed/app/cli.hpp"
 
 using namespace microbed;
 

@@ -5,7 +5,7 @@
 #include <stdexcept>
 
 #include "fuzz_common.hpp"
-#include "microbed/cli.hpp"
+#include "microbed/options.hpp"
 #include "microbed/laws.hpp"
 
 using namespace microbed;

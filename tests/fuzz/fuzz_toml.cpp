@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "fuzz_common.hpp"
-#include "microbed/cli.hpp"
+#include "microbed/options.hpp"
 #include "microbed/engine.hpp"
 
 using namespace microbed;

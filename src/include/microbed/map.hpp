@@ -19,7 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "microbed/cli.hpp"
+#include "microbed/options.hpp"
 #include "microbed/params.hpp"
 #include "microbed/sweep.hpp"
 
@@ -36,8 +36,11 @@ struct MapArgs {
   bool seeds_given = false;
   bool quick = false;
 };
-// Adds --gammas --g-scales --laws --ns --seeds --quick and every run option to `app`.
-void add_map_options(CLI::App& app, MapArgs& a);
+// The grids of the default map and of --quick (lists as in sweep).
+inline constexpr const char* kDefaultGammas = "log:1.5:50:16";
+inline constexpr const char* kDefaultGScales = "log:1e-4:1:9";
+inline constexpr const char* kQuickGammas = "2,5,10,30";
+inline constexpr const char* kQuickGScales = "1e-4,1e-2,1";
 
 struct MapGrid {
   std::vector<std::string> laws;     // law names, grid order
@@ -172,8 +175,5 @@ CollectedMap collect_map_folders(const std::vector<std::string>& dirs, const cha
 SweepOutcome run_map_figure(const std::filesystem::path& dir, const std::filesystem::path& cache, bool quick,
                             int jobs, bool quiet, const HeatmapHook& heatmap, nlohmann::json& results);
 
-int map_main(int argc, char** argv, const Plotters& plotters);  // argv[0] is "map"
-// `microbed merge` of map shard folders into one CSV table (the unsharded map.csv).
-int merge_map_main(const std::vector<std::string>& dirs, const std::string& out, bool allow_partial);
 
 }  // namespace microbed::study

@@ -35,8 +35,8 @@ namespace microbed::study {
 // digits so that labels stay readable. Example: "0.5,log:1:100:5" = 0.5 1 3.16228 10 31.6228 100.
 // Throws cli::UsageError naming the item.
 std::vector<double> parse_number_list(const std::string& spec);
-// Values of one grid axis as option texts. Numeric options (everything but law and r-pdf) accept
-// number lists; --law accepts a comma list of law names (or "all").
+// Values of one grid axis as option texts, read by the option's kind (cli::RunOption::kind): numbers and
+// integers accept number lists; words a comma list (--law also "all").
 std::vector<std::string> parse_axis_values(const std::string& name, const std::string& spec);
 // Shortest text that reads back as the same double (for option texts and keys).
 std::string format_number(double x);

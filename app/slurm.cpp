@@ -1,5 +1,5 @@
 // Slurm job arrays for sharded commands: the sbatch scripts, submission, waiting. See slurm.hpp.
-#include "microbed/slurm.hpp"
+#include "microbed/app/slurm.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,7 +14,7 @@
 
 #include <fmt/format.h>
 
-#include "microbed/cli.hpp"
+#include "microbed/app/cli.hpp"
 #include "microbed/io.hpp"
 
 namespace microbed::study {

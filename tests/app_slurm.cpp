@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "microbed/cli.hpp"
-#include "microbed/slurm.hpp"
+#include "microbed/app/cli.hpp"
+#include "microbed/app/slurm.hpp"
 
 using namespace microbed;
 using namespace microbed::study;

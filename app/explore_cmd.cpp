@@ -1,4 +1,4 @@
-#include "microbed/tui/cli.hpp"
+#include "microbed/app/commands.hpp"
 
 #include <unistd.h>
 
@@ -8,7 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "microbed/cli.hpp"
+#include "microbed/app/cli.hpp"
 #include "microbed/tui/app.hpp"
 
 namespace microbed::tui {

@@ -6,7 +6,8 @@
 #include <cmath>
 #include <set>
 
-#include "microbed/cli.hpp"
+#include "microbed/app/cli.hpp"
+#include "microbed/app/commands.hpp"
 #include "microbed/map.hpp"
 #include "microbed/run.hpp"
 

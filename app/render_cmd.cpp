@@ -1,5 +1,5 @@
 // `microbed render frames|spacetime` and the headless main job.
-#include "microbed/render/cli.hpp"
+#include "microbed/app/commands.hpp"
 
 #include <unistd.h>
 
@@ -19,7 +19,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "microbed/cli.hpp"
+#include "microbed/app/cli.hpp"
 #include "microbed/compare.hpp"
 #include "microbed/engine.hpp"
 #include "microbed/io.hpp"
@@ -139,22 +139,102 @@ std::string default_size(const Columns& c) {
 }
 
 // Render a frame sequence into `dir`; returns the manifest.
-nlohmann::json render_frames(const Columns& cs, const FramesArgs& a, int w, int h, const fs::path& dir, bool quiet) {
-  const Params& p = cs.params.front();
-  // --mp4: the frames are piped to ffmpeg (H.264, yuv420p, padded to even sizes), which writes a temporary
-  // name beside the video; it is renamed into place when ffmpeg succeeds, removed otherwise.
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> pipe(nullptr, &pclose);
-  fs::path mp4_tmp;
-  if (!a.mp4.empty()) {
-    const fs::path target(a.mp4);
-    mp4_tmp = video_temp_name(target);
+// --mp4: the frames piped to ffmpeg (H.264, yuv420p, padded to even sizes), which writes a temporary name
+// beside the video; finish() renames it into place when ffmpeg succeeds and removes it otherwise.
+class Mp4Pipe {
+ public:
+  Mp4Pipe(const std::string& mp4, int w, int h, int fps) : target_(mp4), w_(w), h_(h) {
+    if (mp4.empty()) return;
+    tmp_ = video_temp_name(target_);
     const std::string cmd = "ffmpeg -loglevel error -nostdin -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(w) +
-                            "x" + std::to_string(h) + " -framerate " + std::to_string(a.fps) +
+                            "x" + std::to_string(h) + " -framerate " + std::to_string(fps) +
                             " -i - -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -c:v libx264 -pix_fmt yuv420p -f mp4 " +
-                            shell_quote(mp4_tmp.string());
-    pipe.reset(popen(cmd.c_str(), "w"));
-    if (!pipe) throw UsageError("--mp4 " + a.mp4 + ": could not start ffmpeg");
+                            shell_quote(tmp_.string());
+    pipe_.reset(popen(cmd.c_str(), "w"));
+    if (!pipe_) throw UsageError("--mp4 " + mp4 + ": could not start ffmpeg");
   }
+  // One frame, top row first (the image's rows are bottom first).
+  void write(const Image& img) {
+    if (!pipe_) return;
+    for (int y = h_ - 1; y >= 0; --y)
+      std::fwrite(&img.rgb[static_cast<std::size_t>(y) * w_ * 3], 1, static_cast<std::size_t>(w_) * 3, pipe_.get());
+  }
+  // True when the video is in place.
+  bool finish() {
+    if (!pipe_) return false;
+    const int rc = pclose(pipe_.release());
+    std::error_code ec;
+    if (rc == 0) fs::rename(tmp_, target_, ec);
+    if (rc == 0 && !ec) return true;
+    fs::remove(tmp_, ec);
+    std::fprintf(stderr, "microbed render: ffmpeg failed (status %d); %s not made\n", rc, target_.c_str());
+    return false;
+  }
+
+ private:
+  fs::path target_, tmp_;
+  int w_, h_;
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> pipe_{nullptr, &pclose};
+};
+
+// The follow camera's top (d): rises at once to keep every rod in view, comes down slowly (no jitter
+// between frames). A comparison's panels share one camera: the highest column sets it.
+double follow_top(const std::vector<Snapshot>& snaps, const FrameOptions& fo, int w, bool first, double cam_top) {
+  FrameOptions probe = fo;
+  probe.view_top_d = 0;
+  probe.width = w / static_cast<int>(snaps.size());
+  double need = 0;
+  for (const Snapshot& sn : snaps) need = std::max(need, column_view(sn, probe).y.hi);
+  return first ? need : std::max(need, cam_top + 0.08 * (need - cam_top));
+}
+
+// A frame's manifest entry and its PNG text chunks (one column, or every column of a comparison).
+nlohmann::json frame_entry(const Columns& cs, const std::vector<Snapshot>& snaps, const FrameOptions& fo,
+                           const char* name, TextChunks& chunks) {
+  const Snapshot& s = snaps.front();
+  nlohmann::json fr = {{"file", name}, {"t_cycles", s.t_cycles}, {"time_s", s.time_s},
+                       {"plate_z_m", s.plate_z}, {"top_d", fo.view_top_d}};
+  if (!cs.compare()) {
+    if (s.samples > 0 && std::isfinite(s.lambda)) fr["lambda"] = s.lambda;
+    chunks = frame_chunks(s, fo);
+    return fr;
+  }
+  nlohmann::json lam = nlohmann::json::object();
+  for (std::size_t i = 0; i < snaps.size(); ++i)
+    if (snaps[i].samples > 0 && std::isfinite(snaps[i].lambda)) lam[cs.labels[i]] = snaps[i].lambda;
+  fr["lambda"] = lam;
+  std::vector<Params> ps;
+  for (const Snapshot& sn : snaps) ps.push_back(sn.params);
+  chunks = compare_chunks(ps, cs.labels);
+  chunks["Title"] = "microbed comparison frame";
+  chunks["microbed.t_cycles"] = std::to_string(s.t_cycles);
+  return fr;
+}
+
+// The sequence's manifest.json content.
+nlohmann::json frames_manifest(const Columns& cs, const FramesArgs& a, int w, int h, nlohmann::json frames, int written,
+                               double wall, bool video) {
+  nlohmann::json man = {{"kind", "microbed frame sequence"},
+                        {"frames", std::move(frames)},
+                        {"count", written},
+                        {"interrupted", written < a.frames},
+                        {"every_cycles", a.every},
+                        {"size", {w, h}},
+                        {"camera", a.scale},
+                        {"params", params_to_json(cs.params.front())},
+                        {"wall_s", wall}};
+  if (cs.compare()) {
+    man["compare"] = cs.labels;
+    nlohmann::json per = nlohmann::json::object();
+    for (std::size_t i = 0; i < cs.labels.size(); ++i) per[cs.labels[i]] = params_to_json(cs.params[i]);
+    man["params_by_law"] = per;
+  }
+  if (!a.mp4.empty()) man["mp4"] = video ? nlohmann::json(a.mp4) : nlohmann::json(nullptr);
+  return man;
+}
+
+nlohmann::json render_frames(const Columns& cs, const FramesArgs& a, int w, int h, const fs::path& dir, bool quiet) {
+  Mp4Pipe mp4(a.mp4, w, h, a.fps);
   const auto cols = warmed_sessions(cs.params);
   std::vector<Session*> ptrs;
   for (auto& c : cols) ptrs.push_back(c.get());
@@ -181,79 +261,22 @@ nlohmann::json render_frames(const Columns& cs, const FramesArgs& a, int w, int 
     lock.advance_to(ptrs, t);  // every column to the same t, each on its own thread
     std::vector<Snapshot> snaps;
     for (auto& c : cols) snaps.push_back(c->snapshot());
-    const Snapshot& s = snaps.front();
-    if (fo.scale == FrameOptions::Scale::Follow) {
-      // Rise at once to keep every rod in view, come down slowly (no jitter between frames). A comparison's
-      // panels share one camera: the highest column sets it.
-      FrameOptions probe = fo;
-      probe.view_top_d = 0;
-      probe.width = w / static_cast<int>(snaps.size());
-      double need = 0;
-      for (const Snapshot& sn : snaps) need = std::max(need, column_view(sn, probe).y.hi);
-      cam_top = f == 0 ? need : std::max(need, cam_top + 0.08 * (need - cam_top));
-      fo.view_top_d = cam_top;
-    }
+    if (fo.scale == FrameOptions::Scale::Follow) fo.view_top_d = cam_top = follow_top(snaps, fo, w, f == 0, cam_top);
     Image img;
     if (cs.compare()) r.compare_columns(snaps, cs.labels, fo, img);
-    else r.column(s, fo, img);
+    else r.column(snaps.front(), fo, img);
     char name[32];
     std::snprintf(name, sizeof name, "frame_%06d.png", f);
-    if (pipe) {
-      for (int y = h - 1; y >= 0; --y)
-        std::fwrite(&img.rgb[static_cast<std::size_t>(y) * w * 3], 1, static_cast<std::size_t>(w) * 3, pipe.get());
-    }
-    nlohmann::json fr = {{"file", name}, {"t_cycles", s.t_cycles}, {"time_s", s.time_s},
-                         {"plate_z_m", s.plate_z}, {"top_d", fo.view_top_d}};
+    mp4.write(img);
     TextChunks chunks;
-    if (cs.compare()) {
-      nlohmann::json lam = nlohmann::json::object();
-      for (std::size_t i = 0; i < snaps.size(); ++i)
-        if (snaps[i].samples > 0 && std::isfinite(snaps[i].lambda)) lam[cs.labels[i]] = snaps[i].lambda;
-      fr["lambda"] = lam;
-      std::vector<Params> ps;
-      for (const Snapshot& sn : snaps) ps.push_back(sn.params);
-      chunks = compare_chunks(ps, cs.labels);
-      chunks["Title"] = "microbed comparison frame";
-      chunks["microbed.t_cycles"] = std::to_string(s.t_cycles);
-    } else {
-      if (s.samples > 0 && std::isfinite(s.lambda)) fr["lambda"] = s.lambda;
-      chunks = frame_chunks(s, fo);
-    }
-    frames.push_back(fr);
+    frames.push_back(frame_entry(cs, snaps, fo, name, chunks));
     writer.submit(std::move(img), dir / name, std::move(chunks));
-    if (!quiet && (f + 1) % 10 == 0)
-      std::fprintf(stderr, "render frames: %d/%d\n", f + 1, a.frames);
+    if (!quiet && (f + 1) % 10 == 0) std::fprintf(stderr, "render frames: %d/%d\n", f + 1, a.frames);
   }
   writer.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  bool video = false;
-  if (pipe) {
-    const int rc = pclose(pipe.release());
-    std::error_code ec;
-    if (rc == 0) fs::rename(mp4_tmp, a.mp4, ec);
-    if (rc != 0 || ec) {
-      fs::remove(mp4_tmp, ec);
-      std::fprintf(stderr, "microbed render: ffmpeg failed (status %d); %s not made\n", rc, a.mp4.c_str());
-    } else {
-      video = true;
-    }
-  }
-  nlohmann::json man = {{"kind", "microbed frame sequence"},
-                        {"frames", frames},
-                        {"count", written},
-                        {"interrupted", written < a.frames},
-                        {"every_cycles", a.every},
-                        {"size", {w, h}},
-                        {"camera", a.scale},
-                        {"params", params_to_json(p)},
-                        {"wall_s", wall}};
-  if (cs.compare()) {
-    man["compare"] = cs.labels;
-    nlohmann::json per = nlohmann::json::object();
-    for (std::size_t i = 0; i < cs.labels.size(); ++i) per[cs.labels[i]] = params_to_json(cs.params[i]);
-    man["params_by_law"] = per;
-  }
-  if (!a.mp4.empty()) man["mp4"] = video ? nlohmann::json(a.mp4) : nlohmann::json(nullptr);
+  const bool video = mp4.finish();
+  nlohmann::json man = frames_manifest(cs, a, w, h, std::move(frames), written, wall, video);
   io::write_atomic(dir / "manifest.json", man.dump(2) + "\n");
   if (const int sig = StopSignals::caught()) {
     std::fprintf(stderr, "microbed render frames: interrupted after %d of %d frames; those frames and manifest.json are complete\n",
