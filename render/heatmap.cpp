@@ -224,152 +224,203 @@ std::vector<ContourSegment> contour_segments(const std::vector<double>& x, const
   return out;
 }
 
+namespace {
+
+// Whether every cell value, written at font size vfs, fits in the narrowest cell.
+bool cell_values_fit(Canvas& c, const HeatmapSpec& spec, const HeatmapLayout& L, int vfs) {
+  const std::size_t nx = spec.x.size(), ny = spec.y.size();
+  float min_w = 1e9f, min_h = 1e9f, max_t = 0;
+  for (std::size_t i = 0; i < nx; ++i) min_w = std::min(min_w, L.x_edges[0][i + 1] - L.x_edges[0][i]);
+  for (std::size_t j = 0; j < ny; ++j) min_h = std::min(min_h, L.y_edges[j] - L.y_edges[j + 1]);
+  for (const auto& p : spec.panels)
+    for (double v : p.z)
+      if (std::isfinite(v)) max_t = std::max(max_t, c.text_width(num_text(v, 3), vfs));
+  return max_t + 6 * L.s < min_w && vfs * 1.4f < min_h;
+}
+
+// Hatching of a rectangle: lines of slope -1 (lower left to upper right in the picture), clipped.
+void hatch(Canvas& c, float s, float x0, float y0, float x1, float y1, Rgba col) {
+  const float hatch_gap = std::max(4.f, std::round(8 * s)), hatch_w = std::max(1.f, 1.3f * s);
+  for (float t = x0 - (y1 - y0); t < x1; t += hatch_gap) {
+    float ax = t, ay = y1, bx = t + (y1 - y0), by = y0;
+    if (detail::clip_segment(ax, ay, bx, by, x0, y0, x1, y1)) c.line(ax, ay, bx, by, hatch_w, col);
+  }
+}
+
+// What the cells of the panels drew that needs a legend entry.
+struct CellMarks {
+  bool flagged = false, no_data = false;
+};
+
+// Panel k's cells: their colours, the hatching of flagged cells and (when `values`) each value as text.
+CellMarks draw_heatmap_cells(Canvas& c, const HeatmapSpec& spec, const HeatmapLayout& L,
+                             const HeatmapScale& sc, std::size_t k, bool values, int vfs) {
+  const float s = L.s;
+  const std::size_t nx = spec.x.size(), ny = spec.y.size();
+  const auto& p = spec.panels[k];
+  const auto& xe = L.x_edges[k];
+  CellMarks marks;
+  for (std::size_t j = 0; j < ny; ++j)
+    for (std::size_t i = 0; i < nx; ++i) {
+      const double v = p.z[j * nx + i];
+      const Rgba col = sc.colour(v);
+      if (!std::isfinite(v) || (sc.log && !(v > 0))) marks.no_data = true;
+      const float x0 = xe[i], x1 = xe[i + 1], y0 = L.y_edges[j + 1], y1 = L.y_edges[j];
+      c.rect(x0, y0, x1, y1, col);
+      const bool dark = luminance(col) < 0.45f;
+      if (!p.flagged.empty() && p.flagged[j * nx + i]) {
+        marks.flagged = true;
+        hatch(c, s, x0, y0, x1, y1, dark ? rgb8(255, 255, 255, 0.7f) : rgb8(0, 0, 0, 0.55f));
+      }
+      if (values && std::isfinite(v)) {
+        const Rgba tc = dark ? rgb8(255, 255, 255) : rgb8(0, 0, 0);
+        // A small box behind the text keeps it readable over the hatching.
+        if (!p.flagged.empty() && p.flagged[j * nx + i]) {
+          const float w = c.text_width(num_text(v, 3), vfs);
+          c.rect((x0 + x1 - w) / 2 - 2 * s, (y0 + y1) / 2 - 0.6f * vfs, (x0 + x1 + w) / 2 + 2 * s,
+                 (y0 + y1) / 2 + 0.6f * vfs, col.with_alpha(0.85f));
+        }
+        c.text((x0 + x1) / 2, (y0 + y1) / 2, num_text(v, 3), vfs, tc, HAlign::Center, VAlign::Middle);
+      }
+    }
+  return marks;
+}
+
+// Panel k's contour lines, and each level's label at its longest segment.
+void draw_heatmap_contours(Canvas& c, const HeatmapSpec& spec, const HeatmapLayout& L, std::size_t k,
+                           int vfs) {
+  const float s = L.s;
+  const Axis& ax = L.x[k];
+  const float cw = std::max(1.5f, 2.4f * s);
+  for (double level : spec.contours) {
+    const auto segs = contour_segments(spec.x, spec.y, spec.panels[k].z, level, spec.logx, spec.logy);
+    float best = -1, lx = 0, ly = 0;
+    for (const auto& sg : segs) {
+      const float a = ax.map(sg.x0), b = L.y.map(sg.y0), e = ax.map(sg.x1), f = L.y.map(sg.y1);
+      c.line(a, b, e, f, cw, rgb8(0, 0, 0));
+      const float len = std::hypot(e - a, f - b);
+      if (len > best) best = len, lx = (a + e) / 2, ly = (b + f) / 2;
+    }
+    if (best > 0 && spec.contour_labels) {
+      const std::string t = num_text(level, 3);
+      const float w = c.text_width(t, vfs);
+      c.rect(lx - w / 2 - 2 * s, ly - 0.65f * vfs, lx + w / 2 + 2 * s, ly + 0.65f * vfs, rgb8(255, 255, 255, 0.9f));
+      c.text(lx, ly, t, vfs, rgb8(0, 0, 0), HAlign::Center, VAlign::Middle);
+    }
+  }
+}
+
+// The categories' legend (a swatch and name each, and "no data" when a cell had none) in place of a bar.
+void draw_heatmap_legend(Canvas& c, const HeatmapSpec& spec, const HeatmapLayout& L, const HeatmapScale& sc,
+                         const detail::Theme& th, bool no_data) {
+  const int fs = L.fs;
+  const float bx0 = L.bar_x0;
+  float y = L.bar_y0;
+  const float sw = std::round(1.1f * fs), row = std::round(1.6f * fs);
+  c.text(bx0, y, spec.zlabel, fs, th.fg, HAlign::Left, VAlign::Top);
+  y += row;
+  for (std::size_t i = 0; i < spec.categories.size(); ++i, y += row) {
+    c.rect(bx0, y, bx0 + sw, y + sw, sc.colour(static_cast<double>(i)));
+    c.frame(bx0, y, bx0 + sw, y + sw, 1, th.axis);
+    c.text(bx0 + sw + 0.5f * fs, y + sw / 2, spec.categories[i], fs, th.fg, HAlign::Left, VAlign::Middle);
+  }
+  if (no_data) {
+    c.rect(bx0, y, bx0 + sw, y + sw, HeatmapScale::no_data());
+    c.frame(bx0, y, bx0 + sw, y + sw, 1, th.axis);
+    c.text(bx0 + sw + 0.5f * fs, y + sw / 2, "no data", fs, th.fg, HAlign::Left, VAlign::Middle);
+  }
+}
+
+// The colour bar with ticks, the contour levels and its title (units), and a "no data" swatch below it.
+void draw_heatmap_colour_bar(Canvas& c, const HeatmapSpec& spec, const HeatmapLayout& L,
+                             const HeatmapScale& sc, const detail::Theme& th, int vfs, bool no_data) {
+  const float s = L.s;
+  const int fs = L.fs;
+  const float bx0 = L.bar_x0, bx1 = L.bar_x1, by0 = L.bar_y0, by1 = L.bar_y1;
+  const bool div = spec.scale == HeatmapSpec::Scale::Diverging;
+  for (float y = by0; y < by1; y += 1) {
+    const double f = 1.0 - (y + 0.5 - by0) / (by1 - by0);
+    c.rect(bx0, y, bx1, y + 1, div ? Colormap::coolwarm().at(f) : Colormap::viridis().at(f));
+  }
+  c.frame(bx0 - 1, by0 - 1, bx1 + 1, by1 + 1, 1, th.axis);
+  Axis ba;
+  ba.kind = sc.log ? Axis::Kind::Log : Axis::Kind::Linear;
+  ba.lo = sc.lo;
+  ba.hi = sc.hi;
+  ba.p0 = by1;
+  ba.p1 = by0;
+  const Ticks t = ba.ticks(std::max(3, static_cast<int>((by1 - by0) / (fs * 3.0f))));
+  float wmax = 0;
+  for (std::size_t i = 0; i < t.major.size(); ++i) {
+    const float py = std::round(ba.map(t.major[i]));
+    if (py < by0 - 0.5f || py > by1 + 0.5f) continue;
+    c.rect(bx1, py, bx1 + std::max(3.f, 5 * s), py + 1, th.axis);
+    wmax = std::max(wmax, c.text(bx1 + 7 * s, py, t.labels[i], fs, th.fg, HAlign::Left, VAlign::Middle));
+  }
+  for (double level : spec.contours) {  // the contour levels on the bar
+    const double f = sc.fraction(level);
+    if (!(f >= 0 && f <= 1)) continue;
+    const float py = std::round(by1 - static_cast<float>(f) * (by1 - by0));
+    c.rect(bx0, py - 1, bx1, py + 1, rgb8(0, 0, 0));
+  }
+  c.text(bx1 + 7 * s + wmax + 0.5f * fs, (by0 + by1) / 2, spec.zlabel, fs, th.fg, HAlign::Center, VAlign::Top, 90);
+  if (no_data) {
+    const float sw = std::round(1.1f * fs);
+    c.rect(bx0, by1 + 0.6f * fs, bx0 + sw, by1 + 0.6f * fs + sw, HeatmapScale::no_data());
+    c.text(bx0 + sw + 0.4f * fs, by1 + 0.6f * fs + sw / 2, "no data", vfs, th.fg, HAlign::Left, VAlign::Middle);
+  }
+}
+
+// The hatching's legend, bottom right.
+void draw_hatch_legend(Canvas& c, const HeatmapSpec& spec, const HeatmapLayout& L, const detail::Theme& th,
+                       int vfs) {
+  const int fs = L.fs;
+  const float sw = std::round(1.4f * fs);
+  const float w = c.text_width(spec.flag_label, vfs);
+  const float x1 = L.width - 0.6f * fs, y1 = L.height - 0.5f * fs;
+  const float x0 = x1 - w - sw - 0.5f * fs;
+  c.rect(x0, y1 - sw, x0 + sw, y1, rgb8(235, 235, 235));
+  hatch(c, L.s, x0, y1 - sw, x0 + sw, y1, rgb8(0, 0, 0, 0.55f));
+  c.frame(x0, y1 - sw, x0 + sw, y1, 1, th.axis);
+  c.text(x0 + sw + 0.5f * fs, y1 - sw / 2, spec.flag_label, vfs, th.fg, HAlign::Left, VAlign::Middle);
+}
+
+}  // namespace
+
 void render_heatmap(const HeatmapSpec& spec, Image& out) {
   const HeatmapLayout L = heatmap_layout(spec);
   const HeatmapScale sc = heatmap_scale(spec);
   const detail::Theme th = detail::light_theme();
   Canvas& c = thread_renderer().canvas();
-  const float s = L.s;
   const int fs = L.fs;
   c.begin(L.width, L.height, th.bg, 4);
-  const std::size_t nx = spec.x.size(), ny = spec.y.size();
-  const float top = L.y.p1;
   if (!spec.title.empty())
     c.text(L.width / 2.f, std::round(0.7f * fs), spec.title, static_cast<int>(std::lround(fs * 1.2f)), th.fg,
            HAlign::Center, VAlign::Top);
 
   // Cell values as text: only when every value fits in the narrowest cell.
   const int vfs = std::max(8, static_cast<int>(std::lround(fs * 0.75f)));
-  bool values = spec.cell_values && spec.scale != HeatmapSpec::Scale::Categorical;
-  if (values) {
-    float min_w = 1e9f, min_h = 1e9f, max_t = 0;
-    for (std::size_t i = 0; i < nx; ++i) min_w = std::min(min_w, L.x_edges[0][i + 1] - L.x_edges[0][i]);
-    for (std::size_t j = 0; j < ny; ++j) min_h = std::min(min_h, L.y_edges[j] - L.y_edges[j + 1]);
-    for (const auto& p : spec.panels)
-      for (double v : p.z)
-        if (std::isfinite(v)) max_t = std::max(max_t, c.text_width(num_text(v, 3), vfs));
-    values = max_t + 6 * s < min_w && vfs * 1.4f < min_h;
-  }
-  bool any_flag = false, any_nodata = false;
-  const float hatch_gap = std::max(4.f, std::round(8 * s)), hatch_w = std::max(1.f, 1.3f * s);
-  auto hatch = [&](float x0, float y0, float x1, float y1, Rgba col) {
-    // Lines of slope -1 (lower left to upper right in the picture) every hatch_gap pixels, clipped.
-    for (float t = x0 - (y1 - y0); t < x1; t += hatch_gap) {
-      float ax = t, ay = y1, bx = t + (y1 - y0), by = y0;
-      if (detail::clip_segment(ax, ay, bx, by, x0, y0, x1, y1)) c.line(ax, ay, bx, by, hatch_w, col);
-    }
-  };
+  const bool values =
+      spec.cell_values && spec.scale != HeatmapSpec::Scale::Categorical && cell_values_fit(c, spec, L, vfs);
+  CellMarks marks;
   for (std::size_t k = 0; k < spec.panels.size(); ++k) {
-    const auto& p = spec.panels[k];
     const Axis& ax = L.x[k];
-    const auto& xe = L.x_edges[k];
-    if (!p.title.empty())
-      c.text((ax.p0 + ax.p1) / 2, top - 0.5f * fs, p.title, fs, th.fg, HAlign::Center, VAlign::Bottom);
-    for (std::size_t j = 0; j < ny; ++j)
-      for (std::size_t i = 0; i < nx; ++i) {
-        const double v = p.z[j * nx + i];
-        const Rgba col = sc.colour(v);
-        if (!std::isfinite(v) || (sc.log && !(v > 0))) any_nodata = true;
-        const float x0 = xe[i], x1 = xe[i + 1], y0 = L.y_edges[j + 1], y1 = L.y_edges[j];
-        c.rect(x0, y0, x1, y1, col);
-        const bool dark = luminance(col) < 0.45f;
-        if (!p.flagged.empty() && p.flagged[j * nx + i]) {
-          any_flag = true;
-          hatch(x0, y0, x1, y1, dark ? rgb8(255, 255, 255, 0.7f) : rgb8(0, 0, 0, 0.55f));
-        }
-        if (values && std::isfinite(v)) {
-          const Rgba tc = dark ? rgb8(255, 255, 255) : rgb8(0, 0, 0);
-          // A small box behind the text keeps it readable over the hatching.
-          if (!p.flagged.empty() && p.flagged[j * nx + i]) {
-            const float w = c.text_width(num_text(v, 3), vfs);
-            c.rect((x0 + x1 - w) / 2 - 2 * s, (y0 + y1) / 2 - 0.6f * vfs, (x0 + x1 + w) / 2 + 2 * s,
-                   (y0 + y1) / 2 + 0.6f * vfs, col.with_alpha(0.85f));
-          }
-          c.text((x0 + x1) / 2, (y0 + y1) / 2, num_text(v, 3), vfs, tc, HAlign::Center, VAlign::Middle);
-        }
-      }
-    // Contour lines, and each level's label at its longest segment.
-    const float cw = std::max(1.5f, 2.4f * s);
-    for (double level : spec.contours) {
-      const auto segs = contour_segments(spec.x, spec.y, p.z, level, spec.logx, spec.logy);
-      float best = -1, lx = 0, ly = 0;
-      for (const auto& sg : segs) {
-        const float a = ax.map(sg.x0), b = L.y.map(sg.y0), e = ax.map(sg.x1), f = L.y.map(sg.y1);
-        c.line(a, b, e, f, cw, rgb8(0, 0, 0));
-        const float len = std::hypot(e - a, f - b);
-        if (len > best) best = len, lx = (a + e) / 2, ly = (b + f) / 2;
-      }
-      if (best > 0 && spec.contour_labels) {
-        const std::string t = num_text(level, 3);
-        const float w = c.text_width(t, vfs);
-        c.rect(lx - w / 2 - 2 * s, ly - 0.65f * vfs, lx + w / 2 + 2 * s, ly + 0.65f * vfs, rgb8(255, 255, 255, 0.9f));
-        c.text(lx, ly, t, vfs, rgb8(0, 0, 0), HAlign::Center, VAlign::Middle);
-      }
-    }
-    detail::draw_axes(c, ax, L.y, th, fs, s, false, spec.xlabel, k == 0 ? spec.ylabel : std::string());
+    const std::string& title = spec.panels[k].title;
+    if (!title.empty())
+      c.text((ax.p0 + ax.p1) / 2, L.y.p1 - 0.5f * fs, title, fs, th.fg, HAlign::Center, VAlign::Bottom);
+    const CellMarks m = draw_heatmap_cells(c, spec, L, sc, k, values, vfs);
+    marks.flagged = marks.flagged || m.flagged;
+    marks.no_data = marks.no_data || m.no_data;
+    draw_heatmap_contours(c, spec, L, k, vfs);
+    detail::draw_axes(c, ax, L.y, th, fs, L.s, false, spec.xlabel, k == 0 ? spec.ylabel : std::string());
   }
 
-  // Colour bar with ticks and its title (units), or the categories' legend.
-  const float bx0 = L.bar_x0, bx1 = L.bar_x1, by0 = L.bar_y0, by1 = L.bar_y1;
-  if (spec.scale == HeatmapSpec::Scale::Categorical) {
-    float y = by0;
-    const float sw = std::round(1.1f * fs), row = std::round(1.6f * fs);
-    c.text(bx0, y, spec.zlabel, fs, th.fg, HAlign::Left, VAlign::Top);
-    y += row;
-    for (std::size_t i = 0; i < spec.categories.size(); ++i, y += row) {
-      c.rect(bx0, y, bx0 + sw, y + sw, sc.colour(static_cast<double>(i)));
-      c.frame(bx0, y, bx0 + sw, y + sw, 1, th.axis);
-      c.text(bx0 + sw + 0.5f * fs, y + sw / 2, spec.categories[i], fs, th.fg, HAlign::Left, VAlign::Middle);
-    }
-    if (any_nodata) {
-      c.rect(bx0, y, bx0 + sw, y + sw, HeatmapScale::no_data());
-      c.frame(bx0, y, bx0 + sw, y + sw, 1, th.axis);
-      c.text(bx0 + sw + 0.5f * fs, y + sw / 2, "no data", fs, th.fg, HAlign::Left, VAlign::Middle);
-    }
-  } else {
-    const bool div = spec.scale == HeatmapSpec::Scale::Diverging;
-    for (float y = by0; y < by1; y += 1) {
-      const double f = 1.0 - (y + 0.5 - by0) / (by1 - by0);
-      c.rect(bx0, y, bx1, y + 1, div ? Colormap::coolwarm().at(f) : Colormap::viridis().at(f));
-    }
-    c.frame(bx0 - 1, by0 - 1, bx1 + 1, by1 + 1, 1, th.axis);
-    Axis ba;
-    ba.kind = sc.log ? Axis::Kind::Log : Axis::Kind::Linear;
-    ba.lo = sc.lo;
-    ba.hi = sc.hi;
-    ba.p0 = by1;
-    ba.p1 = by0;
-    const Ticks t = ba.ticks(std::max(3, static_cast<int>((by1 - by0) / (fs * 3.0f))));
-    float wmax = 0;
-    for (std::size_t i = 0; i < t.major.size(); ++i) {
-      const float py = std::round(ba.map(t.major[i]));
-      if (py < by0 - 0.5f || py > by1 + 0.5f) continue;
-      c.rect(bx1, py, bx1 + std::max(3.f, 5 * s), py + 1, th.axis);
-      wmax = std::max(wmax, c.text(bx1 + 7 * s, py, t.labels[i], fs, th.fg, HAlign::Left, VAlign::Middle));
-    }
-    for (double level : spec.contours) {  // the contour levels on the bar
-      const double f = sc.fraction(level);
-      if (!(f >= 0 && f <= 1)) continue;
-      const float py = std::round(by1 - static_cast<float>(f) * (by1 - by0));
-      c.rect(bx0, py - 1, bx1, py + 1, rgb8(0, 0, 0));
-    }
-    c.text(bx1 + 7 * s + wmax + 0.5f * fs, (by0 + by1) / 2, spec.zlabel, fs, th.fg, HAlign::Center, VAlign::Top, 90);
-    if (any_nodata) {
-      const float sw = std::round(1.1f * fs);
-      c.rect(bx0, by1 + 0.6f * fs, bx0 + sw, by1 + 0.6f * fs + sw, HeatmapScale::no_data());
-      c.text(bx0 + sw + 0.4f * fs, by1 + 0.6f * fs + sw / 2, "no data", vfs, th.fg, HAlign::Left, VAlign::Middle);
-    }
-  }
-  if (any_flag) {  // the hatching's legend, bottom right
-    const float sw = std::round(1.4f * fs);
-    const float w = c.text_width(spec.flag_label, vfs);
-    const float x1 = L.width - 0.6f * fs, y1 = L.height - 0.5f * fs;
-    const float x0 = x1 - w - sw - 0.5f * fs;
-    c.rect(x0, y1 - sw, x0 + sw, y1, rgb8(235, 235, 235));
-    hatch(x0, y1 - sw, x0 + sw, y1, rgb8(0, 0, 0, 0.55f));
-    c.frame(x0, y1 - sw, x0 + sw, y1, 1, th.axis);
-    c.text(x0 + sw + 0.5f * fs, y1 - sw / 2, spec.flag_label, vfs, th.fg, HAlign::Left, VAlign::Middle);
-  }
+  // Colour bar with ticks and its title (units), or the categories' legend; the hatching's legend.
+  if (spec.scale == HeatmapSpec::Scale::Categorical)
+    draw_heatmap_legend(c, spec, L, sc, th, marks.no_data);
+  else
+    draw_heatmap_colour_bar(c, spec, L, sc, th, vfs, marks.no_data);
+  if (marks.flagged) draw_hatch_legend(c, spec, L, th, vfs);
   c.finish(out);
 }
 
