@@ -42,7 +42,7 @@ TEST_CASE("same seed, same run; different seed, different run") {
 TEST_CASE("determinism hash of the reference run") {
   // Reference: paper default, seed 1, 1e5 collisions, this machine (x86-64, g++ 12, -O2/-O3 without
   // -ffast-math; the sanitizer build computes the same bits).
-  // Last changed by the sixth performance round (docs/PERFORMANCE.md, "Sixth round"): the fifth root without a division rounds r
+  // Last changed by two choices of docs/PERFORMANCE.md ("Arithmetic kernels", "Plate search"): the fifth root without a division rounds r
   // differently (1e-16 relative: other trajectories from there on; hash 3439427991953149960), then the
   // rising-plate bound of the plate search takes other steps, so roots are found at other points within ftol.
   // The scaled t_c and the contact model lasting left it unchanged: at 1e-4 g the scaled t_c is the old fixed

@@ -3,7 +3,7 @@
 //
 // At N = 10^6 the engine's rods (40 MB) and the scheduler's keys (8 MB) are read at random places, one
 // event after another. With 4 KiB pages nearly every such read also misses the TLB, and the page walk's
-// own reads miss the caches: measured, that doubled the cost of an event (docs/PERFORMANCE.md, "large
+// own reads miss the caches: measured, that doubled the cost of an event (docs/PERFORMANCE.md, "Long
 // columns"). Arrays of 2 MiB and more are therefore allocated on 2 MiB boundaries and marked for
 // transparent huge pages (madvise; a no-op where the kernel has them disabled). Smaller arrays use the
 // ordinary allocator.
