@@ -42,12 +42,12 @@ TEST_CASE("same seed, same run; different seed, different run") {
 TEST_CASE("determinism hash of the reference run") {
   // Reference: paper default, seed 1, 1e5 collisions, this machine (x86-64, g++ 12, -O2/-O3 without
   // -ffast-math; the sanitizer build computes the same bits).
-  // Last changed by two choices of docs/PERFORMANCE.md ("Arithmetic kernels", "Plate search"): the fifth root without a division rounds r
-  // differently (1e-16 relative: other trajectories from there on; hash 3439427991953149960), then the
-  // rising-plate bound of the plate search takes other steps, so roots are found at other points within ftol.
-  // The scaled t_c and the contact model lasting left it unchanged: at 1e-4 g the scaled t_c is the old fixed
-  // 1e-5 s, and in these 1e5 collisions no collision came within t_c of another, so no contact model acted.
-  // Their change shows at g (below).
+  // The hash depends on every rounding on the event path: the fast sincos, Estrin's polynomials, the
+  // division-free fifth root of the VDRC law, and the bounds of the plate search, which decide where within
+  // ftol each root is found (docs/PERFORMANCE.md lists the choices that change the bits). It is the same for
+  // every contact model and for t_c scaled or fixed at 1e-5 s: at 1e-4 g the scaled t_c is 1e-5 s, and in
+  // these 1e5 collisions no collision comes within t_c of another, so no contact model acts. Both show at g
+  // (below).
   constexpr std::uint64_t kReferenceHash = 8747875766590671658ULL;
   const std::uint64_t h = run_hash(1);
   MESSAGE("determinism hash: " << h);
@@ -55,9 +55,9 @@ TEST_CASE("determinism hash of the reference run") {
 }
 
 TEST_CASE("determinism hash at g (CRC, N = 30, Gamma = 2): the scaled t_c and contact model lasting") {
-  // A dense column at g, where the guard acts. Its hash changed when t_c became scaled with the time unit
-  // (1e-7 s at g, was 1e-5 s) and the default contact model became lasting (was merge): the old default,
-  // rebuilt from the options, must give another run.
+  // A dense column at g, where the guard acts, so the hash depends on the t_c rule (scaled: 1e-7 s at g) and
+  // on the contact model: the merge model with t_c fixed at 1e-5 s, set from the options, must give another
+  // run; pure TC gives the same one, as the default never engages here.
   Params p;
   p.n = 30;
   p.law = Law::Crc;
