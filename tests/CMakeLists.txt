@@ -18,7 +18,7 @@ function(microbed_test_exe name pattern)
     MICROBED_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}" MICROBED_EXE="$<TARGET_FILE:microbed>"
     $<$<BOOL:${MICROBED_SANITIZE}>:MICROBED_SANITIZED=1>)
   add_dependencies(${name} microbed)
-  doctest_discover_tests(${name} PROPERTIES TIMEOUT 900)
+  doctest_discover_tests(${name} PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 endfunction()
 microbed_test_exe(microbed_core_tests "core_*.cpp")
 microbed_test_exe(microbed_study_tests "study_*.cpp")
@@ -42,7 +42,7 @@ target_compile_definitions(microbed_fault_engine PUBLIC MICROBED_FAULT_INJECTION
 target_link_libraries(microbed_fault_engine PUBLIC fmt::fmt)
 add_executable(microbed_fault_tests doctest_main.cpp fault_injection.cpp)
 target_link_libraries(microbed_fault_tests PRIVATE microbed_fault_engine doctest::doctest)
-doctest_discover_tests(microbed_fault_tests TEST_PREFIX "fault: " PROPERTIES TIMEOUT 900)
+doctest_discover_tests(microbed_fault_tests TEST_PREFIX "fault: " PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 # End-to-end scripts exit 77 for "skipped" (printing SKIP and the reason), which ctest reports as such.
 file(GLOB e2e CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*.sh)
 set(MICROBED_E2E_RELEASE_ONLY slurm_array)
@@ -64,3 +64,7 @@ endif()
 if(MICROBED_SOAK)
   add_subdirectory(soak)
 endif()
+# The doctest main's own check (tests/doctest_main.cpp): a filter that names no test case fails, so a case
+# CTest cannot name (a ';' in its name splits it) cannot pass without running.
+add_test(NAME doctest.unmatched_filter_fails COMMAND microbed_core_tests --test-case=no-such-test-case)
+set_tests_properties(doctest.unmatched_filter_fails PROPERTIES WILL_FAIL TRUE)

@@ -38,7 +38,7 @@ std::vector<std::string> words_of(std::vector<std::string> args, const std::set<
 }
 }  // namespace
 
-TEST_CASE("given_words: each form of an option given comes back as one canonical word; dropped and Slurm options do not") {
+TEST_CASE("given_words: each form of an option given comes back as one canonical word, dropped and Slurm options do not") {
   using V = std::vector<std::string>;
   // Order is the app's option order, not the command line's; values starting with '-' stay one word.
   CHECK(words_of({"-q", "--gamma", "-1", "-j2", "--out=x"}) == V{"--gamma=-1", "--out=x", "--jobs=2", "--quiet"});
@@ -50,7 +50,7 @@ TEST_CASE("given_words: each form of an option given comes back as one canonical
                   "--slurm-submit", "--wait", "--allow-partial"}) == V{"--gamma=5"});
 }
 
-TEST_CASE("plan_slurm: tasks, CPUs and #SBATCH lines; bad input is a UsageError") {
+TEST_CASE("plan_slurm: tasks, CPUs and #SBATCH lines, bad input is a UsageError") {
   SlurmJob job;
   job.command = "sweep";
   job.exe = "/opt/microbed";

@@ -168,7 +168,7 @@ TEST_CASE("checkpoint: a run of T1 cycles resumed for T2 more is the run of T1 +
   }
 }
 
-TEST_CASE("checkpoint: with clusters and the resting stack in use (N = 30, Γ = 1.5, g; merge and lasting)") {
+TEST_CASE("checkpoint: with clusters and the resting stack in use (N = 30, Γ = 1.5, g, merge and lasting)") {
   for (Contact c : {Contact::Merge, Contact::Lasting}) {
     CAPTURE(contact_name(c));
     const Params p = dense_run(c);

@@ -39,7 +39,7 @@ Session* fresh(std::unique_ptr<Session>& s, const Params& p) {
 }
 }  // namespace
 
-TEST_CASE("parse_compare: 2-4 distinct laws, in order; every refusal names what is allowed") {
+TEST_CASE("parse_compare: 2-4 distinct laws, in order, every refusal names what is allowed") {
   const auto two = parse_compare("crc,vdrc", false);
   REQUIRE(two.size() == 2);
   CHECK(two[0].law == Law::Crc);
@@ -116,7 +116,7 @@ TEST_CASE("LockStep: lock-stepped columns read the same clock and equal lone col
   CHECK(oc.collisions != oa.collisions);  // and another law
 }
 
-TEST_CASE("LockStep: every job runs once per call, on k threads; the first error is rethrown after all finish") {
+TEST_CASE("LockStep: every job runs once per call, on k threads, the first error is rethrown after all finish") {
   LockStep lock(4);
   std::atomic<int> runs{0};
   std::vector<std::thread::id> who(4);

@@ -34,7 +34,7 @@ std::uint64_t run_hash(std::uint64_t seed, Params p = Params{}) {  // default: t
 }
 }  // namespace
 
-TEST_CASE("same seed, same run; different seed, different run") {
+TEST_CASE("same seed, same run, different seed, different run") {
   CHECK(run_hash(1) == run_hash(1));
   CHECK(run_hash(1) != run_hash(2));
 }

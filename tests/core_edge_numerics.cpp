@@ -84,7 +84,7 @@ TEST_CASE("edge: Gamma = 1e4 (and the 1e6 limit) under validation") {
   CHECK(refused_with(q, "--gamma"));
 }
 
-TEST_CASE("edge: g_scale = 1e-8 under validation; g_scale 0 is refused with a reason") {
+TEST_CASE("edge: g_scale = 1e-8 under validation, g_scale 0 is refused with a reason") {
   Params p = column(10, Law::Vdrc, 0.92, 10, 1e-8);
   REQUIRE(p.validate_all().empty());
   Engine e(p);

@@ -164,7 +164,7 @@ TEST_CASE("ratio_rel_error and batch_correlation: NaN when there is no paired es
   CHECK(ratio_rel_error(k1, k2) > 0);
 }
 
-TEST_CASE("run: the per-interval dissipation rates average to P_diss; τ_D f's error uses both") {
+TEST_CASE("run: the per-interval dissipation rates average to P_diss, τ_D f's error uses both") {
   Params p;  // the paper's default case, shorter
   p.warmup = 2000;
   p.cycles = 800;

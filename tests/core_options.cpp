@@ -130,7 +130,7 @@ TEST_CASE("options: --r-pdf reads r_lo,r_hi,density and r,density to the same bi
   CHECK(below == 0);
 }
 
-TEST_CASE("options: --preset, --config and the command line together; the command line wins over both") {
+TEST_CASE("options: --preset, --config and the command line together, the command line wins over both") {
   // paper-crc states n = 10, law crc, r 0.92, gamma 10, g-scale 1e-4; the config overrides n and gamma
   // and adds cycles; the command line overrides gamma again and the seed.
   const TempFile cfg("n = 4\ngamma = 12.5\ncycles = 77\n", ".toml");

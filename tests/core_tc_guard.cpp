@@ -19,7 +19,7 @@ struct Recorder : CollisionObserver {
 };
 }  // namespace
 
-TEST_CASE("TC guard, merge: an impact through three touching rods; the middle rod's third collision is elastic") {
+TEST_CASE("TC guard, merge: an impact through three touching rods, the middle rod's third collision is elastic") {
   // Rods 0, 1, 2 touching, high above the plate; rod 0 moves up at v, the others rest (relative to free
   // fall). CRC r = 1/2. At t = 0: (0,1) collides (both rods' first), then (1,2) (rod 1's second: still
   // ordinary, the impact passes on), then rod 0, left at v(1-r)/2 = v/4, catches rod 1, left at

@@ -111,7 +111,7 @@ TEST_CASE("shards are disjoint and cover the grid") {
   }
 }
 
-TEST_CASE("run_sweep keeps finished points and resumes; tables") {
+TEST_CASE("run_sweep keeps finished points and resumes, tables") {
   const fs::path dir = temp_dir("resume");
   Params base;
   auto pts = expand_grid(base, {{"gamma", {"2", "5", "10"}}, {"seed", {"1", "2"}}});

@@ -50,7 +50,7 @@ SimOptions compare_opts(const std::string& laws) {
 }
 }  // namespace
 
-TEST_CASE("compare layout: full, compact, too small; panels inside the screen and apart") {
+TEST_CASE("compare layout: full, compact, too small, panels inside the screen and apart") {
   for (int k = 2; k <= 4; ++k) {
     CAPTURE(k);
     CHECK(compare_layout(compare_full_rows(k) - 1, 200, k).compact);
@@ -235,7 +235,7 @@ TEST_CASE("random:auto waits for 1000 VDRC values of r, then draws from that PDF
   CHECK(f->cols[2].snap.r_hist.total > 0);
 }
 
-TEST_CASE("compare screen: every law, its numbers and the ratio; compact and too-small fallbacks") {
+TEST_CASE("compare screen: every law, its numbers and the ratio, compact and too-small fallbacks") {
   Frame f;
   for (Law l : {Law::Crc, Law::Vdrc}) {
     ColumnFrame c;

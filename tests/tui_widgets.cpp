@@ -77,7 +77,7 @@ TEST_CASE("grid: UTF-8 cells, combining marks, clipping") {
   CHECK(g.lines()[1] == "bc   ");
 }
 
-TEST_CASE("braille canvas: dots map to the right bits; ASCII fallback is one char per cell") {
+TEST_CASE("braille canvas: dots map to the right bits, ASCII fallback is one char per cell") {
   DotCanvas b(1, 2, true);
   CHECK(b.width_px() == 4);
   CHECK(b.height_px() == 4);
