@@ -254,117 +254,151 @@ void check_checkpoint_options(const CheckpointArgs& c, const CLI::App& app, cons
   }
   if (app.count("--save-state")) cli::usable_out_file("--save-state", c.save_state);
 }
+
+// A resumed run: the Session and its parameters from the checkpoint, measuring --cycles more.
+std::unique_ptr<Session> resume_session(const CheckpointArgs& ck, const cli::RunArgs& args, const std::string& out) {
+  double more = 0;
+  if (const auto it = args.given.find("cycles"); it != args.given.end()) {
+    Params q;
+    cli::apply_option(q, "cycles", it->second);
+    more = q.cycles;
+    if (!(more >= 0))
+      throw cli::UsageError(fmt::format("--cycles {}: with --resume, the cycles to measure beyond the "
+                                        "checkpoint's run must be >= 0", it->second));
+  }
+  std::unique_ptr<Session> resumed;
+  try {
+    resumed = read_checkpoint(ck.resume, [more](Params& q) { q.cycles += more; });
+  } catch (const CheckpointError& e) {
+    throw cli::UsageError(fmt::format("--resume {}", e.what()));
+  }
+  const SessionOptions& so = resumed->options();
+  if (!out.empty() && !(so.keep_sequence && so.keep_series))
+    throw cli::UsageError(fmt::format("--out {}: the checkpoint {} has no r sequence and time series (its run "
+                                      "had no --out); resume it without --out",
+                                      out, ck.resume));
+  return resumed;
+}
+
+// --save-state with --checkpoint-every: the checkpoints written while the run goes, and where the
+// protocol was at the last one (for the interrupted message).
+struct Checkpoints {
+  std::uint64_t written = 0;
+  std::string last;
+
+  void install(const CheckpointArgs& ck, RunOptions& opt, Exports& exports) {
+    // Test hook (tests/e2e/checkpoint.sh): SIGINT to itself right after the K-th checkpoint, a Ctrl-C at a
+    // known point of the run.
+    const char* sigint_env = std::getenv("MICROBED_TEST_SIGINT_AFTER_CHECKPOINT");
+    const long sigint_after = sigint_env ? std::atol(sigint_env) : 0;
+    opt.checkpoint = [this, sigint_after, file = ck.save_state](const Session& s) {
+      write_checkpoint(file, s);
+      ++written;
+      last = s.measuring() ? fmt::format("measurement, {} of {} samples taken", s.grid_index(),
+                                         std::llround(s.params().cycles * s.params().samples_per_cycle))
+                           : fmt::format("warm-up, {} of {} collisions", s.warmup_collisions(), s.warmup_target());
+      if (sigint_after > 0 && written == static_cast<std::uint64_t>(sigint_after)) std::raise(SIGINT);
+    };
+    opt.checkpoint_every = ck.every;
+    if (!exports.stop_signals) {  // Ctrl-C stops between samples and leaves the last checkpoint
+      StopSignals::clear();
+      exports.stop_signals.emplace();
+      opt.stop = [] { return StopSignals::caught() != 0; };
+    }
+  }
+};
+
+// What an interrupted run leaves, in one line.
+std::string interrupted_what(const Exports& exports, const nlohmann::json& export_keys, const CheckpointArgs& ck,
+                             const Checkpoints& cps) {
+  std::string what;
+  if (exports.traj || exports.events) what = "the exports hold what was done (" + export_keys.dump() + ")";
+  if (!ck.save_state.empty())
+    what += (what.empty() ? "" : "; ") +
+            (cps.written > 0 ? ck.save_state + " holds the last checkpoint (" + cps.last + ")"
+                             : "no checkpoint was written to " + ck.save_state);
+  return what;
+}
+
+// The run's options besides the run options.
+struct RunCmdArgs {
+  bool json = false, quiet = false, out_given = false;
+  std::string out;
+  ExportArgs x;
+  CheckpointArgs ck;
+};
+
+void add_run_cmd_options(CLI::App& app, RunCmdArgs& a) {
+  app.add_flag("--json", a.json, "print exactly one JSON object with every observable on stdout");
+  app.add_option("--out", a.out, "write summary.json, PDFs (CSV), the time series (CSV) and the r sequence (.npy) to DIR")
+      ->type_name("DIR")
+      ->each([&a](const std::string&) { a.out_given = true; });
+  app.add_flag("--quiet", a.quiet, "no progress on stderr");
+  add_export_options(app, a.x);
+  add_checkpoint_options(app, a.ck);
+}
+
+// Every check of the options and outputs, before anything runs; the parameters of the run.
+Params checked_params(RunCmdArgs& a, const CLI::App& app, const cli::RunArgs& args,
+                      std::unique_ptr<Session>& resumed) {
+  if (a.out_given && a.out.empty()) throw cli::UsageError("--out '': needs a folder name");
+  check_checkpoint_options(a.ck, app, args);
+  if (app.count("--checkpoint-every")) a.ck.every = std::strtod(a.ck.every_text.c_str(), nullptr);
+  if (!a.ck.resume.empty()) resumed = resume_session(a.ck, args, a.out);
+  const Params p = resumed ? resumed->params() : cli::resolve(args);
+  check_export_values(a.x, app, p);
+  check_export_paths(a.x, a.out, false);
+  if (!a.out.empty()) {
+    try {
+      io::ensure_writable_dir(a.out);
+    } catch (const std::exception& e) {
+      throw cli::UsageError(fmt::format("--out {}: {}", a.out, e.what()));
+    }
+  }
+  check_export_paths(a.x, a.out, true);
+  return p;
+}
+
+int run_body(RunCmdArgs& a, const CLI::App& app, const cli::RunArgs& args, const std::string& command) {
+  std::unique_ptr<Session> resumed;
+  const Params p = checked_params(a, app, args, resumed);
+  RunOptions opt;
+  opt.keep_sequence = !a.out.empty();
+  opt.keep_series = !a.out.empty();
+  if (!a.quiet) opt.progress = stderr_progress("run");
+  Exports exports;
+  exports.open(a.x, p, opt);
+  Checkpoints cps;
+  if (!a.ck.save_state.empty()) cps.install(a.ck, opt, exports);
+  const RunResult r = resumed ? continue_protocol(*resumed, opt) : run_protocol(p, opt);
+  const nlohmann::json export_keys = exports.close(a.x, p, command);
+  if (r.stopped) {
+    std::fprintf(stderr, "microbed run: interrupted; %s\n", interrupted_what(exports, export_keys, a.ck, cps).c_str());
+    return 128 + StopSignals::caught();
+  }
+  for (const auto& w : r.warnings) std::fprintf(stderr, "microbed run: warning: %s\n", w.c_str());
+  if (!a.out.empty()) write_run_outputs(r, a.out, command);
+  if (a.json) {
+    auto j = r.to_json();
+    for (auto& [k, v] : export_keys.items()) j[k] = v;
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    print_summary(stdout, r);
+  }
+  if (!a.out.empty() && !a.json) std::printf("  outputs in %s/\n", a.out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int run_main(int argc, char** argv) {
   CLI::App app{"microbed run: one parameter point with the paper's protocol (docs/PHYSICS.md §5)", "microbed run"};
   cli::RunArgs args;
   cli::add_run_options(app, args);
-  bool json = false, quiet = false;
-  std::string out;
-  app.add_flag("--json", json, "print exactly one JSON object with every observable on stdout");
-  app.add_option("--out", out, "write summary.json, PDFs (CSV), the time series (CSV) and the r sequence (.npy) to DIR")
-      ->type_name("DIR");
-  app.add_flag("--quiet", quiet, "no progress on stderr");
-  bool out_given = false;
-  app.get_option("--out")->each([&](const std::string&) { out_given = true; });
-  ExportArgs x;
-  add_export_options(app, x);
-  CheckpointArgs ck;
-  add_checkpoint_options(app, ck);
+  RunCmdArgs a;
+  add_run_cmd_options(app, a);
   if (auto rc = cli::parse(app, argc, argv, "run")) return *rc;
-  return cli::guarded_main("run", [&] {
-    if (out_given && out.empty()) throw cli::UsageError("--out '': needs a folder name");
-    check_checkpoint_options(ck, app, args);
-    if (app.count("--checkpoint-every")) ck.every = std::strtod(ck.every_text.c_str(), nullptr);
-    // A resumed run: the Session and its parameters from the checkpoint, measuring --cycles more.
-    std::unique_ptr<Session> resumed;
-    if (!ck.resume.empty()) {
-      double more = 0;
-      if (const auto it = args.given.find("cycles"); it != args.given.end()) {
-        Params q;
-        cli::apply_option(q, "cycles", it->second);
-        more = q.cycles;
-        if (!(more >= 0))
-          throw cli::UsageError(fmt::format("--cycles {}: with --resume, the cycles to measure beyond the "
-                                            "checkpoint's run must be >= 0", it->second));
-      }
-      try {
-        resumed = read_checkpoint(ck.resume, [more](Params& q) { q.cycles += more; });
-      } catch (const CheckpointError& e) {
-        throw cli::UsageError(fmt::format("--resume {}", e.what()));
-      }
-      const SessionOptions& so = resumed->options();
-      if (!out.empty() && !(so.keep_sequence && so.keep_series))
-        throw cli::UsageError(fmt::format("--out {}: the checkpoint {} has no r sequence and time series (its run "
-                                          "had no --out); resume it without --out",
-                                          out, ck.resume));
-    }
-    const Params p = resumed ? resumed->params() : cli::resolve(args);
-    check_export_values(x, app, p);
-    check_export_paths(x, out, false);
-    if (!out.empty()) {
-      try {
-        io::ensure_writable_dir(out);
-      } catch (const std::exception& e) {
-        throw cli::UsageError(fmt::format("--out {}: {}", out, e.what()));
-      }
-    }
-    check_export_paths(x, out, true);
-    const std::string command = command_line(argc, argv);
-    RunOptions opt;
-    opt.keep_sequence = !out.empty();
-    opt.keep_series = !out.empty();
-    if (!quiet) opt.progress = stderr_progress("run");
-    Exports exports;
-    exports.open(x, p, opt);
-    std::uint64_t checkpoints = 0;
-    std::string last_checkpoint;  // where the protocol was, for the interrupted message
-    // Test hook (tests/e2e/checkpoint.sh): SIGINT to itself right after the K-th checkpoint, a Ctrl-C at a
-    // known point of the run.
-    const char* sigint_env = std::getenv("MICROBED_TEST_SIGINT_AFTER_CHECKPOINT");
-    const long sigint_after = sigint_env ? std::atol(sigint_env) : 0;
-    if (!ck.save_state.empty()) {
-      opt.checkpoint = [&, file = ck.save_state](const Session& s) {
-        write_checkpoint(file, s);
-        ++checkpoints;
-        last_checkpoint =
-            s.measuring() ? fmt::format("measurement, {} of {} samples taken", s.grid_index(),
-                                        std::llround(s.params().cycles * s.params().samples_per_cycle))
-                          : fmt::format("warm-up, {} of {} collisions", s.warmup_collisions(), s.warmup_target());
-        if (sigint_after > 0 && checkpoints == static_cast<std::uint64_t>(sigint_after)) std::raise(SIGINT);
-      };
-      opt.checkpoint_every = ck.every;
-      if (!exports.stop_signals) {  // Ctrl-C stops between samples and leaves the last checkpoint
-        StopSignals::clear();
-        exports.stop_signals.emplace();
-        opt.stop = [] { return StopSignals::caught() != 0; };
-      }
-    }
-    const RunResult r = resumed ? continue_protocol(*resumed, opt) : run_protocol(p, opt);
-    const nlohmann::json export_keys = exports.close(x, p, command);
-    if (r.stopped) {
-      std::string what;
-      if (exports.traj || exports.events) what = "the exports hold what was done (" + export_keys.dump() + ")";
-      if (!ck.save_state.empty())
-        what += (what.empty() ? "" : "; ") +
-                (checkpoints > 0 ? ck.save_state + " holds the last checkpoint (" + last_checkpoint + ")"
-                                 : "no checkpoint was written to " + ck.save_state);
-      std::fprintf(stderr, "microbed run: interrupted; %s\n", what.c_str());
-      return 128 + StopSignals::caught();
-    }
-    for (const auto& w : r.warnings) std::fprintf(stderr, "microbed run: warning: %s\n", w.c_str());
-    if (!out.empty()) write_run_outputs(r, out, command);
-    if (json) {
-      auto j = r.to_json();
-      for (auto& [k, v] : export_keys.items()) j[k] = v;
-      std::printf("%s\n", j.dump().c_str());
-    } else {
-      print_summary(stdout, r);
-    }
-    if (!out.empty() && !json) std::printf("  outputs in %s/\n", out.c_str());
-    return 0;
-  });
+  return cli::guarded_main("run", [&] { return run_body(a, app, args, command_line(argc, argv)); });
 }
 
 }  // namespace microbed

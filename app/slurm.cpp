@@ -276,19 +276,10 @@ std::vector<std::string> given_words(const CLI::App& app, const std::set<std::st
   return w;
 }
 
-SlurmPlan plan_slurm(const SlurmJob& job, const SlurmArgs& sa) {
-  SlurmPlan p;
-  const std::string what = sa.submit ? "--slurm-submit" : "--slurm-script";
-  if (job.out.empty()) throw cli::UsageError(what + " needs --out DIR (the shard folders and the table go there)");
-  if (job.points == 0) throw cli::UsageError(what + ": the grid has no points");
-  const int max_tasks = static_cast<int>(std::min<std::size_t>(job.points, 1'000'000));
-  if (sa.tasks_given && (sa.tasks < 1 || sa.tasks > max_tasks))
-    throw cli::UsageError(fmt::format("--slurm-tasks {}: must be 1..{} (one task per shard; the grid has {} point{})",
-                                      sa.tasks, max_tasks, job.points, job.points == 1 ? "" : "s"));
-  p.tasks = sa.tasks_given ? sa.tasks : std::min(max_tasks, kDefaultMaxTasks);
-  if (job.jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0", job.jobs));
-  const int cpus = job.jobs > 0 ? job.jobs : 1;
+namespace {
 
+// --slurm-opt K=V, each checked: an sbatch option name, one-line value, not the array.
+std::vector<std::pair<std::string, std::string>> user_sbatch_options(const SlurmArgs& sa) {
   std::vector<std::pair<std::string, std::string>> user;
   for (const auto& o : sa.opts) {
     const auto eq = o.find('=');
@@ -310,35 +301,12 @@ SlurmPlan plan_slurm(const SlurmJob& job, const SlurmArgs& sa) {
       throw cli::UsageError(fmt::format("--slurm-opt '{}': the array is set by --slurm-tasks M", o));
     user.emplace_back(k, v);
   }
+  return user;
+}
 
-  std::error_code ec;
-  p.out = fs::absolute(job.out, ec).lexically_normal();
-  if (p.out.has_filename() == false) p.out = p.out.parent_path();
-  const fs::path slurm_dir = p.out / "slurm";
-  p.logs = slurm_dir / "logs";
-  p.script = sa.script.empty() ? slurm_dir / (job.command + ".sbatch") : fs::absolute(sa.script, ec).lexically_normal();
-  p.merge_script = p.script;
-  p.merge_script += ".merge";
-  const fs::path cwd = fs::current_path(ec);
-  const fs::path exe = !job.exe.empty() ? job.exe : fs::read_symlink("/proc/self/exe", ec);
-  if (exe.empty()) throw std::runtime_error("cannot find this program's path (/proc/self/exe)");
-
-  const std::string name = "microbed-" + job.command;
-  set_opt(p.sbatch, "job-name", name);
-  set_opt(p.sbatch, "array", fmt::format("1-{}", p.tasks));
-  set_opt(p.sbatch, "cpus-per-task", std::to_string(cpus));
-  set_opt(p.sbatch, "output", (p.logs / "%x-%A_%a.out").string());
-  set_opt(p.sbatch, "chdir", cwd.string());
-  set_opt(p.merge_sbatch, "job-name", name + "-merge");
-  set_opt(p.merge_sbatch, "output", (p.logs / "%x-%j.out").string());
-  set_opt(p.merge_sbatch, "chdir", cwd.string());
-  for (const auto& [k, v] : user) {
-    set_opt(p.sbatch, k, v);
-    if (k != "cpus-per-task") set_opt(p.merge_sbatch, k, v);
-  }
-
+// The array script: task K runs shard K/M of the grid into OUT/shard-K.
+std::string array_script(const SlurmJob& job, const SlurmPlan& p, const fs::path& exe, int cpus) {
   const std::string qout = sh_quote(p.out.string()), qexe = sh_quote(exe.string());
-  const std::string qscript = sh_quote(p.script.string()), qmerge = sh_quote(p.merge_script.string());
   std::string a;
   a += "#!/bin/bash\n";
   a += fmt::format("# Slurm job array of `microbed {}`, written by microbed {}.\n", job.command, MICROBED_VERSION);
@@ -356,8 +324,14 @@ SlurmPlan plan_slurm(const SlurmJob& job, const SlurmArgs& sa) {
   a += "exec " + qexe + " " + sh_words(words) + " " + job.shard_option + "=\"$k/" + std::to_string(p.tasks) + "\" " +
        job.out_option + "=" + qout + "/shard-\"$k\" " + job.jobs_option + "=\"${SLURM_CPUS_PER_TASK:-" +
        std::to_string(cpus) + "}\"\n";
-  p.array_text = a;
+  return a;
 
+}
+
+// The merge step: the table of the shard folders that started, failing (naming them) when points are missing.
+std::string merge_script(const SlurmJob& job, const SlurmPlan& p, const fs::path& exe) {
+  const std::string qout = sh_quote(p.out.string()), qexe = sh_quote(exe.string());
+  const std::string qscript = sh_quote(p.script.string()), qmerge = sh_quote(p.merge_script.string());
   std::string m;
   m += "#!/bin/bash\n";
   m += fmt::format("# The merge step of {}: the table of the shard folders {}/shard-1..{}.\n", p.script.string(),
@@ -387,7 +361,54 @@ SlurmPlan plan_slurm(const SlurmJob& job, const SlurmArgs& sa) {
                    qscript, qmerge);
   m += "fi\n";
   m += "exit $rc\n";
-  p.merge_text = m;
+  return m;
+}
+
+}  // namespace
+
+SlurmPlan plan_slurm(const SlurmJob& job, const SlurmArgs& sa) {
+  SlurmPlan p;
+  const std::string what = sa.submit ? "--slurm-submit" : "--slurm-script";
+  if (job.out.empty()) throw cli::UsageError(what + " needs --out DIR (the shard folders and the table go there)");
+  if (job.points == 0) throw cli::UsageError(what + ": the grid has no points");
+  const int max_tasks = static_cast<int>(std::min<std::size_t>(job.points, 1'000'000));
+  if (sa.tasks_given && (sa.tasks < 1 || sa.tasks > max_tasks))
+    throw cli::UsageError(fmt::format("--slurm-tasks {}: must be 1..{} (one task per shard; the grid has {} point{})",
+                                      sa.tasks, max_tasks, job.points, job.points == 1 ? "" : "s"));
+  p.tasks = sa.tasks_given ? sa.tasks : std::min(max_tasks, kDefaultMaxTasks);
+  if (job.jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0", job.jobs));
+  const int cpus = job.jobs > 0 ? job.jobs : 1;
+
+  const auto user = user_sbatch_options(sa);
+
+  std::error_code ec;
+  p.out = fs::absolute(job.out, ec).lexically_normal();
+  if (p.out.has_filename() == false) p.out = p.out.parent_path();
+  const fs::path slurm_dir = p.out / "slurm";
+  p.logs = slurm_dir / "logs";
+  p.script = sa.script.empty() ? slurm_dir / (job.command + ".sbatch") : fs::absolute(sa.script, ec).lexically_normal();
+  p.merge_script = p.script;
+  p.merge_script += ".merge";
+  const fs::path cwd = fs::current_path(ec);
+  const fs::path exe = !job.exe.empty() ? job.exe : fs::read_symlink("/proc/self/exe", ec);
+  if (exe.empty()) throw std::runtime_error("cannot find this program's path (/proc/self/exe)");
+
+  const std::string name = "microbed-" + job.command;
+  set_opt(p.sbatch, "job-name", name);
+  set_opt(p.sbatch, "array", fmt::format("1-{}", p.tasks));
+  set_opt(p.sbatch, "cpus-per-task", std::to_string(cpus));
+  set_opt(p.sbatch, "output", (p.logs / "%x-%A_%a.out").string());
+  set_opt(p.sbatch, "chdir", cwd.string());
+  set_opt(p.merge_sbatch, "job-name", name + "-merge");
+  set_opt(p.merge_sbatch, "output", (p.logs / "%x-%j.out").string());
+  set_opt(p.merge_sbatch, "chdir", cwd.string());
+  for (const auto& [k, v] : user) {
+    set_opt(p.sbatch, k, v);
+    if (k != "cpus-per-task") set_opt(p.merge_sbatch, k, v);
+  }
+
+  p.array_text = array_script(job, p, exe, cpus);
+  p.merge_text = merge_script(job, p, exe);
   return p;
 }
 

@@ -170,6 +170,142 @@ ColourMode detect_colour_mode(bool has_colours, int colours, const char* no_colo
   return colours >= 256 ? ColourMode::C256 : ColourMode::C8;
 }
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The terminal loop's state between ticks: what is on screen, the key being timed, the PNG being written.
+struct DashboardLoop {
+  Simulator& sim;
+  const DashboardOptions& o;
+  const Style& st;
+  ScreenState ss;
+  std::uint64_t seen_msg = 0;
+  Clock::time_point last_draw = Clock::now() - std::chrono::seconds(1), fps_t0 = Clock::now();
+  int fps_frames = 0, save_k = 0;
+#ifdef MICROBED_TUI_HAVE_RENDER
+  std::future<std::string> png_job;
+#endif
+  bool key_pending = false;
+  std::uint64_t key_msg_before = 0;
+  Clock::time_point key_t0 = Clock::now();
+
+  // `p`: a PNG of the frame, written on its own thread (one at a time).
+  void save_png(const std::shared_ptr<const Frame>& f) {
+#ifdef MICROBED_TUI_HAVE_RENDER
+    if (png_job.valid()) {
+      ss.message = "still writing the previous PNG";
+    } else {
+      const std::string path = o.out_dir + "/" + save_stem(++save_k) + ".png";
+      png_job = start_png(*f, path);
+      ss.message = "writing " + path + " ...";
+    }
+#else
+    (void)f;
+    ss.message = "PNG snapshots need the renderer (this build has none)";
+#endif
+    ss.message_is_error = false;
+  }
+
+  // One key; true when it quits.
+  bool key(int ch, const std::shared_ptr<const Frame>& f) {
+    if (ch == KEY_RESIZE) return false;  // ncurses has updated LINES/COLS; the next draw lays out again
+    if (ss.help) {
+      ss.help = false;  // any key closes the overlay (q too, without quitting)
+      return ch == 'q' || ch == 'Q';
+    }
+    const KeyResult k = map_key(ch);
+    switch (k.action) {
+      case UiAction::Quit: return true;
+      case UiAction::Help: ss.help = true; break;
+      case UiAction::CycleScale:
+        ss.scale = ss.scale == HeightScale::Follow  ? HeightScale::Fixed
+                   : ss.scale == HeightScale::Fixed ? HeightScale::Log
+                                                    : HeightScale::Follow;
+        ss.message = std::string("column height scale: ") + height_scale_name(ss.scale);
+        ss.message_is_error = false;
+        break;
+      case UiAction::SaveData: save_data(*f, o.out_dir, save_stem(++save_k), ss); break;
+      case UiAction::SavePng: save_png(f); break;
+      case UiAction::Command:
+        // Key latency: from here until a frame carrying the command's message is drawn.
+        key_t0 = Clock::now();
+        key_msg_before = f->message_id;
+        key_pending = true;
+        sim.post(k.cmd);
+        break;
+      case UiAction::None: break;
+    }
+    return false;
+  }
+
+  // True when a PNG job finished (its message then shows at once).
+  bool png_done() {
+#ifdef MICROBED_TUI_HAVE_RENDER
+    if (!png_job.valid() || png_job.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
+    try {
+      ss.message = "saved " + png_job.get();
+      ss.message_is_error = false;
+    } catch (const std::exception& ex) {
+      ss.message = std::string("PNG failed: ") + ex.what();
+      ss.message_is_error = true;
+    }
+    return true;
+#else
+    return false;
+#endif
+  }
+
+  // Draws the newest frame, timing a pending key and counting frames per second.
+  void draw(Clock::time_point now) {
+    const auto f = sim.frame();
+    if (f->message_id != seen_msg) {
+      seen_msg = f->message_id;
+      ss.message = f->message;
+      ss.message_is_error = false;
+    }
+    const bool key_done = key_pending && f->message_id != key_msg_before;
+    track_heights(ss, *f);
+    int rows = 0, cols = 0;
+    getmaxyx(stdscr, rows, cols);
+    const Grid g = compose_screen(*f, rows, cols, ss, st);
+    blit(g, st);
+    if (key_done) {
+      ss.key_ms = std::chrono::duration<double, std::milli>(Clock::now() - key_t0).count();
+      key_pending = false;
+    }
+    last_draw = now;
+    ++fps_frames;
+    const double el = std::chrono::duration<double>(now - fps_t0).count();
+    if (el >= 1.0) {
+      ss.fps = fps_frames / el;
+      fps_frames = 0;
+      fps_t0 = now;
+    }
+  }
+
+  // Until a key quits or a signal comes; the exit status.
+  int run() {
+    const auto frame_dt = std::chrono::milliseconds(25);  // checked every ~10 ms tick: ~30 fps
+    for (;;) {
+      const int ch = getch();
+      if (const int sig = StopSignals::caught()) return 128 + sig;
+      bool force = false;
+      if (ch != ERR) {
+        force = true;
+        if (key(ch, sim.frame())) return 0;
+      }
+      if (png_done()) force = true;
+      const auto now = Clock::now();
+      if (key_pending && sim.frame()->message_id != key_msg_before) force = true;  // show a change at once
+      if (!force && now - last_draw < frame_dt) continue;
+      draw(now);
+    }
+  }
+};
+
+}  // namespace
+
 int run_dashboard(const Params& p, const DashboardOptions& o) {
   std::setlocale(LC_ALL, "");
   Style st;
@@ -190,116 +326,9 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
   {
     Curses curses;
     st.colour = start_colours(o.no_colour) != ColourMode::None;
-
     sim.start();
-    ScreenState ss;
-    std::uint64_t seen_msg = 0;
-    using Clock = std::chrono::steady_clock;
-    auto last_draw = Clock::now() - std::chrono::seconds(1), fps_t0 = Clock::now();
-    int fps_frames = 0, save_k = 0;
-    const auto frame_dt = std::chrono::milliseconds(25);  // checked every ~10 ms tick: ~30 fps
-#ifdef MICROBED_TUI_HAVE_RENDER
-    std::future<std::string> png_job;
-#endif
-    bool quit = false, key_pending = false;
-    std::uint64_t key_msg_before = 0;
-    auto key_t0 = Clock::now();
-    while (!quit) {
-      const int ch = getch();
-      if (const int sig = StopSignals::caught()) {
-        rc = 128 + sig;
-        break;
-      }
-      bool force = false;
-      auto f = sim.frame();
-      if (ch != ERR) {
-        force = true;
-        if (ch == KEY_RESIZE) {
-          // ncurses has updated LINES/COLS; the next draw lays out again.
-        } else if (ss.help) {
-          ss.help = false;  // any key closes the overlay (q too, without quitting)
-          if (ch == 'q' || ch == 'Q') quit = true;
-        } else {
-          const KeyResult k = map_key(ch);
-          switch (k.action) {
-            case UiAction::Quit: quit = true; break;
-            case UiAction::Help: ss.help = true; break;
-            case UiAction::CycleScale:
-              ss.scale = ss.scale == HeightScale::Follow ? HeightScale::Fixed
-                         : ss.scale == HeightScale::Fixed ? HeightScale::Log
-                                                          : HeightScale::Follow;
-              ss.message = std::string("column height scale: ") + height_scale_name(ss.scale);
-              ss.message_is_error = false;
-              break;
-            case UiAction::SaveData:
-              save_data(*f, o.out_dir, save_stem(++save_k), ss);
-              break;
-            case UiAction::SavePng:
-#ifdef MICROBED_TUI_HAVE_RENDER
-              if (png_job.valid()) {
-                ss.message = "still writing the previous PNG";
-              } else {
-                const std::string path = o.out_dir + "/" + save_stem(++save_k) + ".png";
-                png_job = start_png(*f, path);
-                ss.message = "writing " + path + " ...";
-              }
-#else
-              ss.message = "PNG snapshots need the renderer (this build has none)";
-#endif
-              ss.message_is_error = false;
-              break;
-            case UiAction::Command:
-              // Key latency: from here until a frame carrying the command's message is drawn.
-              key_t0 = Clock::now();
-              key_msg_before = f->message_id;
-              key_pending = true;
-              sim.post(k.cmd);
-              break;
-            case UiAction::None: break;
-          }
-        }
-      }
-      if (quit) break;
-#ifdef MICROBED_TUI_HAVE_RENDER
-      if (png_job.valid() && png_job.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
-        try {
-          ss.message = "saved " + png_job.get();
-          ss.message_is_error = false;
-        } catch (const std::exception& ex) {
-          ss.message = std::string("PNG failed: ") + ex.what();
-          ss.message_is_error = true;
-        }
-        force = true;
-      }
-#endif
-      const auto now = Clock::now();
-      if (key_pending && sim.frame()->message_id != key_msg_before) force = true;  // show a change at once
-      if (!force && now - last_draw < frame_dt) continue;
-      f = sim.frame();
-      if (f->message_id != seen_msg) {
-        seen_msg = f->message_id;
-        ss.message = f->message;
-        ss.message_is_error = false;
-      }
-      const bool key_done = key_pending && f->message_id != key_msg_before;
-      track_heights(ss, *f);
-      int rows = 0, cols = 0;
-      getmaxyx(stdscr, rows, cols);
-      const Grid g = compose_screen(*f, rows, cols, ss, st);
-      blit(g, st);
-      if (key_done) {
-        ss.key_ms = std::chrono::duration<double, std::milli>(Clock::now() - key_t0).count();
-        key_pending = false;
-      }
-      last_draw = now;
-      ++fps_frames;
-      const double el = std::chrono::duration<double>(now - fps_t0).count();
-      if (el >= 1.0) {
-        ss.fps = fps_frames / el;
-        fps_frames = 0;
-        fps_t0 = now;
-      }
-    }
+    DashboardLoop loop{sim, o, st};
+    rc = loop.run();
     sim.stop();
   }  // endwin
   return rc;

@@ -49,8 +49,8 @@ struct Result {
 std::string describe(const Params& p) {
   char b[256];
   std::snprintf(b, sizeof b, "N=%d law=%s r=%g gamma=%g g_scale=%g tc=%g contact=%s seed=%llu", p.n,
-                std::string(law_name(p.law)).c_str(), p.r_c, p.gamma, p.g_scale, p.tc,
-                p.contact == Contact::Merge ? "merge" : "elastic", static_cast<unsigned long long>(p.seed));
+                std::string(law_name(p.law)).c_str(), p.r_c, p.gamma, p.g_scale, p.tc_s(),
+                std::string(contact_name(p.contact)).c_str(), static_cast<unsigned long long>(p.seed));
   return b;
 }
 
@@ -78,7 +78,7 @@ std::vector<Point> make_grid(bool quick) {
             p.r_pdf_edges = {0.5, 0.7, 0.9, 0.95, 1.0};
             p.r_pdf_density = {0.5, 1.0, 4.0, 6.0};
           }
-          // Every fourth point uses the pure TC model instead of the merging contact model.
+          // Every fourth point uses the pure TC model instead of the default contact model (lasting).
           if (seed % 4 == 0) p.contact = Contact::Elastic;
           out.push_back({p, gam * 1.3});
         }

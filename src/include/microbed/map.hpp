@@ -115,7 +115,7 @@ std::string map_csv(const std::vector<MapRow>& rows);
 
 // ---------------------------------------------------------------------------------------------
 // Heat maps. The core does not depend on the renderer: the map writes a description, and PNGs through
-// the heat-map plotter the executable passes in (Plotters below; app/plotters.hpp).
+// the heat-map plotter the executable passes in (Plotters below; app/include/microbed/app/plotters.hpp).
 struct HeatmapPanel {
   std::string title;
   std::vector<double> z;                      // z[j * x.size() + i] (row j = y[j]); NaN = no data
@@ -135,7 +135,7 @@ struct HeatmapDesc {
   std::map<std::string, std::string> text;    // PNG text chunks
 };
 using HeatmapHook = std::function<void(const HeatmapDesc&, const std::string& png_path)>;
-// How `figures` and `map` write PNGs: given by the executable (app/plotters.hpp, with the renderer), empty
+// How `figures` and `map` write PNGs: given by the executable (app/include/microbed/app/plotters.hpp, with the renderer), empty
 // without one (then only the CSVs and the plot descriptions are written). The core never draws itself.
 struct Plotters {
   PlotHook plot;

@@ -137,7 +137,7 @@ std::vector<nlohmann::json> read_point_records(const std::filesystem::path& dir)
 // ---------------------------------------------------------------------------------------------
 // Plots of `microbed figures`. The core must not depend on the renderer, so the figures command
 // writes CSV + manifest + a plot description (plots.json) always, and PNGs through the plotter the
-// executable passes in (map.hpp's Plotters; app/plotters.hpp with the renderer).
+// executable passes in (map.hpp's Plotters; app/include/microbed/app/plotters.hpp with the renderer).
 struct PlotSeries {
   std::string name;
   std::vector<double> x, y, yerr;
