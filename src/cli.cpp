@@ -45,7 +45,7 @@ const OptSpec kOpts[] = {
     {"tc", "S", "TC-model contact duration t_c in s, fixed; 0 disables the guard (default: scaled with the column's time unit, 1e-5 s · sqrt(1e-4 g0 / g): 1e-5 s at 1e-4 g, 1e-7 s at g)"},
     {"contact", "MODEL", "contact model for TC-flagged collisions: lasting (elastic as pure TC; a lasting contact, a chain of flagged collisions spanning --lasting-span t_c, merges or rests), merge (every flagged collision merges or rests), elastic (pure TC) (default lasting)"},
     {"lasting-span", "K", "contact model lasting: a rod's chain of collisions, each within t_c of the previous, is a lasting contact once it spans K t_c (default 8)"},
-    {"lasting-rate", "R", "contact model lasting: engaged only while the column collides more than R times per rod per plate cycle (pure TC below; default 3e4)"},
+    {"lasting-rate", "R", "contact model lasting: engaged only while the column collides more than R times per rod per plate cycle (pure TC below; a window closes as soon as it holds R collisions per rod; default 3e5)"},
     {"lasting-off-rate", "R", "contact model lasting: disengaged again once the rate falls below R collisions per rod per cycle (default 30)"},
     {"lasting-count", "INT", "contact model lasting: ... or once it holds INT collisions (default 32; 256 = never)"},
     {"resting", "RULE", "resting rule on the plate: tc (a landing whose rebound would return within t_c rests) or off (only zero-speed landings rest) (default tc)"},

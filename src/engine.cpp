@@ -440,8 +440,12 @@ inline void Engine::touch(int i, double t) {
 
 void Engine::lasting_window(double t) {
   const double span = t - win_t0_;
-  if (!(span >= period_)) return;
-  const double rate = static_cast<double>(c_.collisions - win_c0_) * period_ / (span * p_.n);
+  const double count = static_cast<double>(c_.collisions - win_c0_);
+  // A window shorter than a cycle closes early when it already holds more than lasting_rate collisions per
+  // rod: the rate over the cycle from its start is above the threshold whatever follows, and a column that
+  // needs the treatment is not made to pay a whole cycle of pure TC first (docs/MODEL.md).
+  if (!(span >= period_) && (lasting_on_ || !(count > lasting_rate_ * p_.n))) return;
+  const double rate = span >= period_ ? count * period_ / (span * p_.n) : count / p_.n;
   if (lasting_on_) c_.lasting_time_s += span;
   // Off again only when no rod rests on the base and the rate has stayed low for kLastingOffWindows windows in
   // a row: a resting stack is itself a lasting contact, and a column that rests or flies between bursts would

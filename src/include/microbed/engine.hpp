@@ -273,9 +273,9 @@ class Engine {
   int lasting_count_ = 32;   // contact model lasting: the chain length (collisions) that makes a contact lasting
   // Contact model lasting engages only while the column collides faster than pure TC can get through: the
   // rate over the last window of at least one cycle, in collisions per rod per cycle, above lasting_rate_
-  // switches it on, below lasting_off_rate_ off (checked on flagged collisions only, the only ones it
-  // acts on).
-  double lasting_rate_ = 3e4, lasting_off_rate_ = 30;
+  // switches it on (as soon as the open window holds lasting_rate_ collisions per rod), below
+  // lasting_off_rate_ off (checked on flagged collisions only, the only ones it acts on).
+  double lasting_rate_ = 3e5, lasting_off_rate_ = 30;
   bool lasting_on_ = false;
   double win_t0_ = 0;             // start of the rate window, s since epoch
   std::uint64_t win_c0_ = 0;      // collisions at its start

@@ -60,8 +60,9 @@ struct Params {
   // its previous one) must span before its flagged collisions are lasting contacts (docs/MODEL.md).
   double lasting_span = 8;
   int lasting_count = 32;  // ... or that holds this many collisions
-  // ... and only while the column collides faster than this, per rod per plate cycle (pure TC below it).
-  double lasting_rate = 3e4;
+  // ... and only while the column collides faster than this, per rod per plate cycle (pure TC below it):
+  // above the dense N = 30 VDRC columns' bursts (<= ~2e5), below the hard regime's sustained 2-5e5.
+  double lasting_rate = 3e5;
   double lasting_off_rate = 30;  // ... and disengages once the rate has fallen below this
   Resting resting = Resting::Tc;       // resting rule on the base (see Resting)
   bool fast_math = true;               // fast sin/cos and fifth root (false: libm; an ablation switch)
