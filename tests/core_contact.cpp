@@ -337,8 +337,35 @@ TEST_CASE("contact model lasting equals pure TC wherever pure TC gets through (N
   CHECK(differ(m, e, kK) > 0);
 }
 
+TEST_CASE("contact lasting: a dense VDRC column's burst does not engage it at the default rate (3e4 did)") {
+  // VDRC, N = 30, Γ = 1.5, g, seed 2: pure TC gets through (a full 500-cycle run in ~15 s), but its
+  // collision rate comes in bursts of up to ~2e5 per rod per cycle (one here within 8 cycles). The old
+  // threshold, 3e4, engaged the treatment in such bursts and moved λ, Z̄, τ_D f (docs/MODEL.md); the
+  // default, 3e5, lies between these bursts and the hard regime's sustained 2-5e5 per window, and the run
+  // is pure TC bit for bit.
+  Params p = short_run(Law::Vdrc, 30, 1.5, 1.0, 8, 3000);
+  p.seed = 2;
+  const RunResult d = run_protocol(p);
+  Params q = p;
+  q.contact = Contact::Elastic;
+  const RunResult e = run_protocol(q);
+  CHECK(d.lasting_switched_on == 0);
+  CHECK(d.merges == 0);
+  CHECK(d.collisions == e.collisions);
+  CHECK(d.lambda == e.lambda);
+  CHECK(d.zbar == e.zbar);
+  CHECK(d.tau_d_f == e.tau_d_f);
+  // Resolving power: at the old threshold the same burst engages it and the result moves.
+  q = p;
+  q.lasting_rate = 3e4;
+  const RunResult o = run_protocol(q);
+  CHECK(o.lasting_switched_on >= 1);
+  CHECK(o.merges > 0);
+  CHECK(o.lambda < 0.5 * e.lambda);
+}
+
 TEST_CASE("the hard regime engages the lasting treatment and says how much of the result it set") {
-  // N = 50, Γ = 1.5, 1e-4 g, VDRC (pure TC makes ~1e6 collisions per rod per cycle here); a short run.
+  // N = 50, Γ = 1.5, 1e-4 g, VDRC (pure TC makes 2-5e5 collisions per rod in every cycle here); a short run.
   Params p = scenario::hard_regime();
   p.cycles = 20;
   const RunResult r = run_protocol(p);
@@ -360,7 +387,7 @@ TEST_CASE("the hard regime: once engaged, the treatment stays on through the col
   // The whole protocol of the preset (200 cycles). The treatment switches off only when no rod rests on the base
   // and the rate has stayed below the off rate for several windows: before that rule it switched off in every
   // lull (6 times in these 200 cycles) and met each following burst in pure TC, ~8e6 collisions per cycle for a
-  // cycle or more (113 million collisions in all instead of 22 million).
+  // cycle or more (113 million collisions in all instead of 37 million).
   const RunResult r = run_protocol(scenario::hard_regime());
   MESSAGE("switched on " << r.lasting_switched_on << ", off " << r.lasting_switched_off << "; " << r.collisions
                          << " collisions; engaged " << r.lasting_engaged_fraction);
