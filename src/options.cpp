@@ -186,7 +186,7 @@ const RunOption kRunOptions[] = {
      lasting_json<&Params::lasting_span>},
     {"lasting-rate", "R",
      "contact model lasting: engaged only while the column collides more than R times per rod per plate cycle "
-     "(pure TC below)",
+     "(pure TC below; a window closes as soon as it holds R collisions per rod)",
      K::Real, 10, false, set_real<&Params::lasting_rate>, show_real<&Params::lasting_rate>,
      lasting_json<&Params::lasting_rate>},
     {"lasting-off-rate", "R",
