@@ -86,26 +86,9 @@ std::string fmt_rate(double r) {
   return fmt::format("{:.0f}", r);
 }
 
-json hist_json(const Histogram& h) {
-  // Only the bins from the first to the last non-empty one are stored ("first" = index of the first
-  // stored bin): PDFs of r with fine bins over [0,1] are mostly empty.
-  json j;
-  j["lo"] = h.lo;
-  j["hi"] = h.hi;
-  j["bins"] = h.bins();
-  j["total"] = h.total;
-  j["below"] = h.below;
-  j["above"] = h.above;
-  int first = 0, last = h.bins() - 1;
-  while (first <= last && h.counts[first] == 0) ++first;
-  while (last >= first && h.counts[last] == 0) --last;
-  if (first > last) first = 0, last = -1;
-  std::vector<double> d;
-  for (int b = first; b <= last; ++b) d.push_back(h.density(b));
-  j["first"] = first;
-  j["density"] = d;
-  return j;
-}
+// A PDF as stored in a record (HistView::to_json: only the non-empty range of bins; PDFs of r with fine
+// bins over [0,1] are mostly empty).
+json hist_json(const Histogram& h) { return HistView::of(h).to_json(); }
 
 std::string point_file_name(const SweepPoint& pt, bool index_in_name) {
   return index_in_name ? fmt::format("p{:06}-{}.json", pt.index, pt.hash) : pt.hash + ".json";
@@ -334,20 +317,6 @@ json point_record(const SweepPoint& pt, const RunResult& r) {
                 {"v", hist_json(m.v_hist)}};
   }
   return j;
-}
-
-HistView hist_view(const json& h) {
-  HistView v;
-  v.lo = h.value("lo", 0.0);
-  v.hi = h.value("hi", 1.0);
-  const auto& d = h["density"];
-  v.bins = h.value("bins", static_cast<int>(d.size()));
-  v.total = h.value("total", std::uint64_t{0});
-  v.density.assign(static_cast<std::size_t>(std::max(0, v.bins)), 0.0);
-  const int first = h.value("first", 0);
-  for (std::size_t b = 0; b < d.size(); ++b)
-    if (first + static_cast<int>(b) < v.bins) v.density[first + b] = d[b].is_number() ? d[b].get<double>() : 0.0;
-  return v;
 }
 
 HistView widen(const HistView& v, int doublings) {

@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "microbed/params.hpp"
+#include "microbed/record.hpp"
 #include "microbed/run.hpp"
 
 namespace microbed::study {
@@ -77,19 +78,10 @@ inline bool in_shard(std::size_t index, const Shard& s) {
 // ---------------------------------------------------------------------------------------------
 // Running
 // A point's record: {"index", "hash", "label", "grid": {opt: text}, "result": RunResult::to_json(),
-// "pdf": {"r", "r_pair", "r_plate", "v"}, ...runner extras}. pdf entries are
-// {"lo","hi","bins","total","below","above","first","density":[...]} with only the bins first.. of
-// the non-empty range stored; hist_view() gives the full histogram back.
+// "pdf": {"r", "r_pair", "r_plate", "v"}, ...runner extras}. pdf entries are HistView::to_json()
+// (record.hpp): only the bins of the non-empty range stored. This JSON is the disk format (the cache);
+// study code reads it through PointRecord (record.hpp).
 using PointRunner = std::function<nlohmann::json(const SweepPoint&, const RunOptions&)>;
-struct HistView {
-  double lo = 0, hi = 1;
-  int bins = 0;
-  std::uint64_t total = 0;
-  std::vector<double> density;  // all bins, unit area over [lo, hi]
-  double width() const { return bins ? (hi - lo) / bins : 0; }
-  double edge(int b) const { return lo + b * width(); }
-};
-HistView hist_view(const nlohmann::json& pdf_entry);
 // The same PDF over a range doubled `doublings` times about its centre, bins merged in pairs (as a growing
 // Histogram does); needs bins divisible by 4. Puts PDFs of one quantity whose automatic ranges grew by
 // different amounts (velocity PDFs of different seeds) on one grid.
