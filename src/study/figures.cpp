@@ -135,16 +135,16 @@ json runner(const SweepPoint& pt, const RunOptions& opt) {
   const an::Spectrum lb = an::log_binned(s, 200);
   const auto peaks = an::dominant_periods(s, 5, cpc, 0.0, 3);
   const auto ac = an::autocorrelation(seq, std::min<std::size_t>(seq.size() ? seq.size() - 1 : 0, 2000));
-  json sp;
-  sp["n"] = seq.size();
-  sp["truncated"] = r.measurement->r_sequence_truncated;
-  sp["segment"] = s.segment;
-  sp["segments"] = s.segments;
-  sp["mean"] = s.mean;
-  sp["variance"] = s.variance;
-  sp["constant"] = s.constant;
-  sp["collisions_per_cycle"] = cpc;
-  sp["peak_to_median"] = an::peak_to_median(s);
+  SpectrumRecord sp;
+  sp.n = seq.size();
+  sp.truncated = r.measurement->r_sequence_truncated;
+  sp.segment = s.segment;
+  sp.segments = s.segments;
+  sp.mean = s.mean;
+  sp.variance = s.variance;
+  sp.constant = s.constant;
+  sp.collisions_per_cycle = cpc;
+  sp.peak_to_median = an::peak_to_median(s);
   // Low-frequency shape: exponent b of PSD ∝ f^b for f < 0.01 per collision (0 = white, < 0 = red:
   // long correlations), and the integrated correlation time 1 + 2 Σ_{k=1}^{K} C(k), K = 2000.
   {
@@ -152,25 +152,20 @@ json runner(const SweepPoint& pt, const RunOptions& opt) {
     for (std::size_t i = 0; i < lb.freq.size(); ++i)
       if (lb.freq[i] < 0.01) fx.push_back(lb.freq[i]), py.push_back(lb.power[i]);
     const an::LinearFit lf = an::fit_power_law(fx, py);
-    sp["low_freq_exponent"] = lf.ok ? lf.slope : NAN;
-    sp["low_freq_exponent_err"] = lf.ok ? lf.slope_err : NAN;
+    sp.low_freq_exponent = lf.ok ? lf.slope : NAN;
+    sp.low_freq_exponent_err = lf.ok ? lf.slope_err : NAN;
   }
-  sp["freq"] = lb.freq;
-  sp["power"] = lb.power;
-  sp["acf"] = ac.c;
+  sp.freq = lb.freq;
+  sp.power = lb.power;
+  sp.acf = ac.c;
   {
     double tau = 1;
     for (std::size_t k = 1; k < ac.c.size(); ++k) tau += 2 * ac.c[k];
-    sp["integrated_correlation_collisions"] = ac.constant ? 0.0 : tau;
+    sp.integrated_correlation_collisions = ac.constant ? 0.0 : tau;
   }
-  sp["peaks"] = json::array();
   for (const auto& p : peaks)
-    sp["peaks"].push_back({{"freq", p.freq},
-                           {"period_collisions", p.period_collisions},
-                           {"period_cycles", p.period_cycles},
-                           {"power", p.power},
-                           {"prominence", p.prominence}});
-  rec["spectrum"] = sp;
+    sp.peaks.push_back({p.freq, p.period_collisions, p.period_cycles, p.power, p.prominence});
+  rec["spectrum"] = sp.to_json();
   return rec;
 }
 
@@ -180,25 +175,22 @@ struct Stat {
   double mean = NAN, err = NAN;
   int n = 0;
 };
-double jnum(const json& j, const char* k) {
-  if (!j.contains(k) || !j[k].is_number()) return NAN;
-  return j[k].get<double>();
-}
-Stat over(const std::vector<const json*>& recs, const char* key) {
+// Mean over seeds of an observable; error bars from independent seeds, with a single seed the run's own
+// batch-means error (that of the last record).
+Stat over(const std::vector<const PointRecord*>& recs, Measured Observables::*m) {
   std::vector<double> v;
   double single_err = NAN;
-  for (const json* r : recs) {
-    const double x = jnum((*r)["result"], key);
-    if (std::isfinite(x)) v.push_back(x);
-    single_err = jnum((*r)["result"], (std::string(key) + "_err").c_str());
+  for (const PointRecord* r : recs) {
+    const Measured& x = r->result.*m;
+    if (std::isfinite(x.value)) v.push_back(x.value);
+    single_err = x.err;
   }
   Stat s;
   if (v.empty()) return s;
-  const an::MeanErr m = an::mean_err(v);
-  s.mean = m.mean;
-  s.n = m.n;
-  // Error bars from independent seeds; with a single seed, the run's own batch-means error.
-  s.err = m.n >= 2 ? m.err : single_err;
+  const an::MeanErr me = an::mean_err(v);
+  s.mean = me.mean;
+  s.n = me.n;
+  s.err = me.n >= 2 ? me.err : single_err;
   return s;
 }
 Stat over_values(const std::vector<double>& v) {
@@ -212,6 +204,12 @@ Stat over_values(const std::vector<double>& v) {
   s.err = m.n >= 2 ? m.err : NAN;
   s.n = m.n;
   return s;
+}
+// over() for a quantity without an error bar of its own (err: over seeds only).
+Stat over(const std::vector<const PointRecord*>& recs, double Observables::*f) {
+  std::vector<double> v;
+  for (const PointRecord* r : recs) v.push_back(r->result.*f);
+  return over_values(v);
 }
 
 std::string cell(double x) {
@@ -239,16 +237,14 @@ struct Pdf {
   std::vector<double> edges, density;
   double mean = NAN, sd = NAN;
 };
-Pdf mean_pdf(const std::vector<const json*>& recs, const char* which) {
+// `which`: PointRecord::pdf_r or pdf_v.
+Pdf mean_pdf(const std::vector<const PointRecord*>& recs, std::optional<HistView> PointRecord::*which) {
   Pdf p;
   // The seeds' PDFs on one grid: the widest range (an automatic velocity range grows as needed, so seeds can
   // differ by doublings), the others widened to it; a PDF that cannot be put on it is left out.
   std::vector<HistView> views;
-  for (const json* r : recs) {
-    if (!r->contains("pdf")) continue;
-    HistView v = hist_view((*r)["pdf"][which]);
-    if (v.total > 0) views.push_back(std::move(v));
-  }
+  for (const PointRecord* r : recs)
+    if (const auto& v = r->*which; v && v->total > 0) views.push_back(*v);
   const HistView* widest = nullptr;
   for (const auto& v : views)
     if (!widest || v.hi - v.lo > widest->hi - widest->lo) widest = &v;
@@ -395,23 +391,23 @@ std::string gname(double g) {
 // The study: its configuration, every run's record by hash, and the output. Each figure is one function
 // of it (kFigures below); they only read records.
 struct Study {
-  Study(const Config& cfg, Output& out, std::map<std::string, json>& records)
+  Study(const Config& cfg, Output& out, std::map<std::string, PointRecord>& records)
       : c(cfg), o(out), rec(records), N2(cfg.n_large) {}
   const Config& c;
   Output& o;
-  std::map<std::string, json>& rec;
+  std::map<std::string, PointRecord>& rec;
   const int N = 10;                 // the paper's column
   const int N2;                     // fig 7's dense column
   std::optional<Params> spec_rand;  // fig 8's law random run (from the VDRC spectrum run's PDF)
 
-  const json* get(const Params& p, const std::string& tag = {}) const {
+  const PointRecord* get(const Params& p, const std::string& tag = {}) const {
     auto it = rec.find(point_hash(p, tag));
     return it == rec.end() ? nullptr : &it->second;
   }
-  std::vector<const json*> seeds_of(Law law, int n, double g, double gm, double r = 0.92) const {
-    std::vector<const json*> v;
+  std::vector<const PointRecord*> seeds_of(Law law, int n, double g, double gm, double r = 0.92) const {
+    std::vector<const PointRecord*> v;
     for (auto s : c.seeds)
-      if (const json* j = get(point(c, law, n, g, gm, s, r))) v.push_back(j);
+      if (const PointRecord* j = get(point(c, law, n, g, gm, s, r))) v.push_back(j);
     return v;
   }
   Params spec_params(Law law, double g) const {
@@ -422,9 +418,9 @@ struct Study {
 };
 
 // Law random drawing from the measured VDRC PDF of r in record `vd` (λ_rand); none when there is none.
-std::optional<Params> random_from(const json* vd, Params p) {
-  if (!vd) return std::nullopt;
-  const HistView v = hist_view((*vd)["pdf"]["r"]);
+std::optional<Params> random_from(const PointRecord* vd, Params p) {
+  if (!vd || !vd->pdf_r) return std::nullopt;
+  const HistView& v = *vd->pdf_r;
   if (v.total == 0) return std::nullopt;
   p.law = Law::Random;
   p.r_pdf_edges.clear();
@@ -432,14 +428,14 @@ std::optional<Params> random_from(const json* vd, Params p) {
   p.r_pdf_density = v.density;
   return p;
 }
-double wall_of(const std::vector<const json*>& v) {
+double wall_of(const std::vector<const PointRecord*>& v) {
   double s = 0;
-  for (const json* j : v) s += jnum((*j)["result"], "wall_s");
+  for (const PointRecord* j : v) s += j->result.wall_s;
   return s;
 }
-std::vector<std::string> hashes_of(const std::vector<const json*>& v) {
+std::vector<std::string> hashes_of(const std::vector<const PointRecord*>& v) {
   std::vector<std::string> h;
-  for (const json* j : v) h.push_back((*j)["hash"]);
+  for (const PointRecord* j : v) h.push_back(j->hash);
   return h;
 }
 
@@ -506,13 +502,13 @@ void fig3_fig4(Study& st) {
     const std::vector<Case> cases{
         {Law::Crc, c.g_micro}, {Law::Vdrc, c.g_micro}, {Law::Crc, 1.0}, {Law::Vdrc, 1.0}};
     std::vector<Pdf> rp, vp;
-    std::vector<const json*> used;
+    std::vector<const PointRecord*> used;
     std::vector<std::string> names;
     for (const auto& k : cases) {
       auto v = st.seeds_of(k.law, N, k.g, c.gamma_pdf);
       used.insert(used.end(), v.begin(), v.end());
-      rp.push_back(mean_pdf(v, "r"));
-      vp.push_back(mean_pdf(v, "v"));
+      rp.push_back(mean_pdf(v, &PointRecord::pdf_r));
+      vp.push_back(mean_pdf(v, &PointRecord::pdf_v));
       names.push_back(fmt::format("{}_{}", law_name(k.law), gname(k.g)));
     }
     const Params pp = point(c, Law::Vdrc, N, c.g_micro, c.gamma_pdf, 1);
@@ -605,9 +601,9 @@ void vs_gamma(Study& st, const std::vector<std::pair<Law, double>>& curves, cons
   t.cols = {"law",      "g_scale", "gamma",       "lambda", "lambda_err",          "zbar",
             "zbar_err", "tau_d_f", "tau_d_f_err", "mean_r", "tc_elastic_fraction", "contact_time_fraction",
             "seeds",    "warnings"};
-  std::vector<const json*> used;
+  std::vector<const PointRecord*> used;
   std::vector<PlotDesc> pl(3);
-  const char* keys[] = {"lambda", "tau_d_f", "zbar"};
+  Measured Observables::*const keys[] = {&Observables::lambda, &Observables::tau_d_f, &Observables::zbar};
   const char* labels[] = {"λ", "τ_D f", "Z̄"};
   for (int k = 0; k < 3; ++k) {
     pl[k].title = fmt::format("{}: {} against Γ, N = {}", title, labels[k], N);
@@ -625,10 +621,10 @@ void vs_gamma(Study& st, const std::vector<std::pair<Law, double>>& curves, cons
       used.insert(used.end(), v.begin(), v.end());
       Stat st[3];
       for (int k = 0; k < 3; ++k) st[k] = over(v, keys[k]);
-      const Stat tcf = over(v, "tc_elastic_fraction"), ctf = over(v, "contact_time_fraction"),
-                 mr = over(v, "mean_r");
+      const Stat tcf = over(v, &Observables::tc_elastic_fraction),
+                 ctf = over(v, &Observables::contact_time_fraction), mr = over(v, &Observables::mean_r);
       std::size_t nw = 0;
-      for (const json* j : v) nw += (*j)["result"].value("warnings", json::array()).size();
+      for (const PointRecord* j : v) nw += j->result.warnings.size();
       t.rows.push_back({std::string(law_name(law)), cell(g), cell(gm), cell(st[0].mean), cell(st[0].err),
                         cell(st[2].mean), cell(st[2].err), cell(st[1].mean), cell(st[1].err), cell(mr.mean),
                         cell(tcf.mean), cell(ctf.mean), std::to_string(v.size()), std::to_string(nw)});
@@ -688,6 +684,8 @@ void fig7(Study& st) {
   {
     Csv t, crc_table;
     t.cols = {"n", "gamma"};
+    // The three observables and their names in the CSV columns, plots and summary.
+    Measured Observables::*const obs[] = {&Observables::lambda, &Observables::zbar, &Observables::tau_d_f};
     const char* keys[] = {"lambda", "zbar", "tau_d_f"};
     for (const char* k : keys)
       for (const char* kind : {"sim", "exp", "rand"})
@@ -699,7 +697,7 @@ void fig7(Study& st) {
     crc_table.cols = {"n",      "gamma",      "r",         "lambda_c",      "lambda_c_err",
                       "zbar_c", "zbar_c_err", "tau_d_f_c", "tau_d_f_c_err", "tc_elastic_fraction",
                       "seeds"};
-    std::vector<const json*> used;
+    std::vector<const PointRecord*> used;
     std::vector<PlotDesc> pl;
     json res = json::object();
     for (int n : {N, st.N2}) {
@@ -714,8 +712,8 @@ void fig7(Study& st) {
           auto v = st.seeds_of(Law::Crc, n, c.g_micro, gm, r);
           used.insert(used.end(), v.begin(), v.end());
           Stat st[3];
-          for (int k = 0; k < 3; ++k) st[k] = over(v, keys[k]);
-          const Stat tcf = over(v, "tc_elastic_fraction");
+          for (int k = 0; k < 3; ++k) st[k] = over(v, obs[k]);
+          const Stat tcf = over(v, &Observables::tc_elastic_fraction);
           crc_table.rows.push_back({std::to_string(n), cell(gm), cell(r), cell(st[0].mean), cell(st[0].err),
                                     cell(st[1].mean), cell(st[1].err), cell(st[2].mean), cell(st[2].err),
                                     cell(tcf.mean), std::to_string(v.size())});
@@ -728,29 +726,29 @@ void fig7(Study& st) {
         }
         // Per seed: λ_exp from that seed's VDRC PDF and that seed's CRC runs; λ_rand from that
         // seed's random run.
-        std::vector<const json*> sims;
+        std::vector<const PointRecord*> sims;
         for (auto s : c.seeds) {
           const Params vp = point(c, Law::Vdrc, n, c.g_micro, gm, s);
-          const json* vd = st.get(vp);
+          const PointRecord* vd = st.get(vp);
           if (!vd) continue;
           sims.push_back(vd);
-          const HistView h = hist_view((*vd)["pdf"]["r"]);
+          const HistView h = vd->pdf_r.value_or(HistView{});
           std::vector<double> edges, dens = h.density;
           for (int b = 0; b <= h.bins; ++b) edges.push_back(h.edge(b));
           for (int k = 0; k < 3; ++k) {
             an::Table1D ts;
             for (double r : c.crc_grid) {
-              const json* cr = st.get(point(c, Law::Crc, n, c.g_micro, gm, s, r));
-              const double y = cr ? jnum((*cr)["result"], keys[k]) : NAN;
+              const PointRecord* cr = st.get(point(c, Law::Crc, n, c.g_micro, gm, s, r));
+              const double y = cr ? (cr->result.*obs[k]).value : NAN;
               if (std::isfinite(y)) ts.x.push_back(r), ts.y.push_back(y);
             }
             if (ts.x.size() >= 2 && h.total > 0)
               per_seed_exp[k].push_back(an::integrate_against_pdf(ts, edges, dens, 0.99).value);
           }
           if (auto rp = random_from(vd, vp))
-            if (const json* rr = st.get(*rp)) {
+            if (const PointRecord* rr = st.get(*rp)) {
               used.push_back(rr);
-              for (int k = 0; k < 3; ++k) per_seed_rand[k].push_back(jnum((*rr)["result"], keys[k]));
+              for (int k = 0; k < 3; ++k) per_seed_rand[k].push_back((rr->result.*obs[k]).value);
             }
           // Diagnostics of the seed-averaged λ_exp: tail, grid coverage, refinement, propagated error.
           if (tab[0].x.size() >= 3 && h.total > 0) {
@@ -771,7 +769,7 @@ void fig7(Study& st) {
               prop_err /= npdf;
         std::vector<std::string> row{std::to_string(n), cell(gm)};
         for (int k = 0; k < 3; ++k) {
-          const Stat sim = over(sims, keys[k]);
+          const Stat sim = over(sims, obs[k]);
           const Stat ex = over_values(per_seed_exp[k]);
           const Stat ra = over_values(per_seed_rand[k]);
           for (const Stat* st : {&sim, &ex, &ra}) row.push_back(cell(st->mean)), row.push_back(cell(st->err));
@@ -779,7 +777,8 @@ void fig7(Study& st) {
           ys[k][1].push_back(ex.mean), es[k][1].push_back(ex.err);
           ys[k][2].push_back(ra.mean), es[k][2].push_back(ra.err);
         }
-        const Stat tcf = over(sims, "tc_elastic_fraction"), ctf = over(sims, "contact_time_fraction");
+        const Stat tcf = over(sims, &Observables::tc_elastic_fraction),
+                   ctf = over(sims, &Observables::contact_time_fraction);
         for (double x : {tail_mass, tail_share, above, below, refine, prop_err, tcf.mean, ctf.mean})
           row.push_back(cell(npdf || std::isfinite(x) ? x : NAN));
         row.push_back(std::to_string(sims.size()));
@@ -813,16 +812,29 @@ void fig7(Study& st) {
   }
 }
 
+// A spectrum's key numbers for summary.json.
+json spectrum_summary(const SpectrumRecord& s) {
+  return {{"n", s.n},
+          {"collisions_per_cycle", s.collisions_per_cycle},
+          {"peak_to_median", s.peak_to_median},
+          {"constant", s.constant},
+          {"top_peak", s.peaks.empty() ? json() : s.peaks[0].to_json()},
+          {"variance", s.variance},
+          {"low_freq_exponent", s.low_freq_exponent},
+          {"low_freq_exponent_err", s.low_freq_exponent_err},
+          {"integrated_correlation_collisions", s.integrated_correlation_collisions}};
+}
+
 void fig8(Study& st) {
   const Config& c = st.c;
   Output& o = st.o;
   {
-    std::vector<std::pair<std::string, const json*>> sp{
+    std::vector<std::pair<std::string, const PointRecord*>> sp{
         {"vdrc_1e-4g", st.get(st.spec_params(Law::Vdrc, c.g_micro), kSpectrumTag)},
         {"vdrc_g", st.get(st.spec_params(Law::Vdrc, 1.0), kSpectrumTag)},
         {"crc_1e-4g", st.get(st.spec_params(Law::Crc, c.g_micro), kSpectrumTag)}};
     if (st.spec_rand) {
-      const json* j = st.get(*st.spec_rand, kSpectrumTag);
+      const PointRecord* j = st.get(*st.spec_rand, kSpectrumTag);
       sp.emplace_back("random_1e-4g", j);
     }
     Csv spec, acf, peaks;
@@ -838,44 +850,35 @@ void fig8(Study& st) {
     pl[1].xlabel = "k (collisions)";
     pl[1].ylabel = "C(k)";
     json res = json::object();
-    std::vector<const json*> used;
+    std::vector<const PointRecord*> used;
     std::size_t maxlag = 0;
     for (const auto& [name, j] : sp)
-      if (j) maxlag = std::max(maxlag, (*j)["spectrum"]["acf"].size());
+      if (j && j->spectrum) maxlag = std::max(maxlag, j->spectrum->acf.size());
     std::vector<std::vector<double>> acfs;
     for (const auto& [name, j] : sp) {
       acf.cols.push_back("C_" + name);
       std::vector<double> a;
-      if (!j || !j->contains("spectrum")) {
+      if (!j || !j->spectrum) {
         acfs.push_back(a);
         continue;
       }
       used.push_back(j);
-      const json& s = (*j)["spectrum"];
-      std::vector<double> f = s["freq"], p = s["power"];
-      a = s["acf"].get<std::vector<double>>();
+      const SpectrumRecord& s = *j->spectrum;
+      const std::vector<double>&f = s.freq, &p = s.power;
+      a = s.acf;
       for (std::size_t i = 0; i < f.size(); ++i)
         spec.rows.push_back({name, cell(f[i]), cell(1 / f[i]), cell(p[i])});
       int rank = 0;
-      for (const auto& pk : s["peaks"])
-        peaks.rows.push_back({name, std::to_string(++rank), cell(pk["period_collisions"]),
-                              cell(pk["period_cycles"]), cell(pk["freq"]), cell(pk["prominence"])});
+      for (const SpectrumPeak& pk : s.peaks)
+        peaks.rows.push_back({name, std::to_string(++rank), cell(pk.period_collisions), cell(pk.period_cycles),
+                              cell(pk.freq), cell(pk.prominence)});
       pl[0].series.push_back(series(name, f, p, {}, "line"));
       std::vector<double> lags;
       const std::size_t shown = std::min<std::size_t>(a.size(), 400);
       for (std::size_t k = 0; k < shown; ++k) lags.push_back(static_cast<double>(k));
       pl[1].series.push_back(
           series(name, lags, std::vector<double>(a.begin(), a.begin() + shown), {}, "line"));
-      json top = s["peaks"].empty() ? json() : s["peaks"][0];
-      res[name] = {{"n", s["n"]},
-                   {"collisions_per_cycle", s["collisions_per_cycle"]},
-                   {"peak_to_median", s["peak_to_median"]},
-                   {"constant", s["constant"]},
-                   {"top_peak", top},
-                   {"variance", s["variance"]},
-                   {"low_freq_exponent", s["low_freq_exponent"]},
-                   {"low_freq_exponent_err", s["low_freq_exponent_err"]},
-                   {"integrated_correlation_collisions", s["integrated_correlation_collisions"]}};
+      res[name] = spectrum_summary(s);
       acfs.push_back(a);
     }
     for (std::size_t k = 0; k < maxlag; ++k) {
@@ -945,11 +948,12 @@ void write_summary(const Output& o, const Stages& all, double wall, int jobs, bo
   for (const auto& e : all.errors) std::fprintf(stderr, "microbed figures: run failed: %s\n", e.c_str());
 }
 
-// Stores a sweep's records by hash.
-void keep(std::map<std::string, json>& rec, SweepOutcome& s) {
-  for (auto& r : s.records) {
-    const std::string h = r["hash"].get<std::string>();
-    rec[h] = std::move(r);
+// Stores a sweep's records by hash, read into PointRecords (the one place figures reads record JSON).
+void keep(std::map<std::string, PointRecord>& rec, const SweepOutcome& s) {
+  for (const json& r : s.records) {
+    PointRecord p = PointRecord::from_json(r);
+    const std::string h = p.hash;
+    rec[h] = std::move(p);
   }
 }
 
@@ -981,8 +985,8 @@ json common_of(const Config& c, bool quick) {
 }
 
 // Runs one stage's points (cached), keeping the records; false when interrupted.
-bool run_stage(const Registry& reg, SweepOptions& so, const char* label, std::map<std::string, json>& rec,
-               Stages& all) {
+bool run_stage(const Registry& reg, SweepOptions& so, const char* label,
+               std::map<std::string, PointRecord>& rec, Stages& all) {
   so.label = label;
   SweepOutcome s = run_sweep(reg.points, so);
   all.add(s, reg.points.size());
@@ -1008,7 +1012,7 @@ int figures_body(const FiguresOptions& fo, const Plotters& plotters, std::string
   so.index_in_name = false;
   so.quiet = fo.quiet;
   so.runner = runner;
-  std::map<std::string, json> rec;
+  std::map<std::string, PointRecord> rec;
   Stages all;
 
   // ---- Stage 1: every run that does not need another run's output.

@@ -58,34 +58,36 @@ std::vector<double> grid_list(const char* opt, const std::string& spec,
   return v;
 }
 
-double jnum(const json& j, const char* k) {
-  if (!j.is_object() || !j.contains(k) || !j[k].is_number()) return NAN;
-  return j[k].get<double>();
-}
-
 struct Stat {
   double mean = NAN, err = NAN;
   int n = 0;
 };
-// Mean and standard error over seeds of result[key]; with one seed, the run's own key_err.
-Stat over(const std::vector<const json*>& recs, const char* key, bool with_err) {
+// Mean and standard error over seeds of an observable; with one seed, the run's own error (that of the
+// last record with a finite value).
+Stat over(const std::vector<const PointRecord*>& recs, Measured Observables::*m) {
   std::vector<double> v;
   double single_err = NAN;
-  for (const json* r : recs) {
-    const json& res = (*r)["result"];
-    const double x = jnum(res, key);
-    if (std::isfinite(x)) {
-      v.push_back(x);
-      if (with_err) single_err = jnum(res, (std::string(key) + "_err").c_str());
+  for (const PointRecord* r : recs) {
+    const Measured& x = r->result.*m;
+    if (std::isfinite(x.value)) {
+      v.push_back(x.value);
+      single_err = x.err;
     }
   }
   Stat s;
   if (v.empty()) return s;
-  const auto m = analysis::mean_err(v);
-  s.mean = m.mean;
-  s.n = m.n;
-  s.err = m.n >= 2 ? m.err : single_err;
+  const auto me = analysis::mean_err(v);
+  s.mean = me.mean;
+  s.n = me.n;
+  s.err = me.n >= 2 ? me.err : single_err;
   return s;
+}
+// The mean over seeds of a quantity without an error bar.
+double mean_over(const std::vector<const PointRecord*>& recs, double Observables::*f) {
+  std::vector<double> v;
+  for (const PointRecord* r : recs)
+    if (std::isfinite(r->result.*f)) v.push_back(r->result.*f);
+  return v.empty() ? NAN : analysis::mean_err(v).mean;
 }
 
 std::string cell(double x) { return std::isfinite(x) ? format_number(x) : ""; }
@@ -212,6 +214,10 @@ std::string classify_regime(const RegimeInput& in) {
 }
 
 std::vector<MapRow> map_rows(const MapGrid& g, const std::vector<json>& records) {
+  return map_rows(g, point_records(records));
+}
+
+std::vector<MapRow> map_rows(const MapGrid& g, const std::vector<PointRecord>& records) {
   // Cell of a record from its grid coordinates (the option texts the point was made from).
   auto find_d = [](const std::vector<double>& v, const std::string& s) -> long {
     const double x = std::strtod(s.c_str(), nullptr);
@@ -220,17 +226,20 @@ std::vector<MapRow> map_rows(const MapGrid& g, const std::vector<json>& records)
     return -1;
   };
   const std::size_t nl = g.laws.size(), nn = g.ns.size(), ng = g.gammas.size(), nq = g.g_scales.size();
-  std::vector<std::vector<const json*>> cells(nl * nn * ng * nq);
-  for (const json& r : records) {
-    if (!r.contains("grid") || !r.contains("result")) continue;
-    const json& gr = r["grid"];
-    const auto law_it = std::find(g.laws.begin(), g.laws.end(), gr.value("law", ""));
+  std::vector<std::vector<const PointRecord*>> cells(nl * nn * ng * nq);
+  for (const PointRecord& r : records) {
+    if (r.grid.empty() || !r.has_result) continue;
+    const auto coord = [&r](const char* k) {
+      const auto it = r.grid.find(k);
+      return it == r.grid.end() ? std::string() : it->second;
+    };
+    const auto law_it = std::find(g.laws.begin(), g.laws.end(), coord("law"));
     const long il = law_it == g.laws.end() ? -1 : law_it - g.laws.begin();
     long in = -1;
-    const int n = std::atoi(gr.value("n", "").c_str());
+    const int n = std::atoi(coord("n").c_str());
     for (std::size_t i = 0; i < nn; ++i)
       if (g.ns[i] == n) in = static_cast<long>(i);
-    const long ig = find_d(g.gammas, gr.value("gamma", "")), iq = find_d(g.g_scales, gr.value("g-scale", ""));
+    const long ig = find_d(g.gammas, coord("gamma")), iq = find_d(g.g_scales, coord("g-scale"));
     if (il < 0 || in < 0 || ig < 0 || iq < 0) continue;
     cells[((il * nn + in) * ng + ig) * nq + iq].push_back(&r);
   }
@@ -246,14 +255,15 @@ std::vector<MapRow> map_rows(const MapGrid& g, const std::vector<json>& records)
           row.n = g.ns[in];
           row.gamma = g.gammas[ig];
           row.g_scale = g.g_scales[iq];
-          const Stat l = over(v, "lambda", true), z = over(v, "zbar", true), t = over(v, "tau_d_f", true);
+          const Stat l = over(v, &Observables::lambda), z = over(v, &Observables::zbar),
+                     t = over(v, &Observables::tau_d_f);
           row.lambda = l.mean, row.lambda_err = l.err;
           row.zbar = z.mean, row.zbar_err = z.err;
           row.tau_d_f = t.mean, row.tau_d_f_err = t.err;
-          row.tc_elastic_fraction = over(v, "tc_elastic_fraction", false).mean;
-          row.contact_time_fraction = over(v, "contact_time_fraction", false).mean;
+          row.tc_elastic_fraction = mean_over(v, &Observables::tc_elastic_fraction);
+          row.contact_time_fraction = mean_over(v, &Observables::contact_time_fraction);
           // Not every engine reports the guard's share of the dissipation: absent -> NaN (an empty cell).
-          row.guard_dissipation_fraction = over(v, "guard_dissipation_fraction", false).mean;
+          row.guard_dissipation_fraction = mean_over(v, &Observables::guard_dissipation_fraction);
           row.seeds = static_cast<int>(v.size());
           RegimeInput ri;
           ri.lambda = row.lambda;

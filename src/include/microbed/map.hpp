@@ -109,7 +109,11 @@ inline const std::vector<std::string>& regime_names() {
 }
 
 // One row per (law, N, Γ, g) cell of the grid that has at least one finished seed, in grid order;
-// errors are standard errors over the seeds (with one seed: the run's own batch-means error).
+// errors are standard errors over the seeds (with one seed: the run's own batch-means error). A record
+// belongs to a cell by its grid coordinates ("law", "n", "gamma", "g-scale"); records without a result or
+// outside the grid are ignored.
+std::vector<MapRow> map_rows(const MapGrid& g, const std::vector<PointRecord>& records);
+// The same from records as run_sweep and read_point_records give them (PointRecord::from_json of each).
 std::vector<MapRow> map_rows(const MapGrid& g, const std::vector<nlohmann::json>& records);
 std::string map_csv(const std::vector<MapRow>& rows);
 
