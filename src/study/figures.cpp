@@ -677,139 +677,163 @@ void bizon_vs_vdrc(Study& st) {
   vs_gamma(st, bc, "bizon_vs_vdrc", "Bizon law vs eq. 1 (VDRC): λ, τ_D f, Z̄ against Γ", "claim 7");
 }
 
+// Fig 7's three observables and their names in the CSV columns, plots and summary.
+Measured Observables::*const kFig7Obs[] = {&Observables::lambda, &Observables::zbar, &Observables::tau_d_f};
+const char* const kFig7Keys[] = {"lambda", "zbar", "tau_d_f"};
+
+// The columns of fig 7's data.csv and crc_table.csv.
+void fig7_columns(Csv& t, Csv& crc_table) {
+  t.cols = {"n", "gamma"};
+  for (const char* k : kFig7Keys)
+    for (const char* kind : {"sim", "exp", "rand"})
+      for (const char* suf : {"", "_err"}) t.cols.push_back(fmt::format("{}_{}{}", k, kind, suf));
+  for (const char* k : {"exp_tail_mass", "exp_tail_share", "exp_above_grid_mass", "exp_below_grid_mass",
+                        "lambda_exp_refinement_change", "lambda_exp_propagated_err",
+                        "tc_elastic_fraction_sim", "contact_time_fraction_sim", "seeds"})
+    t.cols.push_back(k);
+  crc_table.cols = {"n",      "gamma",      "r",         "lambda_c",      "lambda_c_err",
+                    "zbar_c", "zbar_c_err", "tau_d_f_c", "tau_d_f_c_err", "tc_elastic_fraction",
+                    "seeds"};
+}
+
+// One Γ of fig 7 at N = n: its data row (sim, exp, rand ± error per observable, the λ_exp diagnostics) and
+// the values plotted (y[k][q], e[k][q]: observable k, q = sim, exp, rand); the CRC table's rows at every r.
+struct Fig7Point {
+  std::vector<std::string> row;
+  double y[3][3], e[3][3];
+};
+Fig7Point fig7_point(Study& st, int n, double gm, Csv& crc_table, std::vector<const PointRecord*>& used) {
+  const Config& c = st.c;
+  Fig7Point p;
+    // CRC table at this Γ (mean over seeds at each node).
+    std::vector<std::vector<double>> per_seed_exp(3), per_seed_rand(3);
+    double tail_mass = 0, tail_share = 0, above = 0, below = 0, refine = 0, prop_err = 0;
+    int npdf = 0;
+    an::Table1D tab[3];
+    for (double r : c.crc_grid) {
+      auto v = st.seeds_of(Law::Crc, n, c.g_micro, gm, r);
+      used.insert(used.end(), v.begin(), v.end());
+      Stat st[3];
+      for (int k = 0; k < 3; ++k) st[k] = over(v, kFig7Obs[k]);
+      const Stat tcf = over(v, &Observables::tc_elastic_fraction);
+      crc_table.rows.push_back({std::to_string(n), cell(gm), cell(r), cell(st[0].mean), cell(st[0].err),
+                                cell(st[1].mean), cell(st[1].err), cell(st[2].mean), cell(st[2].err),
+                                cell(tcf.mean), std::to_string(v.size())});
+      for (int k = 0; k < 3; ++k)
+        if (std::isfinite(st[k].mean)) {
+          tab[k].x.push_back(r);
+          tab[k].y.push_back(st[k].mean);
+          tab[k].yerr.push_back(std::isfinite(st[k].err) ? st[k].err : 0.0);
+        }
+    }
+    // Per seed: λ_exp from that seed's VDRC PDF and that seed's CRC runs; λ_rand from that
+    // seed's random run.
+    std::vector<const PointRecord*> sims;
+    for (auto s : c.seeds) {
+      const Params vp = point(c, Law::Vdrc, n, c.g_micro, gm, s);
+      const PointRecord* vd = st.get(vp);
+      if (!vd) continue;
+      sims.push_back(vd);
+      const HistView h = vd->pdf_r.value_or(HistView{});
+      std::vector<double> edges, dens = h.density;
+      for (int b = 0; b <= h.bins; ++b) edges.push_back(h.edge(b));
+      for (int k = 0; k < 3; ++k) {
+        an::Table1D ts;
+        for (double r : c.crc_grid) {
+          const PointRecord* cr = st.get(point(c, Law::Crc, n, c.g_micro, gm, s, r));
+          const double y = cr ? (cr->result.*kFig7Obs[k]).value : NAN;
+          if (std::isfinite(y)) ts.x.push_back(r), ts.y.push_back(y);
+        }
+        if (ts.x.size() >= 2 && h.total > 0)
+          per_seed_exp[k].push_back(an::integrate_against_pdf(ts, edges, dens, 0.99).value);
+      }
+      if (auto rp = random_from(vd, vp))
+        if (const PointRecord* rr = st.get(*rp)) {
+          used.push_back(rr);
+          for (int k = 0; k < 3; ++k) per_seed_rand[k].push_back((rr->result.*kFig7Obs[k]).value);
+        }
+      // Diagnostics of the seed-averaged λ_exp: tail, grid coverage, refinement, propagated error.
+      if (tab[0].x.size() >= 3 && h.total > 0) {
+        const auto e = an::integrate_against_pdf(tab[0], edges, dens, 0.99);
+        const auto ec = an::integrate_against_pdf(an::coarsened(tab[0]), edges, dens, 0.99);
+        tail_mass += e.tail_mass;
+        tail_share += e.value != 0 ? e.tail_contribution / e.value : 0;
+        above += e.above_mass;
+        below += e.below_mass;
+        refine += e.value - ec.value;
+        prop_err += e.error;
+        ++npdf;
+      }
+    }
+    used.insert(used.end(), sims.begin(), sims.end());
+    if (npdf)
+      tail_mass /= npdf, tail_share /= npdf, above /= npdf, below /= npdf, refine /= npdf,
+          prop_err /= npdf;
+    std::vector<std::string>& row = p.row;
+    row = {std::to_string(n), cell(gm)};
+    for (int k = 0; k < 3; ++k) {
+      const Stat sim = over(sims, kFig7Obs[k]);
+      const Stat ex = over_values(per_seed_exp[k]);
+      const Stat ra = over_values(per_seed_rand[k]);
+      for (const Stat* st : {&sim, &ex, &ra}) row.push_back(cell(st->mean)), row.push_back(cell(st->err));
+      p.y[k][0] = sim.mean, p.e[k][0] = sim.err;
+      p.y[k][1] = ex.mean, p.e[k][1] = ex.err;
+      p.y[k][2] = ra.mean, p.e[k][2] = ra.err;
+    }
+    const Stat tcf = over(sims, &Observables::tc_elastic_fraction),
+               ctf = over(sims, &Observables::contact_time_fraction);
+    for (double x : {tail_mass, tail_share, above, below, refine, prop_err, tcf.mean, ctf.mean})
+      row.push_back(cell(npdf || std::isfinite(x) ? x : NAN));
+    row.push_back(std::to_string(sims.size()));
+  return p;
+}
+
+// Fig 7's plots at N = n (one per observable: sim, exp, rand against Γ) and their summary numbers.
+json fig7_plots(int n, const std::vector<double>& gx, const std::vector<double> (&ys)[3][3],
+                const std::vector<double> (&es)[3][3], std::vector<PlotDesc>& pl) {
+  json rn = json::object();
+  rn["gamma"] = gx;
+  for (int k = 0; k < 3; ++k) {
+    PlotDesc pd;
+    pd.title = fmt::format("Fig. 7: {}_sim, {}_exp, {}_rand against Γ, N = {}, 1e-4 g", kFig7Keys[k], kFig7Keys[k],
+                           kFig7Keys[k], n);
+    pd.xlabel = "Γ";
+    pd.ylabel = kFig7Keys[k];
+    pd.logx = true;
+    const char* kinds[] = {"sim", "exp", "rand"};
+    for (int q = 0; q < 3; ++q) {
+      pd.series.push_back(series(fmt::format("{}_{}", kFig7Keys[k], kinds[q]), gx, ys[k][q], es[k][q],
+                                 q == 0 ? "linemarkers" : "markers"));
+      rn[fmt::format("{}_{}", kFig7Keys[k], kinds[q])] = ys[k][q];
+      rn[fmt::format("{}_{}_err", kFig7Keys[k], kinds[q])] = es[k][q];
+    }
+    pl.push_back(pd);
+  }
+  return rn;
+}
+
 void fig7(Study& st) {
   const Config& c = st.c;
-  Output& o = st.o;
   const int N = st.N;
-  {
-    Csv t, crc_table;
-    t.cols = {"n", "gamma"};
-    // The three observables and their names in the CSV columns, plots and summary.
-    Measured Observables::*const obs[] = {&Observables::lambda, &Observables::zbar, &Observables::tau_d_f};
-    const char* keys[] = {"lambda", "zbar", "tau_d_f"};
-    for (const char* k : keys)
-      for (const char* kind : {"sim", "exp", "rand"})
-        for (const char* suf : {"", "_err"}) t.cols.push_back(fmt::format("{}_{}{}", k, kind, suf));
-    for (const char* k : {"exp_tail_mass", "exp_tail_share", "exp_above_grid_mass", "exp_below_grid_mass",
-                          "lambda_exp_refinement_change", "lambda_exp_propagated_err",
-                          "tc_elastic_fraction_sim", "contact_time_fraction_sim", "seeds"})
-      t.cols.push_back(k);
-    crc_table.cols = {"n",      "gamma",      "r",         "lambda_c",      "lambda_c_err",
-                      "zbar_c", "zbar_c_err", "tau_d_f_c", "tau_d_f_c_err", "tc_elastic_fraction",
-                      "seeds"};
-    std::vector<const PointRecord*> used;
-    std::vector<PlotDesc> pl;
-    json res = json::object();
-    for (int n : {N, st.N2}) {
-      std::vector<double> gx, ys[3][3], es[3][3];
-      for (double gm : c.gammas7) {
-        // CRC table at this Γ (mean over seeds at each node).
-        std::vector<std::vector<double>> per_seed_exp(3), per_seed_rand(3);
-        double tail_mass = 0, tail_share = 0, above = 0, below = 0, refine = 0, prop_err = 0;
-        int npdf = 0;
-        an::Table1D tab[3];
-        for (double r : c.crc_grid) {
-          auto v = st.seeds_of(Law::Crc, n, c.g_micro, gm, r);
-          used.insert(used.end(), v.begin(), v.end());
-          Stat st[3];
-          for (int k = 0; k < 3; ++k) st[k] = over(v, obs[k]);
-          const Stat tcf = over(v, &Observables::tc_elastic_fraction);
-          crc_table.rows.push_back({std::to_string(n), cell(gm), cell(r), cell(st[0].mean), cell(st[0].err),
-                                    cell(st[1].mean), cell(st[1].err), cell(st[2].mean), cell(st[2].err),
-                                    cell(tcf.mean), std::to_string(v.size())});
-          for (int k = 0; k < 3; ++k)
-            if (std::isfinite(st[k].mean)) {
-              tab[k].x.push_back(r);
-              tab[k].y.push_back(st[k].mean);
-              tab[k].yerr.push_back(std::isfinite(st[k].err) ? st[k].err : 0.0);
-            }
-        }
-        // Per seed: λ_exp from that seed's VDRC PDF and that seed's CRC runs; λ_rand from that
-        // seed's random run.
-        std::vector<const PointRecord*> sims;
-        for (auto s : c.seeds) {
-          const Params vp = point(c, Law::Vdrc, n, c.g_micro, gm, s);
-          const PointRecord* vd = st.get(vp);
-          if (!vd) continue;
-          sims.push_back(vd);
-          const HistView h = vd->pdf_r.value_or(HistView{});
-          std::vector<double> edges, dens = h.density;
-          for (int b = 0; b <= h.bins; ++b) edges.push_back(h.edge(b));
-          for (int k = 0; k < 3; ++k) {
-            an::Table1D ts;
-            for (double r : c.crc_grid) {
-              const PointRecord* cr = st.get(point(c, Law::Crc, n, c.g_micro, gm, s, r));
-              const double y = cr ? (cr->result.*obs[k]).value : NAN;
-              if (std::isfinite(y)) ts.x.push_back(r), ts.y.push_back(y);
-            }
-            if (ts.x.size() >= 2 && h.total > 0)
-              per_seed_exp[k].push_back(an::integrate_against_pdf(ts, edges, dens, 0.99).value);
-          }
-          if (auto rp = random_from(vd, vp))
-            if (const PointRecord* rr = st.get(*rp)) {
-              used.push_back(rr);
-              for (int k = 0; k < 3; ++k) per_seed_rand[k].push_back((rr->result.*obs[k]).value);
-            }
-          // Diagnostics of the seed-averaged λ_exp: tail, grid coverage, refinement, propagated error.
-          if (tab[0].x.size() >= 3 && h.total > 0) {
-            const auto e = an::integrate_against_pdf(tab[0], edges, dens, 0.99);
-            const auto ec = an::integrate_against_pdf(an::coarsened(tab[0]), edges, dens, 0.99);
-            tail_mass += e.tail_mass;
-            tail_share += e.value != 0 ? e.tail_contribution / e.value : 0;
-            above += e.above_mass;
-            below += e.below_mass;
-            refine += e.value - ec.value;
-            prop_err += e.error;
-            ++npdf;
-          }
-        }
-        used.insert(used.end(), sims.begin(), sims.end());
-        if (npdf)
-          tail_mass /= npdf, tail_share /= npdf, above /= npdf, below /= npdf, refine /= npdf,
-              prop_err /= npdf;
-        std::vector<std::string> row{std::to_string(n), cell(gm)};
-        for (int k = 0; k < 3; ++k) {
-          const Stat sim = over(sims, obs[k]);
-          const Stat ex = over_values(per_seed_exp[k]);
-          const Stat ra = over_values(per_seed_rand[k]);
-          for (const Stat* st : {&sim, &ex, &ra}) row.push_back(cell(st->mean)), row.push_back(cell(st->err));
-          ys[k][0].push_back(sim.mean), es[k][0].push_back(sim.err);
-          ys[k][1].push_back(ex.mean), es[k][1].push_back(ex.err);
-          ys[k][2].push_back(ra.mean), es[k][2].push_back(ra.err);
-        }
-        const Stat tcf = over(sims, &Observables::tc_elastic_fraction),
-                   ctf = over(sims, &Observables::contact_time_fraction);
-        for (double x : {tail_mass, tail_share, above, below, refine, prop_err, tcf.mean, ctf.mean})
-          row.push_back(cell(npdf || std::isfinite(x) ? x : NAN));
-        row.push_back(std::to_string(sims.size()));
-        t.rows.push_back(row);
-        gx.push_back(gm);
-      }
-      json rn = json::object();
-      rn["gamma"] = gx;
-      for (int k = 0; k < 3; ++k) {
-        PlotDesc pd;
-        pd.title = fmt::format("Fig. 7: {}_sim, {}_exp, {}_rand against Γ, N = {}, 1e-4 g", keys[k], keys[k],
-                               keys[k], n);
-        pd.xlabel = "Γ";
-        pd.ylabel = keys[k];
-        pd.logx = true;
-        const char* kinds[] = {"sim", "exp", "rand"};
-        for (int q = 0; q < 3; ++q) {
-          pd.series.push_back(series(fmt::format("{}_{}", keys[k], kinds[q]), gx, ys[k][q], es[k][q],
-                                     q == 0 ? "linemarkers" : "markers"));
-          rn[fmt::format("{}_{}", keys[k], kinds[q])] = ys[k][q];
-          rn[fmt::format("{}_{}_err", keys[k], kinds[q])] = es[k][q];
-        }
-        pl.push_back(pd);
-      }
-      res[fmt::format("n{}", n)] = rn;
+  Csv t, crc_table;
+  fig7_columns(t, crc_table);
+  std::vector<const PointRecord*> used;
+  std::vector<PlotDesc> pl;
+  json res = json::object();
+  for (int n : {N, st.N2}) {
+    std::vector<double> gx, ys[3][3], es[3][3];
+    for (double gm : c.gammas7) {
+      const Fig7Point p = fig7_point(st, n, gm, crc_table, used);
+      for (int k = 0; k < 3; ++k)
+        for (int q = 0; q < 3; ++q) ys[k][q].push_back(p.y[k][q]), es[k][q].push_back(p.e[k][q]);
+      t.rows.push_back(p.row);
+      gx.push_back(gm);
     }
-    o.figure("fig7_sim_exp_rand",
-             "λ_sim, λ_exp (eq. 2), λ_rand (and Z̄, τ_D f) against Γ at 1e-4 g, N = 10 and 30", "claim 5",
-             {{"data.csv", t}, {"crc_table.csv", crc_table}}, pl,
-             params_to_json(point(c, Law::Vdrc, N, c.g_micro, 10, 1)), hashes_of(used), wall_of(used), res);
+    res[fmt::format("n{}", n)] = fig7_plots(n, gx, ys, es, pl);
   }
+  st.o.figure("fig7_sim_exp_rand", "λ_sim, λ_exp (eq. 2), λ_rand (and Z̄, τ_D f) against Γ at 1e-4 g, N = 10 and 30",
+              "claim 5", {{"data.csv", t}, {"crc_table.csv", crc_table}}, pl,
+              params_to_json(point(c, Law::Vdrc, N, c.g_micro, 10, 1)), hashes_of(used), wall_of(used), res);
 }
 
 // A spectrum's key numbers for summary.json.
