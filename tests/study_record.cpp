@@ -94,7 +94,7 @@ TEST_CASE("PointRecord round-trips through to_json/from_json and through JSON te
   CHECK(pj["density"].size() == 4);
 }
 
-TEST_CASE("PointRecord reads a record as run_sweep writes it; what is missing is NaN or absent") {
+TEST_CASE("PointRecord reads a record as run_sweep writes it, what is missing is NaN or absent") {
   Histogram h(0.0, 1.0, 10);
   for (double x : {0.31, 0.35, 0.52, 0.52, 0.99}) h.add(x);
   h.add(1.5);  // above the range
