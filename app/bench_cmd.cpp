@@ -1,16 +1,15 @@
 // `microbed bench`: collisions per second of the event loop, one core, per case (docs/PERFORMANCE.md).
-#include "microbed/app/commands.hpp"
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <vector>
 
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-
 #include "microbed/app/cli.hpp"
+#include "microbed/app/commands.hpp"
 #include "microbed/engine.hpp"
 
 namespace microbed {
@@ -80,9 +79,10 @@ int bench_main(int argc, char** argv) {
   std::string only;
   int repeat = 1;
   app.add_flag("--json", json, "print one JSON object with a `cases` list");
-  app.add_option("--repeat", repeat,
-                 "timed segments of --seconds per case, one after the other (default 1); the table then shows "
-                 "their median and range, the JSON every segment's rate");
+  app.add_option(
+      "--repeat", repeat,
+      "timed segments of --seconds per case, one after the other (default 1); the table then shows "
+      "their median and range, the JSON every segment's rate");
   app.add_option("--seconds", seconds, "wall time per case, s (default 2)")->check(CLI::PositiveNumber);
   app.add_option("--case", only, "run only the cases whose name contains this text");
   if (auto rc = cli::parse(app, argc, argv, "bench")) return *rc;
@@ -114,8 +114,8 @@ int bench_main(int argc, char** argv) {
     nlohmann::json out;
     out["cases"] = nlohmann::json::array();
     if (!json) {
-      std::printf("%-16s %8s %-6s %6s %8s %12s %8s %14s", "case", "N", "law", "Γ", "g/g0", "collisions", "wall_s",
-                  "collisions/s");
+      std::printf("%-16s %8s %-6s %6s %8s %12s %8s %14s", "case", "N", "law", "Γ", "g/g0", "collisions",
+                  "wall_s", "collisions/s");
       if (repeat > 1) std::printf(" %14s %23s", "median", "min - max");
       std::printf("\n");
     }
@@ -125,8 +125,8 @@ int bench_main(int argc, char** argv) {
       if (!json) {
         std::printf("%-16s %8d %-6s %6g %8g %12llu %8.2f %14.4g", c.name.c_str(), c.p.n,
                     std::string(law_name(c.p.law)).c_str(), c.p.gamma, c.p.g_scale,
-                    static_cast<unsigned long long>(j["collisions"].get<std::uint64_t>()), j["wall_s"].get<double>(),
-                    j["collisions_per_s"].get<double>());
+                    static_cast<unsigned long long>(j["collisions"].get<std::uint64_t>()),
+                    j["wall_s"].get<double>(), j["collisions_per_s"].get<double>());
         if (repeat > 1)
           std::printf(" %14.4g %11.4g - %9.4g", j["collisions_per_s_median"].get<double>(),
                       j["collisions_per_s_min"].get<double>(), j["collisions_per_s_max"].get<double>());

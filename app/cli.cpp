@@ -39,7 +39,9 @@ void add_run_options(CLI::App& app, RunArgs& args) {
 
 CLI::Validator non_empty(const std::string& what) {
   return CLI::Validator(
-      [what](std::string& s) -> std::string { return s.empty() ? "'' is empty; needs " + what : std::string(); },
+      [what](std::string& s) -> std::string {
+        return s.empty() ? "'' is empty; needs " + what : std::string();
+      },
       "");
 }
 

@@ -1,14 +1,12 @@
-#include "microbed/app/commands.hpp"
-
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <string>
 
-#include <CLI/CLI.hpp>
-
 #include "microbed/app/cli.hpp"
+#include "microbed/app/commands.hpp"
 #include "microbed/tui/app.hpp"
 
 namespace microbed::tui {
@@ -29,7 +27,8 @@ int explore_main(int argc, char** argv) {
                 if (used == text.size() && std::isfinite(v) && v >= 0) return {};
               } catch (const std::exception&) {
               }
-              return "'" + text + "' is not allowed: a number >= 0 (cycles per wall second; 0 = as fast as possible)";
+              return "'" + text +
+                     "' is not allowed: a number >= 0 (cycles per wall second; 0 = as fast as possible)";
             },
             "CYC/S"))
         ->capture_default_str();
@@ -40,9 +39,10 @@ int explore_main(int argc, char** argv) {
     app.add_flag("--ascii", o.ascii, "ASCII only (default: braille and Unicode on UTF-8 terminals)");
     app.add_flag("--no-colour,--no-color", o.no_colour, "monochrome (also when NO_COLOR is set)");
     std::string compare;
-    app.add_option("--compare", compare,
-                   "2-4 laws side by side, e.g. crc,vdrc (crc vdrc bizon mcnamara-falcon random, or random:auto: "
-                   "r drawn from the VDRC column's running PDF)")
+    app.add_option(
+           "--compare", compare,
+           "2-4 laws side by side, e.g. crc,vdrc (crc vdrc bizon mcnamara-falcon random, or random:auto: "
+           "r drawn from the VDRC column's running PDF)")
         ->type_name("LAWS");
     app.add_option("--record-every", o.record_every, "plate cycles between recorded frames (R; default 0.1)")
         ->type_name("CYCLES");
@@ -72,9 +72,10 @@ int explore_main(int argc, char** argv) {
     // without being left behind (save creates it when it first writes).
     if (app.count("--out") > 0) cli::usable_out_dir("--out", o.out_dir, /*keep=*/false);
     if (!isatty(STDIN_FILENO) || !isatty(STDOUT_FILENO)) {
-      std::fputs("microbed explore: needs a terminal (stdin and stdout must be a TTY); "
-                 "use 'microbed run' for a headless run\n",
-                 stderr);
+      std::fputs(
+          "microbed explore: needs a terminal (stdin and stdout must be a TTY); "
+          "use 'microbed run' for a headless run\n",
+          stderr);
       return 2;
     }
     return run_dashboard(p, o);

@@ -1,9 +1,9 @@
 // `microbed figures`: the command line of the core's run_figures (microbed/study.hpp).
+#include <fmt/format.h>
+
 #include <cmath>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "microbed/app/cli.hpp"
 #include "microbed/app/commands.hpp"
@@ -31,7 +31,8 @@ std::vector<double> parse_gammas7(const std::string& text) {
   }
   for (double g : g7)
     if (!(g > 0) || !std::isfinite(g))
-      throw cli::UsageError(fmt::format("--fig7-gammas {}: every Γ must be a finite number > 0 (got {})", text, g));
+      throw cli::UsageError(
+          fmt::format("--fig7-gammas {}: every Γ must be a finite number > 0 (got {})", text, g));
   if (g7.empty()) throw cli::UsageError(fmt::format("--fig7-gammas {}: needs at least one Γ", text));
   return g7;
 }

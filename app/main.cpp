@@ -6,13 +6,13 @@
 #include <cstring>
 #include <string_view>
 
-#include "microbed/app/commands.hpp"
 #include "microbed/app/cli.hpp"
+#include "microbed/app/commands.hpp"
 #include "microbed/map.hpp"
 #include "microbed/study.hpp"
 #ifdef MICROBED_HAVE_RENDER
-#include "microbed/app/plotters.hpp"
 #include "microbed/app/commands.hpp"
+#include "microbed/app/plotters.hpp"
 #endif
 #ifdef MICROBED_HAVE_TUI
 #include "microbed/app/commands.hpp"
@@ -20,7 +20,8 @@
 
 namespace {
 const char* kUsage =
-    "microbed " MICROBED_VERSION " — event-driven granular column under (micro)gravity\n"
+    "microbed " MICROBED_VERSION
+    " — event-driven granular column under (micro)gravity\n"
     "\n"
     "usage: microbed [COMMAND] [OPTIONS]\n"
     "\n"
@@ -43,7 +44,8 @@ const char* kUsage =
 int main(int argc, char** argv) {
   using namespace microbed;
 #ifdef MICROBED_HAVE_RENDER
-  const study::Plotters plotters = study::render_plotters();  // `figures` and `map` draw PNGs through the renderer
+  const study::Plotters plotters =
+      study::render_plotters();  // `figures` and `map` draw PNGs through the renderer
 #else
   const study::Plotters plotters;  // no renderer: the plot descriptions and CSVs only
 #endif

@@ -1,11 +1,11 @@
 // `microbed map` and the map half of `microbed merge`: options, the run / --from / Slurm paths and
 // what they print. The map itself (plan, points, folder, heat maps) is the core's (microbed/map.hpp).
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <thread>
-
-#include <fmt/format.h>
 
 #include "microbed/app/cli.hpp"
 #include "microbed/app/commands.hpp"
@@ -56,15 +56,17 @@ void add_map_options(CLI::App& app, MapArgs& a) {
            char* end = nullptr;
            const long k = std::strtol(s.c_str(), &end, 10);
            if (s.empty() || *end != '\0' || k < 1 || k > 1000)
-             throw CLI::ValidationError("--seeds", fmt::format("'{}': must be an integer in 1..1000 (seeds 1..K)", s));
+             throw CLI::ValidationError("--seeds",
+                                        fmt::format("'{}': must be an integer in 1..1000 (seeds 1..K)", s));
            a.seeds = static_cast<int>(k);
          },
          "K: seeds 1..K per point (default 4)")
       ->type_name("K");
-  app.add_flag("--quick", a.quick,
-               fmt::format("coarse grid and short statistics for CI: Γ = {}, g/g0 = {}, seeds 1..2, --cycles 500 "
-                           "--warmup 3000 (options given win)",
-                           kQuickGammas, kQuickGScales));
+  app.add_flag(
+      "--quick", a.quick,
+      fmt::format("coarse grid and short statistics for CI: Γ = {}, g/g0 = {}, seeds 1..2, --cycles 500 "
+                  "--warmup 3000 (options given win)",
+                  kQuickGammas, kQuickGScales));
 }
 
 int merge_map_main(const std::vector<std::string>& dirs, const std::string& out, bool allow_partial) {
@@ -119,12 +121,15 @@ struct MapCmdArgs {
   int jobs = 0;
   bool quiet = false;
   SlurmArgs slurm;  // its --allow-partial serves --from too
-  int jobs_in_force() const { return jobs > 0 ? jobs : static_cast<int>(std::thread::hardware_concurrency()); }
+  int jobs_in_force() const {
+    return jobs > 0 ? jobs : static_cast<int>(std::thread::hardware_concurrency());
+  }
 };
 
 void add_map_cmd_options(CLI::App& app, MapCmdArgs& a) {
   add_map_options(app, a.grid);
-  app.add_option("--out", a.out, "map folder: points/, map.json, map.csv, PNGs, manifest.json; resumes when it exists")
+  app.add_option("--out", a.out,
+                 "map folder: points/, map.json, map.csv, PNGs, manifest.json; resumes when it exists")
       ->required()
       ->type_name("DIR")
       ->check(cli::non_empty("a folder name"));
@@ -154,8 +159,9 @@ int map_from(const MapCmdArgs& a, const std::string& command, const Plotters& pl
                           g.quick || !g.run.given.empty() || g.run.preset_given || g.run.config_given ||
                           a.shard_text != "1/1";
   if (grid_given)
-    throw cli::UsageError("--from takes the grid and the run options from the shard folders: give only --from, "
-                          "--out, --allow-partial, --quiet");
+    throw cli::UsageError(
+        "--from takes the grid and the run options from the shard folders: give only --from, "
+        "--out, --allow-partial, --quiet");
   for (const auto& d : a.from)
     if (fs::weakly_canonical(d) == fs::weakly_canonical(a.out))
       throw cli::UsageError(fmt::format("--out '{}': must not be one of the --from folders", a.out));
@@ -163,8 +169,10 @@ int map_from(const MapCmdArgs& a, const std::string& command, const Plotters& pl
   if (c.missing > 0 && !a.slurm.allow_partial) return 1;
   cli::usable_out_dir("--out", a.out);
   const MapOutcome mo = write_map_folder(a.out, c.grid, c.base_params, c.records, command, plotters.heatmap,
-                                         {{"from", a.from}, {"points", c.records.size()},
-                                          {"total_points", c.total}, {"quick", c.plan.value("quick", false)}});
+                                         {{"from", a.from},
+                                          {"points", c.records.size()},
+                                          {"total_points", c.total},
+                                          {"quick", c.plan.value("quick", false)}});
   if (!a.quiet)
     std::fprintf(stderr, "map: %zu points from %zu folders -> %zu rows, %zu PNGs in %s\n", c.records.size(),
                  a.from.size(), mo.rows, mo.pngs.size(), a.out.c_str());
@@ -174,8 +182,8 @@ int map_from(const MapCmdArgs& a, const std::string& command, const Plotters& pl
 
 // DIR/map.json: the plan of this shard (written first: the Slurm merge step's "started" marker), with a
 // note when DIR held another map.
-void write_map_plan(const fs::path& dir, const MapPlan& plan, const Shard& shard, const std::vector<SweepPoint>& mine,
-                    const std::string& command) {
+void write_map_plan(const fs::path& dir, const MapPlan& plan, const Shard& shard,
+                    const std::vector<SweepPoint>& mine, const std::string& command) {
   json m;
   m["command"] = command;
   m["version"] = MICROBED_VERSION;
@@ -188,7 +196,8 @@ void write_map_plan(const fs::path& dir, const MapPlan& plan, const Shard& shard
   m["total_points"] = plan.points.size();
   m["shard"] = fmt::format("{}/{}", shard.k, shard.m);
   m["points"] = json::array();
-  for (const auto& p : mine) m["points"].push_back({{"index", p.index}, {"hash", p.hash}, {"label", p.label()}});
+  for (const auto& p : mine)
+    m["points"].push_back({{"index", p.index}, {"hash", p.hash}, {"label", p.label()}});
   const fs::path mf = dir / "map.json";
   if (fs::exists(mf)) {
     json old;
@@ -218,9 +227,11 @@ int map_run(const MapCmdArgs& a, const MapPlan& plan, const std::string& command
   const fs::path dir(a.out);
   write_map_plan(dir, plan, shard, mine, command);
   if (!a.quiet)
-    std::fprintf(stderr, "map: %zu points (%zu laws x %zu N x %zu Γ x %zu g x %zu seeds), %zu in shard %d/%d, %d jobs\n",
-                 plan.points.size(), plan.grid.laws.size(), plan.grid.ns.size(), plan.grid.gammas.size(),
-                 plan.grid.g_scales.size(), plan.grid.seeds.size(), mine.size(), shard.k, shard.m, a.jobs_in_force());
+    std::fprintf(
+        stderr,
+        "map: %zu points (%zu laws x %zu N x %zu Γ x %zu g x %zu seeds), %zu in shard %d/%d, %d jobs\n",
+        plan.points.size(), plan.grid.laws.size(), plan.grid.ns.size(), plan.grid.gammas.size(),
+        plan.grid.g_scales.size(), plan.grid.seeds.size(), mine.size(), shard.k, shard.m, a.jobs_in_force());
   SweepOptions so;
   so.jobs = a.jobs;
   so.out = dir;
@@ -229,31 +240,41 @@ int map_run(const MapCmdArgs& a, const MapPlan& plan, const std::string& command
   so.runner = map_point;
   const SweepOutcome res = run_sweep(mine, so);
   if (res.interrupted) {
-    std::fprintf(stderr, "microbed map: interrupted; %zu of %zu points are finished; rerun the same command to resume\n",
-                 res.records.size(), mine.size());
+    std::fprintf(
+        stderr,
+        "microbed map: interrupted; %zu of %zu points are finished; rerun the same command to resume\n",
+        res.records.size(), mine.size());
     return 130;
   }
   for (const auto& e : res.errors) std::fprintf(stderr, "microbed map: %s\n", e.c_str());
   const double wall = std::chrono::duration<double>(clock::now() - t0).count();
   if (shard.m > 1) {
     if (!a.quiet)
-      std::fprintf(stderr,
-                   "map: shard %d/%d: %zu computed, %zu reused, %zu failed in %.1f s; combine the shard folders "
-                   "with `microbed map --from DIR... --out DIR` or `microbed merge DIR... --out FILE.csv`\n",
-                   shard.k, shard.m, res.computed, res.reused, res.errors.size(), wall);
+      std::fprintf(
+          stderr,
+          "map: shard %d/%d: %zu computed, %zu reused, %zu failed in %.1f s; combine the shard folders "
+          "with `microbed map --from DIR... --out DIR` or `microbed merge DIR... --out FILE.csv`\n",
+          shard.k, shard.m, res.computed, res.reused, res.errors.size(), wall);
     return res.errors.empty() ? 0 : 1;
   }
-  const MapOutcome mo = write_map_folder(
-      dir, plan.grid, params_to_json(plan.base), res.records, command, plotters.heatmap,
-      {{"quick", plan.quick}, {"points", res.records.size()}, {"total_points", plan.points.size()},
-       {"computed", res.computed}, {"reused", res.reused}, {"wall_s", wall}, {"jobs", a.jobs_in_force()},
-       {"errors", res.errors}});
+  const MapOutcome mo =
+      write_map_folder(dir, plan.grid, params_to_json(plan.base), res.records, command, plotters.heatmap,
+                       {{"quick", plan.quick},
+                        {"points", res.records.size()},
+                        {"total_points", plan.points.size()},
+                        {"computed", res.computed},
+                        {"reused", res.reused},
+                        {"wall_s", wall},
+                        {"jobs", a.jobs_in_force()},
+                        {"errors", res.errors}});
   if (!a.quiet) {
     std::fprintf(stderr, "map: %zu computed, %zu reused, %zu failed in %.1f s -> %zu rows, %zu PNGs in %s\n",
                  res.computed, res.reused, res.errors.size(), wall, mo.rows, mo.pngs.size(), a.out.c_str());
     if (!plotters.heatmap)
-      std::fprintf(stderr, "map: PNG heat maps NOT produced (this executable has no renderer hook); data in %s/map.csv\n",
-                   a.out.c_str());
+      std::fprintf(
+          stderr,
+          "map: PNG heat maps NOT produced (this executable has no renderer hook); data in %s/map.csv\n",
+          a.out.c_str());
   }
   for (const auto& f : mo.png_failures) std::fprintf(stderr, "microbed map: PNG failed: %s\n", f.c_str());
   return res.errors.empty() && mo.png_failures.empty() ? 0 : 1;
@@ -262,7 +283,8 @@ int map_run(const MapCmdArgs& a, const MapPlan& plan, const std::string& command
 }  // namespace
 
 int map_main(int argc, char** argv, const Plotters& plotters) {
-  CLI::App app{"The (Γ, g) phase map: λ, Z̄, τ_D f and the regime over the plane, per law and N.", "microbed map"};
+  CLI::App app{"The (Γ, g) phase map: λ, Z̄, τ_D f and the regime over the plane, per law and N.",
+               "microbed map"};
   MapCmdArgs a;
   add_map_cmd_options(app, a);
   if (auto rc = cli::parse(app, argc, argv, "map")) return *rc;
@@ -276,7 +298,8 @@ int map_main(int argc, char** argv, const Plotters& plotters) {
     const MapPlan plan = plan_map(a.grid);
     if (a.slurm.active()) {
       if (app.count("--shard"))
-        throw cli::UsageError("--shard does not go with --slurm-script/--slurm-submit (the array makes the shards)");
+        throw cli::UsageError(
+            "--shard does not go with --slurm-script/--slurm-submit (the array makes the shards)");
       return slurm_main(map_slurm_job(app, a.slurm, a.out, a.jobs, plan.points.size()), a.slurm);
     }
     return map_run(a, plan, command, plotters);

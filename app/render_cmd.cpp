@@ -1,36 +1,34 @@
 // `microbed render frames|spacetime` and the headless main job.
-#include "microbed/app/commands.hpp"
-
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
-#include <chrono>
 #include <atomic>
-#include <csignal>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-
 #include "microbed/app/cli.hpp"
+#include "microbed/app/commands.hpp"
 #include "microbed/compare.hpp"
 #include "microbed/engine.hpp"
 #include "microbed/io.hpp"
 #include "microbed/measure.hpp"
+#include "microbed/render/frame_writer.hpp"
+#include "microbed/render/render.hpp"
+#include "microbed/render/scene.hpp"
 #include "microbed/run.hpp"
 #include "microbed/session.hpp"
 #include "microbed/snapshot.hpp"
 #include "microbed/stop_signals.hpp"
-#include "microbed/render/frame_writer.hpp"
-#include "microbed/render/render.hpp"
-#include "microbed/render/scene.hpp"
 
 namespace microbed::render {
 
@@ -76,12 +74,12 @@ void usable_file(const fs::path& file, const char* option) {
     throw UsageError(std::string(option) + " '" + file.string() + "': is a folder, need a file name");
   const fs::path probe = dir / (".microbed-probe-" + std::to_string(::getpid()));
   std::FILE* f = std::fopen(probe.c_str(), "wb");
-  if (!f) throw UsageError(std::string(option) + " '" + file.string() + "': folder '" + dir.string() +
-                           "' is not writable");
+  if (!f)
+    throw UsageError(std::string(option) + " '" + file.string() + "': folder '" + dir.string() +
+                     "' is not writable");
   std::fclose(f);
   std::remove(probe.c_str());
 }
-
 
 // The columns after the protocol's warm-up, on their first whole cycle, measuring (Session does the
 // protocol). Several columns (a comparison) warm up each by its own count, then the earlier ones run on
@@ -146,10 +144,11 @@ class Mp4Pipe {
   Mp4Pipe(const std::string& mp4, int w, int h, int fps) : target_(mp4), w_(w), h_(h) {
     if (mp4.empty()) return;
     tmp_ = video_temp_name(target_);
-    const std::string cmd = "ffmpeg -loglevel error -nostdin -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(w) +
-                            "x" + std::to_string(h) + " -framerate " + std::to_string(fps) +
-                            " -i - -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -c:v libx264 -pix_fmt yuv420p -f mp4 " +
-                            shell_quote(tmp_.string());
+    const std::string cmd =
+        "ffmpeg -loglevel error -nostdin -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(w) + "x" +
+        std::to_string(h) + " -framerate " + std::to_string(fps) +
+        " -i - -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -c:v libx264 -pix_fmt yuv420p -f mp4 " +
+        shell_quote(tmp_.string());
     pipe_.reset(popen(cmd.c_str(), "w"));
     if (!pipe_) throw UsageError("--mp4 " + mp4 + ": could not start ffmpeg");
   }
@@ -157,7 +156,8 @@ class Mp4Pipe {
   void write(const Image& img) {
     if (!pipe_) return;
     for (int y = h_ - 1; y >= 0; --y)
-      std::fwrite(&img.rgb[static_cast<std::size_t>(y) * w_ * 3], 1, static_cast<std::size_t>(w_) * 3, pipe_.get());
+      std::fwrite(&img.rgb[static_cast<std::size_t>(y) * w_ * 3], 1, static_cast<std::size_t>(w_) * 3,
+                  pipe_.get());
   }
   // True when the video is in place.
   bool finish() {
@@ -179,7 +179,8 @@ class Mp4Pipe {
 
 // The follow camera's top (d): rises at once to keep every rod in view, comes down slowly (no jitter
 // between frames). A comparison's panels share one camera: the highest column sets it.
-double follow_top(const std::vector<Snapshot>& snaps, const FrameOptions& fo, int w, bool first, double cam_top) {
+double follow_top(const std::vector<Snapshot>& snaps, const FrameOptions& fo, int w, bool first,
+                  double cam_top) {
   FrameOptions probe = fo;
   probe.view_top_d = 0;
   probe.width = w / static_cast<int>(snaps.size());
@@ -192,8 +193,11 @@ double follow_top(const std::vector<Snapshot>& snaps, const FrameOptions& fo, in
 nlohmann::json frame_entry(const Columns& cs, const std::vector<Snapshot>& snaps, const FrameOptions& fo,
                            const char* name, TextChunks& chunks) {
   const Snapshot& s = snaps.front();
-  nlohmann::json fr = {{"file", name}, {"t_cycles", s.t_cycles}, {"time_s", s.time_s},
-                       {"plate_z_m", s.plate_z}, {"top_d", fo.view_top_d}};
+  nlohmann::json fr = {{"file", name},
+                       {"t_cycles", s.t_cycles},
+                       {"time_s", s.time_s},
+                       {"plate_z_m", s.plate_z},
+                       {"top_d", fo.view_top_d}};
   if (!cs.compare()) {
     if (s.samples > 0 && std::isfinite(s.lambda)) fr["lambda"] = s.lambda;
     chunks = frame_chunks(s, fo);
@@ -212,8 +216,8 @@ nlohmann::json frame_entry(const Columns& cs, const std::vector<Snapshot>& snaps
 }
 
 // The sequence's manifest.json content.
-nlohmann::json frames_manifest(const Columns& cs, const FramesArgs& a, int w, int h, nlohmann::json frames, int written,
-                               double wall, bool video) {
+nlohmann::json frames_manifest(const Columns& cs, const FramesArgs& a, int w, int h, nlohmann::json frames,
+                               int written, double wall, bool video) {
   nlohmann::json man = {{"kind", "microbed frame sequence"},
                         {"frames", std::move(frames)},
                         {"count", written},
@@ -233,7 +237,8 @@ nlohmann::json frames_manifest(const Columns& cs, const FramesArgs& a, int w, in
   return man;
 }
 
-nlohmann::json render_frames(const Columns& cs, const FramesArgs& a, int w, int h, const fs::path& dir, bool quiet) {
+nlohmann::json render_frames(const Columns& cs, const FramesArgs& a, int w, int h, const fs::path& dir,
+                             bool quiet) {
   Mp4Pipe mp4(a.mp4, w, h, a.fps);
   const auto cols = warmed_sessions(cs.params);
   std::vector<Session*> ptrs;
@@ -261,10 +266,13 @@ nlohmann::json render_frames(const Columns& cs, const FramesArgs& a, int w, int 
     lock.advance_to(ptrs, t);  // every column to the same t, each on its own thread
     std::vector<Snapshot> snaps;
     for (auto& c : cols) snaps.push_back(c->snapshot());
-    if (fo.scale == FrameOptions::Scale::Follow) fo.view_top_d = cam_top = follow_top(snaps, fo, w, f == 0, cam_top);
+    if (fo.scale == FrameOptions::Scale::Follow)
+      fo.view_top_d = cam_top = follow_top(snaps, fo, w, f == 0, cam_top);
     Image img;
-    if (cs.compare()) r.compare_columns(snaps, cs.labels, fo, img);
-    else r.column(snaps.front(), fo, img);
+    if (cs.compare())
+      r.compare_columns(snaps, cs.labels, fo, img);
+    else
+      r.column(snaps.front(), fo, img);
     char name[32];
     std::snprintf(name, sizeof name, "frame_%06d.png", f);
     mp4.write(img);
@@ -279,7 +287,9 @@ nlohmann::json render_frames(const Columns& cs, const FramesArgs& a, int w, int 
   nlohmann::json man = frames_manifest(cs, a, w, h, std::move(frames), written, wall, video);
   io::write_atomic(dir / "manifest.json", man.dump(2) + "\n");
   if (const int sig = StopSignals::caught()) {
-    std::fprintf(stderr, "microbed render frames: interrupted after %d of %d frames; those frames and manifest.json are complete\n",
+    std::fprintf(stderr,
+                 "microbed render frames: interrupted after %d of %d frames; those frames and manifest.json "
+                 "are complete\n",
                  written, a.frames);
     man["signal"] = sig;
   }
@@ -329,7 +339,8 @@ int render_guard(const char* cmd, F&& body) {
 }
 
 int frames_main(int argc, char** argv) {
-  CLI::App app{"Column frames of a run as PNG files (frame_000000.png ...) plus manifest.json", "render frames"};
+  CLI::App app{"Column frames of a run as PNG files (frame_000000.png ...) plus manifest.json",
+               "render frames"};
   cli::RunArgs ra;
   cli::add_run_options(app, ra);
   FramesArgs a;
@@ -337,10 +348,12 @@ int frames_main(int argc, char** argv) {
   app.add_option("--every", a.every, "plate cycles between frames (default 0.1)")->check(CLI::PositiveNumber);
   app.add_option("--size", a.size, "frame size WxH in pixels (default 1280x720)");
   app.add_option("--out", a.out, "output folder, created if needed (default microbed-frames)");
-  app.add_option("--mp4", a.mp4, "also pipe the frames to ffmpeg to make this H.264 video (ffmpeg must be on PATH)")
+  app.add_option("--mp4", a.mp4,
+                 "also pipe the frames to ffmpeg to make this H.264 video (ffmpeg must be on PATH)")
       ->check(cli::non_empty("a file name, e.g. column.mp4"));
   app.add_option("--fps", a.fps, "frame rate of the video (default 30)")->check(CLI::Range(1, 240));
-  app.add_option("--scale", a.scale, "height axis: follow (camera follows the column), linear, log (default follow)");
+  app.add_option("--scale", a.scale,
+                 "height axis: follow (camera follows the column), linear, log (default follow)");
   app.add_option("--msaa", a.samples, "multisample anti-aliasing: 0 or 4 (default 0)")
       ->check(cli::non_empty("0 or 4"));
   std::string compare;
@@ -349,7 +362,8 @@ int frames_main(int argc, char** argv) {
       ->type_name("LAWS");
   return render_guard("render frames", [&]() -> int {
     if (auto rc = cli::parse(app, argc, argv, "render frames")) return *rc;
-    if (app.count("--compare") > 0 && compare.empty()) throw UsageError("--compare '': give 2 to 4 laws, e.g. crc,vdrc");
+    if (app.count("--compare") > 0 && compare.empty())
+      throw UsageError("--compare '': give 2 to 4 laws, e.g. crc,vdrc");
     const Params p = cli::resolve(ra);
     const Columns cs = columns_of(p, compare);
     if (app.count("--size") == 0) a.size = default_size(cs);
@@ -361,8 +375,10 @@ int frames_main(int argc, char** argv) {
     }
     parse_scale(a.scale);
     if (!std::isfinite(a.every) || a.every <= 0 || a.every > 1e6)
-      throw UsageError("--every " + std::to_string(a.every) + ": must be a number of plate cycles in (0, 1e6]");
-    if (a.samples != 0 && a.samples != 4) throw UsageError("--msaa " + std::to_string(a.samples) + ": allowed: 0, 4");
+      throw UsageError("--every " + std::to_string(a.every) +
+                       ": must be a number of plate cycles in (0, 1e6]");
+    if (a.samples != 0 && a.samples != 4)
+      throw UsageError("--msaa " + std::to_string(a.samples) + ": allowed: 0, 4");
     if (ra.given.count("cycles"))
       throw UsageError("--cycles has no meaning for render frames: use --frames N and --every CYCLES");
     if (w < 64 * static_cast<int>(cs.params.size()))
@@ -370,13 +386,15 @@ int frames_main(int argc, char** argv) {
                        " panels (at least 64 pixels each)");
     if (!a.mp4.empty()) {
       if (!have_ffmpeg())
-        throw UsageError("--mp4 " + a.mp4 + ": ffmpeg is not on PATH (apt-get install ffmpeg; scripts/setup installs it)");
+        throw UsageError("--mp4 " + a.mp4 +
+                         ": ffmpeg is not on PATH (apt-get install ffmpeg; scripts/setup installs it)");
       usable_file(a.mp4, "--mp4");
     }
     usable_dir(a.out, "--out");
     const auto man = render_frames(cs, a, w, h, a.out, false);
     if (man.contains("signal")) return 128 + man["signal"].get<int>();
-    std::printf("wrote %d frames (%dx%d) and manifest.json to %s\n", a.frames, w, h, fs::path(a.out).string().c_str());
+    std::printf("wrote %d frames (%dx%d) and manifest.json to %s\n", a.frames, w, h,
+                fs::path(a.out).string().c_str());
     return 0;
   });
 }
@@ -396,27 +414,33 @@ int spacetime_main(int argc, char** argv) {
   app.add_option("--colour", colour, "rod (one colour per rod) or velocity (default rod)");
   app.add_flag("--log", log, "log height axis: log10(1 + (z + A0)/d)");
   std::string compare;
-  app.add_option("--compare", compare,
-                 "2-4 laws, e.g. crc,vdrc: their space-time panels stacked on one time axis and one height scale")
+  app.add_option(
+         "--compare", compare,
+         "2-4 laws, e.g. crc,vdrc: their space-time panels stacked on one time axis and one height scale")
       ->type_name("LAWS");
   return render_guard("render spacetime", [&]() -> int {
     if (auto rc = cli::parse(app, argc, argv, "render spacetime")) return *rc;
-    if (app.count("--compare") > 0 && compare.empty()) throw UsageError("--compare '': give 2 to 4 laws, e.g. crc,vdrc");
-    if (app.count("--size") == 0 && !compare.empty()) size = "1280x" + std::to_string(360 * std::max<std::size_t>(2, std::count(compare.begin(), compare.end(), ',') + 1));
+    if (app.count("--compare") > 0 && compare.empty())
+      throw UsageError("--compare '': give 2 to 4 laws, e.g. crc,vdrc");
+    if (app.count("--size") == 0 && !compare.empty())
+      size = "1280x" + std::to_string(360 * std::max<std::size_t>(
+                                                2, std::count(compare.begin(), compare.end(), ',') + 1));
     int w = 0, h = 0;
     try {
       parse_size(size, w, h);
     } catch (const BadArgument& e) {
       throw UsageError(e.what());
     }
-    if (colour != "rod" && colour != "velocity") throw UsageError("--colour '" + colour + "': allowed: rod, velocity");
+    if (colour != "rod" && colour != "velocity")
+      throw UsageError("--colour '" + colour + "': allowed: rod, velocity");
     // --cycles K is the window of the plot here, not the measurement length of `run`.
     double k = 20;
     if (auto it = ra.given.find("cycles"); it != ra.given.end()) {
       Params tmp;
       cli::apply_option(tmp, "cycles", it->second);
       k = tmp.cycles;
-      if (!(k > 0) || k > 1e6) throw UsageError("--cycles " + it->second + ": the window must be in (0, 1e6] cycles");
+      if (!(k > 0) || k > 1e6)
+        throw UsageError("--cycles " + it->second + ": the window must be in (0, 1e6] cycles");
       ra.given.erase(it);
     }
     const Params p = cli::resolve(ra);
@@ -427,16 +451,19 @@ int spacetime_main(int argc, char** argv) {
     usable_file(out, "--out");
     if (per_cycle == 0) per_cycle = std::clamp(static_cast<int>(std::ceil(2.0 * w / k)), 50, 2000);
     const double samples = k * per_cycle * static_cast<double>(cs.params.size());
-    if (samples > 2e6) throw UsageError("--cycles x --per-cycle = " + std::to_string(static_cast<long long>(samples)) +
-                                        " samples (all laws): at most 2000000");
+    if (samples > 2e6)
+      throw UsageError("--cycles x --per-cycle = " + std::to_string(static_cast<long long>(samples)) +
+                       " samples (all laws): at most 2000000");
     const std::vector<SpaceTime> sts = record_spacetime(cs.params, k, per_cycle);
     SpaceTimeOptions so;
     so.width = w;
     so.height = h;
     so.colour_by_velocity = colour == "velocity";
     so.log_height = log;
-    if (cs.compare()) write_compare_spacetime_png(sts, cs.labels, out, so);
-    else write_spacetime_png(sts.front(), out, so);
+    if (cs.compare())
+      write_compare_spacetime_png(sts, cs.labels, out, so);
+    else
+      write_spacetime_png(sts.front(), out, so);
     std::string laws;
     for (const std::string& l : cs.labels) laws += (laws.empty() ? ", laws " : ",") + l;
     std::printf("wrote %s (%dx%d, %g cycles from t = %g, %d samples per cycle%s)\n", out.c_str(), w, h, k,
@@ -453,14 +480,19 @@ int cli_main(int argc, char** argv) {
   if (sub == "spacetime") return spacetime_main(argc - 1, argv + 1);
   if (sub == "--help" || sub == "-h" || sub == "help") {
     std::printf(
-        "usage: microbed render frames    [run options] --frames N --every CYCLES --size WxH --out DIR [--mp4 FILE]\n"
+        "usage: microbed render frames    [run options] --frames N --every CYCLES --size WxH --out DIR "
+        "[--mp4 FILE]\n"
         "                                 [--compare LAWS]\n"
-        "       microbed render spacetime [run options] --cycles K --size WxH --out FILE.png [--compare LAWS]\n"
-        "Headless OSMesa rendering to PNG (see docs/RENDER.md); microbed render SUBCOMMAND --help for options.\n");
+        "       microbed render spacetime [run options] --cycles K --size WxH --out FILE.png [--compare "
+        "LAWS]\n"
+        "Headless OSMesa rendering to PNG (see docs/RENDER.md); microbed render SUBCOMMAND --help for "
+        "options.\n");
     return 0;
   }
-  std::fprintf(stderr, "microbed render: unknown subcommand '%s'; allowed: frames, spacetime (see microbed render --help)\n",
-               sub.c_str());
+  std::fprintf(
+      stderr,
+      "microbed render: unknown subcommand '%s'; allowed: frames, spacetime (see microbed render --help)\n",
+      sub.c_str());
   return 2;
 }
 
@@ -474,9 +506,10 @@ int headless_main_job() {
     p.warmup = 3000;
     try {
       usable_dir(dir / "frames", "output folder (MICROBED_OUT)");
-      std::printf("microbed: no terminal, so the headless export of the paper's default case (N = %d, %s, Γ = %g, "
-                  "g = %g g0)\n",
-                  p.n, std::string(law_name(p.law)).c_str(), p.gamma, p.g_scale);
+      std::printf(
+          "microbed: no terminal, so the headless export of the paper's default case (N = %d, %s, Γ = %g, "
+          "g = %g g0)\n",
+          p.n, std::string(law_name(p.law)).c_str(), p.gamma, p.g_scale);
       std::fflush(stdout);
       FramesArgs a;
       a.frames = 40;
@@ -492,7 +525,8 @@ int headless_main_job() {
       // The paper's result: VDRC against CRC in the same column at 10⁻⁴ g, Γ = 10.
       usable_dir(dir / "compare" / "frames", "output folder (MICROBED_OUT)");
       const Columns both = columns_of(p, "vdrc,crc");
-      if (const auto man = render_frames(both, a, 1920, 720, dir / "compare" / "frames", true); man.contains("signal"))
+      if (const auto man = render_frames(both, a, 1920, 720, dir / "compare" / "frames", true);
+          man.contains("signal"))
         return 128 + man["signal"].get<int>();
       SpaceTimeOptions sc;
       sc.height = 720;
@@ -505,11 +539,13 @@ int headless_main_job() {
     } catch (const std::runtime_error& e) {
       throw UsageError(e.what());
     }
-    std::printf("wrote %s/frames/frame_000000.png … frame_000039.png (+ manifest.json), %s/spacetime.png and "
-                "%s/spacetime-velocity.png;\nthe comparison VDRC | CRC: %s/compare/frames/ and %s/compare/spacetime.png\n"
-                "(set MICROBED_OUT to choose the folder; microbed render --help for more)\n",
-                dir.string().c_str(), dir.string().c_str(), dir.string().c_str(), dir.string().c_str(),
-                dir.string().c_str());
+    std::printf(
+        "wrote %s/frames/frame_000000.png … frame_000039.png (+ manifest.json), %s/spacetime.png and "
+        "%s/spacetime-velocity.png;\nthe comparison VDRC | CRC: %s/compare/frames/ and "
+        "%s/compare/spacetime.png\n"
+        "(set MICROBED_OUT to choose the folder; microbed render --help for more)\n",
+        dir.string().c_str(), dir.string().c_str(), dir.string().c_str(), dir.string().c_str(),
+        dir.string().c_str());
     return 0;
   });
 }

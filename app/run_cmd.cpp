@@ -1,23 +1,22 @@
 // `microbed run`: one parameter point with the paper's protocol.
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <optional>
-#include <filesystem>
 
-#include <fmt/format.h>
-
+#include "microbed/app/cli.hpp"
 #include "microbed/app/commands.hpp"
 #include "microbed/checkpoint.hpp"
-#include "microbed/app/cli.hpp"
+#include "microbed/export.hpp"
 #include "microbed/io.hpp"
 #include "microbed/output.hpp"
 #include "microbed/run.hpp"
-#include "microbed/export.hpp"
 #include "microbed/session.hpp"
 #include "microbed/stop_signals.hpp"
 
@@ -49,23 +48,28 @@ Progress stderr_progress(const std::string& label) {
 
 void print_summary(std::FILE* out, const RunResult& r) {
   const Params& p = r.params;
-  fmt::print(out, "microbed run: N = {}, law {}, Γ = {}, g = {} g0, A0 = {} d, t_c = {:.3g} s ({}), contact {}, seed {}\n",
+  fmt::print(out,
+             "microbed run: N = {}, law {}, Γ = {}, g = {} g0, A0 = {} d, t_c = {:.3g} s ({}), contact {}, "
+             "seed {}\n",
              p.n, law_name(p.law), p.gamma, p.g_scale, p.a0, p.tc_s(), tc_rule_name(p.tc_rule),
              contact_name(p.contact), p.seed);
-  fmt::print(out, "  f = {:.6g} Hz, ω = {:.6g} rad/s, A0ω = {:.4g} m/s, v_c = {:.4g} m/s, A0Γ = {:.4g} m\n", p.freq(),
-             p.omega(), p.a0_m() * p.omega(), p.vc(), p.a0_gamma());
-  fmt::print(out, "  protocol: warm-up {} collisions, then {} cycles, {} samples\n", r.warmup_collisions, p.cycles,
-             r.samples);
+  fmt::print(out, "  f = {:.6g} Hz, ω = {:.6g} rad/s, A0ω = {:.4g} m/s, v_c = {:.4g} m/s, A0Γ = {:.4g} m\n",
+             p.freq(), p.omega(), p.a0_m() * p.omega(), p.vc(), p.a0_gamma());
+  fmt::print(out, "  protocol: warm-up {} collisions, then {} cycles, {} samples\n", r.warmup_collisions,
+             p.cycles, r.samples);
   fmt::print(out, "  λ      = {:.5g} ± {:.2g}\n", r.lambda, r.lambda_err);
   fmt::print(out, "  Z̄      = {:.5g} ± {:.2g}   (⟨z_cm⟩ = {:.5g} d)\n", r.zbar, r.zbar_err, r.zcm_d);
-  fmt::print(out, "  τ_D f  = {:.5g} ± {:.2g}   (⟨E⟩ = {:.4g} J/kg, P_diss = {:.4g} W/kg, P_in = {:.4g} W/kg)\n",
+  fmt::print(out,
+             "  τ_D f  = {:.5g} ± {:.2g}   (⟨E⟩ = {:.4g} J/kg, P_diss = {:.4g} W/kg, P_in = {:.4g} W/kg)\n",
              r.tau_d_f, r.tau_d_f_err, r.mean_energy, r.power_diss, r.power_in);
   fmt::print(out, "  ⟨r⟩    = {:.5f} (pair {:.5f}, plate {:.5f})\n", r.mean_r, r.mean_r_pair, r.mean_r_plate);
-  fmt::print(out, "  collisions {} (pair {}, plate {}, on resting stack {}), TC-elastic {:.2f}%, resting {}\n",
-             r.collisions, r.pair_collisions, r.plate_collisions, r.stack_collisions, 100 * r.tc_elastic_fraction,
-             r.resting_events);
-  fmt::print(out, "  merges {}, contact time {:.2f}% of rod-time, contact-model share of the dissipation {:.2f}%\n",
-             r.merges, 100 * r.contact_time_fraction, 100 * r.guard_dissipation_fraction);
+  fmt::print(out,
+             "  collisions {} (pair {}, plate {}, on resting stack {}), TC-elastic {:.2f}%, resting {}\n",
+             r.collisions, r.pair_collisions, r.plate_collisions, r.stack_collisions,
+             100 * r.tc_elastic_fraction, r.resting_events);
+  fmt::print(
+      out, "  merges {}, contact time {:.2f}% of rod-time, contact-model share of the dissipation {:.2f}%\n",
+      r.merges, 100 * r.contact_time_fraction, 100 * r.guard_dissipation_fraction);
   fmt::print(out, "  {:.3g} s simulated in {:.3g} s wall ({:.3g} collisions/s)\n", r.sim_time_s, r.wall_s,
              r.collisions_per_s);
 }
@@ -90,8 +94,9 @@ struct ExportArgs {
 };
 
 void add_export_options(CLI::App& app, ExportArgs& x) {
-  app.add_option("--trajectory", x.trajectory,
-                 "write an extended-XYZ trajectory (OVITO, ASE, ParaView) to FILE.xyz, or gzip it: FILE.xyz.gz")
+  app.add_option(
+         "--trajectory", x.trajectory,
+         "write an extended-XYZ trajectory (OVITO, ASE, ParaView) to FILE.xyz, or gzip it: FILE.xyz.gz")
       ->type_name("FILE");
   app.add_option_function<double>(
          "--trajectory-every",
@@ -101,9 +106,11 @@ void add_export_options(CLI::App& app, ExportArgs& x) {
          },
          "a trajectory frame every CYCLES (on the sample grid; default: every sample)")
       ->type_name("CYCLES");
-  app.add_option("--events", x.events, "write every collision of the measurement to FILE.npy (a numpy structured array)")
+  app.add_option("--events", x.events,
+                 "write every collision of the measurement to FILE.npy (a numpy structured array)")
       ->type_name("FILE");
-  app.add_option("--events-max", x.events_max, "records at most in --events (default 1e7, ~0.4 GB); past it, counted as dropped")
+  app.add_option("--events-max", x.events_max,
+                 "records at most in --events (default 1e7, ~0.4 GB); past it, counted as dropped")
       ->type_name("M");
   app.add_flag("--events-warmup", x.events_warmup, "--events records the warm-up's collisions too");
 }
@@ -111,15 +118,18 @@ void add_export_options(CLI::App& app, ExportArgs& x) {
 // Checks the export options' values (exit 2, one line, nothing written yet).
 void check_export_values(const ExportArgs& x, const CLI::App& app, const Params& p) {
   if (app.count("--trajectory") && !ends_with(x.trajectory, ".xyz") && !ends_with(x.trajectory, ".xyz.gz"))
-    throw cli::UsageError(fmt::format("--trajectory '{}': must end in .xyz (or .xyz.gz for gzip)", x.trajectory));
+    throw cli::UsageError(
+        fmt::format("--trajectory '{}': must end in .xyz (or .xyz.gz for gzip)", x.trajectory));
   if (x.every_given) {
     if (!app.count("--trajectory")) throw cli::UsageError("--trajectory-every needs --trajectory FILE");
     if (!(x.trajectory_every > 0) || !std::isfinite(x.trajectory_every))
-      throw cli::UsageError(fmt::format("--trajectory-every {}: must be a number of cycles > 0", x.trajectory_every));
+      throw cli::UsageError(
+          fmt::format("--trajectory-every {}: must be a number of cycles > 0", x.trajectory_every));
     const double samples = x.trajectory_every * p.samples_per_cycle;
     if (samples < 0.5 || std::fabs(samples - std::round(samples)) > 1e-9 * samples)
-      throw cli::UsageError(fmt::format("--trajectory-every {}: must be a whole number of sample intervals (1/{} cycle)",
-                                        x.trajectory_every, p.samples_per_cycle));
+      throw cli::UsageError(
+          fmt::format("--trajectory-every {}: must be a whole number of sample intervals (1/{} cycle)",
+                      x.trajectory_every, p.samples_per_cycle));
   }
   if (app.count("--events") && !ends_with(x.events, ".npy"))
     throw cli::UsageError(fmt::format("--events '{}': must end in .npy", x.events));
@@ -128,16 +138,19 @@ void check_export_values(const ExportArgs& x, const CLI::App& app, const Params&
     throw cli::UsageError("--events-max and --events-warmup need --events FILE.npy");
   if (app.count("--events") && app.count("--trajectory") &&
       sidecar_path(x.events).lexically_normal() == sidecar_path(x.trajectory).lexically_normal())
-    throw cli::UsageError(fmt::format("--events '{}' and --trajectory '{}': their descriptions would both be {}",
-                                      x.events, x.trajectory, sidecar_path(x.events).string()));
+    throw cli::UsageError(
+        fmt::format("--events '{}' and --trajectory '{}': their descriptions would both be {}", x.events,
+                    x.trajectory, sidecar_path(x.events).string()));
 }
 
 // The export files' folders: those inside --out once it exists (inside = true), the others before.
 void check_export_paths(const ExportArgs& x, const std::string& out, bool inside) {
   const auto in_out = [&](const std::string& f) {
-    return !out.empty() && (fs::path(f).parent_path() / "").lexically_normal() == (fs::path(out) / "").lexically_normal();
+    return !out.empty() &&
+           (fs::path(f).parent_path() / "").lexically_normal() == (fs::path(out) / "").lexically_normal();
   };
-  if (!x.trajectory.empty() && in_out(x.trajectory) == inside) cli::usable_out_file("--trajectory", x.trajectory);
+  if (!x.trajectory.empty() && in_out(x.trajectory) == inside)
+    cli::usable_out_file("--trajectory", x.trajectory);
   if (!x.events.empty() && in_out(x.events) == inside) cli::usable_out_file("--events", x.events);
 }
 
@@ -153,7 +166,8 @@ struct Exports {
     if (!x.trajectory.empty()) {
       traj = std::make_unique<TrajectoryWriter>(x.trajectory, p);
       const auto every =
-          x.every_given ? static_cast<std::uint64_t>(std::llround(x.trajectory_every * p.samples_per_cycle)) : 1;
+          x.every_given ? static_cast<std::uint64_t>(std::llround(x.trajectory_every * p.samples_per_cycle))
+                        : 1;
       opt.on_sample = [t = traj.get(), every, k = std::uint64_t{0}](const Session& s) mutable {
         if (k++ % every == 0) t->frame(s.engine());
       };
@@ -174,14 +188,15 @@ struct Exports {
     nlohmann::json keys = nlohmann::json::object();
     if (traj) {
       traj->finish();
-      const nlohmann::json fields = {{"species", "Fe for every rod (steel beads)"},
-                                     {"pos", "x, y, z of the rod's centre, m (rods on the z axis, x = y = 0)"},
-                                     {"velocities", "vx, vy, vz, m/s"},
-                                     {"id", "0-based rod index from the bottom"},
-                                     {"Time", "s since the start of the run"},
-                                     {"cycle", "plate cycles since the start"},
-                                     {"plate_z", "plate position, m"},
-                                     {"plate_v", "plate velocity, m/s"}};
+      const nlohmann::json fields = {
+          {"species", "Fe for every rod (steel beads)"},
+          {"pos", "x, y, z of the rod's centre, m (rods on the z axis, x = y = 0)"},
+          {"velocities", "vx, vy, vz, m/s"},
+          {"id", "0-based rod index from the bottom"},
+          {"Time", "s since the start of the run"},
+          {"cycle", "plate cycles since the start"},
+          {"plate_z", "plate position, m"},
+          {"plate_v", "plate velocity, m/s"}};
       auto side = sidecar_json("microbed trajectory (extended XYZ)", p, command, fields);
       side["frames"] = traj->frames();
       io::write_atomic(sidecar_path(x.trajectory), side.dump(2) + "\n");
@@ -189,7 +204,8 @@ struct Exports {
     }
     if (events) {
       events->finish();
-      auto side = sidecar_json("microbed collision events (numpy structured array)", p, command, EventLog::fields());
+      auto side =
+          sidecar_json("microbed collision events (numpy structured array)", p, command, EventLog::fields());
       side["records"] = events->written();
       side["dropped"] = events->dropped();
       side["warmup_included"] = x.events_warmup;
@@ -197,9 +213,11 @@ struct Exports {
       keys["events_written"] = events->written();
       keys["events_dropped"] = events->dropped();
       if (events->dropped() > 0)
-        std::fprintf(stderr, "microbed run: --events: %llu records written, %llu more dropped past --events-max %lld\n",
-                     static_cast<unsigned long long>(events->written()),
-                     static_cast<unsigned long long>(events->dropped()), x.events_max);
+        std::fprintf(
+            stderr,
+            "microbed run: --events: %llu records written, %llu more dropped past --events-max %lld\n",
+            static_cast<unsigned long long>(events->written()),
+            static_cast<unsigned long long>(events->dropped()), x.events_max);
     }
     stop_signals.reset();
     return keys;
@@ -215,19 +233,22 @@ void add_checkpoint_options(CLI::App& app, CheckpointArgs& c) {
                  "write the run's complete state to FILE at its end, to continue it exactly with --resume "
                  "(docs/EXPORTS.md, \"Checkpoints\")")
       ->type_name("FILE");
-  app.add_option("--checkpoint-every", c.every_text,
-                 "rewrite --save-state FILE (atomically) every CYCLES plate cycles of the run, warm-up included; "
-                 "Ctrl-C then leaves the last one")
+  app.add_option(
+         "--checkpoint-every", c.every_text,
+         "rewrite --save-state FILE (atomically) every CYCLES plate cycles of the run, warm-up included; "
+         "Ctrl-C then leaves the last one")
       ->type_name("CYCLES");
-  app.add_option("--resume", c.resume,
-                 "continue the run saved in FILE (its parameters); --cycles T then measures T cycles more than it "
-                 "planned, bit for bit the run of that total")
+  app.add_option(
+         "--resume", c.resume,
+         "continue the run saved in FILE (its parameters); --cycles T then measures T cycles more than it "
+         "planned, bit for bit the run of that total")
       ->type_name("FILE");
 }
 
 // The options a resumed run may take: the rest are the checkpoint's.
 constexpr const char* kResumeAllowed =
-    "--cycles, --save-state, --checkpoint-every, --json, --out, --quiet, --trajectory, --trajectory-every, --events, "
+    "--cycles, --save-state, --checkpoint-every, --json, --out, --quiet, --trajectory, --trajectory-every, "
+    "--events, "
     "--events-max, --events-warmup";
 
 // Checks the checkpoint options' values and paths (exit 2, one line, before anything runs).
@@ -235,9 +256,12 @@ void check_checkpoint_options(const CheckpointArgs& c, const CLI::App& app, cons
   if (app.count("--resume")) {
     if (c.resume.empty()) throw cli::UsageError("--resume '': needs a checkpoint file");
     std::string bad;
-    if (args.preset_given) bad = "--preset";
-    else if (args.config_given) bad = "--config";
-    else if (args.validate) bad = "--validate";
+    if (args.preset_given)
+      bad = "--preset";
+    else if (args.config_given)
+      bad = "--config";
+    else if (args.validate)
+      bad = "--validate";
     for (const auto& [name, v] : args.given)
       if (bad.empty() && name != "cycles") bad = "--" + name;
     if (!bad.empty())
@@ -250,21 +274,25 @@ void check_checkpoint_options(const CheckpointArgs& c, const CLI::App& app, cons
     char* end = nullptr;
     const double x = std::strtod(c.every_text.c_str(), &end);
     if (c.every_text.empty() || *end != '\0' || !(x > 0) || !std::isfinite(x))
-      throw cli::UsageError(fmt::format("--checkpoint-every '{}': must be a number of cycles > 0", c.every_text));
+      throw cli::UsageError(
+          fmt::format("--checkpoint-every '{}': must be a number of cycles > 0", c.every_text));
   }
   if (app.count("--save-state")) cli::usable_out_file("--save-state", c.save_state);
 }
 
 // A resumed run: the Session and its parameters from the checkpoint, measuring --cycles more.
-std::unique_ptr<Session> resume_session(const CheckpointArgs& ck, const cli::RunArgs& args, const std::string& out) {
+std::unique_ptr<Session> resume_session(const CheckpointArgs& ck, const cli::RunArgs& args,
+                                        const std::string& out) {
   double more = 0;
   if (const auto it = args.given.find("cycles"); it != args.given.end()) {
     Params q;
     cli::apply_option(q, "cycles", it->second);
     more = q.cycles;
     if (!(more >= 0))
-      throw cli::UsageError(fmt::format("--cycles {}: with --resume, the cycles to measure beyond the "
-                                        "checkpoint's run must be >= 0", it->second));
+      throw cli::UsageError(
+          fmt::format("--cycles {}: with --resume, the cycles to measure beyond the "
+                      "checkpoint's run must be >= 0",
+                      it->second));
   }
   std::unique_ptr<Session> resumed;
   try {
@@ -274,9 +302,10 @@ std::unique_ptr<Session> resume_session(const CheckpointArgs& ck, const cli::Run
   }
   const SessionOptions& so = resumed->options();
   if (!out.empty() && !(so.keep_sequence && so.keep_series))
-    throw cli::UsageError(fmt::format("--out {}: the checkpoint {} has no r sequence and time series (its run "
-                                      "had no --out); resume it without --out",
-                                      out, ck.resume));
+    throw cli::UsageError(
+        fmt::format("--out {}: the checkpoint {} has no r sequence and time series (its run "
+                    "had no --out); resume it without --out",
+                    out, ck.resume));
   return resumed;
 }
 
@@ -294,9 +323,10 @@ struct Checkpoints {
     opt.checkpoint = [this, sigint_after, file = ck.save_state](const Session& s) {
       write_checkpoint(file, s);
       ++written;
-      last = s.measuring() ? fmt::format("measurement, {} of {} samples taken", s.grid_index(),
-                                         std::llround(s.params().cycles * s.params().samples_per_cycle))
-                           : fmt::format("warm-up, {} of {} collisions", s.warmup_collisions(), s.warmup_target());
+      last = s.measuring()
+                 ? fmt::format("measurement, {} of {} samples taken", s.grid_index(),
+                               std::llround(s.params().cycles * s.params().samples_per_cycle))
+                 : fmt::format("warm-up, {} of {} collisions", s.warmup_collisions(), s.warmup_target());
       if (sigint_after > 0 && written == static_cast<std::uint64_t>(sigint_after)) std::raise(SIGINT);
     };
     opt.checkpoint_every = ck.every;
@@ -309,8 +339,8 @@ struct Checkpoints {
 };
 
 // What an interrupted run leaves, in one line.
-std::string interrupted_what(const Exports& exports, const nlohmann::json& export_keys, const CheckpointArgs& ck,
-                             const Checkpoints& cps) {
+std::string interrupted_what(const Exports& exports, const nlohmann::json& export_keys,
+                             const CheckpointArgs& ck, const Checkpoints& cps) {
   std::string what;
   if (exports.traj || exports.events) what = "the exports hold what was done (" + export_keys.dump() + ")";
   if (!ck.save_state.empty())
@@ -330,7 +360,8 @@ struct RunCmdArgs {
 
 void add_run_cmd_options(CLI::App& app, RunCmdArgs& a) {
   app.add_flag("--json", a.json, "print exactly one JSON object with every observable on stdout");
-  app.add_option("--out", a.out, "write summary.json, PDFs (CSV), the time series (CSV) and the r sequence (.npy) to DIR")
+  app.add_option("--out", a.out,
+                 "write summary.json, PDFs (CSV), the time series (CSV) and the r sequence (.npy) to DIR")
       ->type_name("DIR")
       ->each([&a](const std::string&) { a.out_given = true; });
   app.add_flag("--quiet", a.quiet, "no progress on stderr");
@@ -373,7 +404,8 @@ int run_body(RunCmdArgs& a, const CLI::App& app, const cli::RunArgs& args, const
   const RunResult r = resumed ? continue_protocol(*resumed, opt) : run_protocol(p, opt);
   const nlohmann::json export_keys = exports.close(a.x, p, command);
   if (r.stopped) {
-    std::fprintf(stderr, "microbed run: interrupted; %s\n", interrupted_what(exports, export_keys, a.ck, cps).c_str());
+    std::fprintf(stderr, "microbed run: interrupted; %s\n",
+                 interrupted_what(exports, export_keys, a.ck, cps).c_str());
     return 128 + StopSignals::caught();
   }
   for (const auto& w : r.warnings) std::fprintf(stderr, "microbed run: warning: %s\n", w.c_str());
@@ -392,7 +424,8 @@ int run_body(RunCmdArgs& a, const CLI::App& app, const cli::RunArgs& args, const
 }  // namespace
 
 int run_main(int argc, char** argv) {
-  CLI::App app{"microbed run: one parameter point with the paper's protocol (docs/PHYSICS.md §5)", "microbed run"};
+  CLI::App app{"microbed run: one parameter point with the paper's protocol (docs/PHYSICS.md §5)",
+               "microbed run"};
   cli::RunArgs args;
   cli::add_run_options(app, args);
   RunCmdArgs a;

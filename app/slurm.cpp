@@ -1,6 +1,7 @@
 // Slurm job arrays for sharded commands: the sbatch scripts, submission, waiting. See slurm.hpp.
 #include "microbed/app/slurm.hpp"
 
+#include <fmt/format.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -11,8 +12,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <thread>
-
-#include <fmt/format.h>
 
 #include "microbed/app/cli.hpp"
 #include "microbed/io.hpp"
@@ -50,7 +49,8 @@ std::string sbatch_line(const std::pair<std::string, std::string>& kv) {
 }
 
 // Set key k to v in an ordered option list (replacing an earlier value).
-void set_opt(std::vector<std::pair<std::string, std::string>>& opts, const std::string& k, const std::string& v) {
+void set_opt(std::vector<std::pair<std::string, std::string>>& opts, const std::string& k,
+             const std::string& v) {
   for (auto& kv : opts)
     if (kv.first == k) {
       kv.second = v;
@@ -109,8 +109,10 @@ Captured run_capture(const std::vector<std::string>& argv) {
   char buf[4096];
   for (;;) {
     const ssize_t n = ::read(fds[0], buf, sizeof buf);
-    if (n > 0) c.out.append(buf, static_cast<std::size_t>(n));
-    else if (n == 0 || errno != EINTR) break;
+    if (n > 0)
+      c.out.append(buf, static_cast<std::size_t>(n));
+    else if (n == 0 || errno != EINTR)
+      break;
   }
   ::close(fds[0]);
   int st = 0;
@@ -140,7 +142,7 @@ std::string field(const std::string& line, const std::string& key) {
 }
 
 bool terminal_state(const std::string& s) {
-  static const char* kDone[] = {"COMPLETED", "FAILED",   "CANCELLED",     "TIMEOUT",   "NODE_FAIL",
+  static const char* kDone[] = {"COMPLETED", "FAILED",    "CANCELLED",     "TIMEOUT",  "NODE_FAIL",
                                 "PREEMPTED", "BOOT_FAIL", "OUT_OF_MEMORY", "DEADLINE", "REVOKED"};
   return std::any_of(std::begin(kDone), std::end(kDone), [&](const char* d) { return s == d; });
 }
@@ -149,7 +151,8 @@ bool terminal_state(const std::string& s) {
 std::string parse_job_id(const std::string& out) {
   std::string id = first_line(out);
   id = id.substr(0, id.find(';'));
-  if (id.empty() || !std::all_of(id.begin(), id.end(), [](char c) { return c >= '0' && c <= '9'; })) return {};
+  if (id.empty() || !std::all_of(id.begin(), id.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return {};
   return id;
 }
 
@@ -165,7 +168,8 @@ int wait_for_job(const std::string& cmd, const std::string& id, const std::strin
     const std::string state = c.status == 0 ? field(c.out, "JobState") : std::string();
     if (state.empty()) {
       if (++failures >= 5)
-        throw std::runtime_error(fmt::format("lost track of merge job {}: scontrol: {}", id, first_line(c.out)));
+        throw std::runtime_error(
+            fmt::format("lost track of merge job {}: scontrol: {}", id, first_line(c.out)));
     } else {
       failures = 0;
       if (state != last_state && !terminal_state(state)) {
@@ -181,12 +185,12 @@ int wait_for_job(const std::string& cmd, const std::string& id, const std::strin
         const int sig = colon == std::string::npos ? 0 : std::atoi(ec.c_str() + colon + 1);
         const int rc = code != 0 ? code : sig != 0 ? 128 + sig : state == "COMPLETED" ? 0 : 1;
         if (rc == 0) {
-          std::fprintf(stderr, "microbed %s: merge job %s COMPLETED, exit 0; table in %s\n", cmd.c_str(), id.c_str(),
-                       table.c_str());
+          std::fprintf(stderr, "microbed %s: merge job %s COMPLETED, exit 0; table in %s\n", cmd.c_str(),
+                       id.c_str(), table.c_str());
         } else {
           const std::string log = field(c.out, "StdOut");
-          std::fprintf(stderr, "microbed %s: merge job %s %s, exit %d; its log %s:\n", cmd.c_str(), id.c_str(),
-                       state.c_str(), rc, log.c_str());
+          std::fprintf(stderr, "microbed %s: merge job %s %s, exit %d; its log %s:\n", cmd.c_str(),
+                       id.c_str(), state.c_str(), rc, log.c_str());
           std::string text;
           try {
             text = io::read_file(log);
@@ -201,7 +205,8 @@ int wait_for_job(const std::string& cmd, const std::string& id, const std::strin
     // Poll every second at first, then more rarely (every 2 s after a minute, at most every 15 s): kind
     // to a busy controller, and a job's end is seen within a few percent of its run time.
     const double el = std::chrono::duration<double>(clock::now() - t0).count();
-    std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<int>(1000 * std::min(15.0, 1.0 + el / 60))));
+    std::this_thread::sleep_for(
+        std::chrono::milliseconds(static_cast<int>(1000 * std::min(15.0, 1.0 + el / 60))));
   }
 }
 
@@ -221,15 +226,18 @@ void add_slurm_options(CLI::App& app, SlurmArgs& sa) {
          },
          "array tasks = shards (default min(points, 64))")
       ->type_name("M");
-  app.add_option("--slurm-opt", sa.opts, "an sbatch option for the scripts, K=V (repeatable), e.g. time=02:00:00")
+  app.add_option("--slurm-opt", sa.opts,
+                 "an sbatch option for the scripts, K=V (repeatable), e.g. time=02:00:00")
       ->type_name("K=V")
       ->expected(1)
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  app.add_flag("--slurm-submit", sa.submit,
-               "write the scripts under --out/slurm/ and submit them with sbatch (the merge after the array)");
+  app.add_flag(
+      "--slurm-submit", sa.submit,
+      "write the scripts under --out/slurm/ and submit them with sbatch (the merge after the array)");
   app.add_flag("--wait", sa.wait, "with --slurm-submit: wait for the merge job and exit with its status");
-  app.add_flag("--allow-partial", sa.allow_partial, "Slurm merge step: write the table even when points are missing");
+  app.add_flag("--allow-partial", sa.allow_partial,
+               "Slurm merge step: write the table even when points are missing");
 }
 
 const std::set<std::string>& slurm_option_names() {
@@ -254,7 +262,9 @@ std::vector<std::string> given_words(const CLI::App& app, const std::set<std::st
   for (const CLI::Option* o : app.get_options()) {
     if (o->count() == 0 || o == app.get_help_ptr() || o == app.get_help_all_ptr()) continue;
     const auto& ln = o->get_lnames();
-    const std::string name = !ln.empty() ? ln[0] : !o->get_snames().empty() ? o->get_snames()[0] : o->get_name();
+    const std::string name = !ln.empty()                ? ln[0]
+                             : !o->get_snames().empty() ? o->get_snames()[0]
+                                                        : o->get_name();
     if (drop.count(name)) continue;
     const std::string flag = !ln.empty() ? "--" + name : "-" + name;
     const auto& res = o->results();
@@ -284,9 +294,10 @@ std::vector<std::pair<std::string, std::string>> user_sbatch_options(const Slurm
   for (const auto& o : sa.opts) {
     const auto eq = o.find('=');
     if (eq == std::string::npos)
-      throw cli::UsageError(fmt::format("--slurm-opt '{}': must be K=V (an sbatch option without its dashes, "
-                                        "e.g. time=02:00:00 or partition=short; K= for one without a value)",
-                                        o));
+      throw cli::UsageError(
+          fmt::format("--slurm-opt '{}': must be K=V (an sbatch option without its dashes, "
+                      "e.g. time=02:00:00 or partition=short; K= for one without a value)",
+                      o));
     std::string k = o.substr(0, eq);
     const std::string v = o.substr(eq + 1);
     const bool name_ok = !k.empty() && std::isalpha(static_cast<unsigned char>(k[0])) &&
@@ -294,7 +305,8 @@ std::vector<std::pair<std::string, std::string>> user_sbatch_options(const Slurm
                            return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
                          });
     if (!name_ok)
-      throw cli::UsageError(fmt::format("--slurm-opt '{}': '{}' is not an sbatch option name (letters, digits, '-')", o, k));
+      throw cli::UsageError(
+          fmt::format("--slurm-opt '{}': '{}' is not an sbatch option name (letters, digits, '-')", o, k));
     if (v.find_first_of("\n\r") != std::string::npos)
       throw cli::UsageError(fmt::format("--slurm-opt '{}': the value must be one line", o));
     if (k == "array")
@@ -309,23 +321,27 @@ std::string array_script(const SlurmJob& job, const SlurmPlan& p, const fs::path
   const std::string qout = sh_quote(p.out.string()), qexe = sh_quote(exe.string());
   std::string a;
   a += "#!/bin/bash\n";
-  a += fmt::format("# Slurm job array of `microbed {}`, written by microbed {}.\n", job.command, MICROBED_VERSION);
-  a += fmt::format("# Task K of {0} runs shard K/{0} of the grid ({1} points) into {2}/shard-K, keeping every\n",
-                   p.tasks, job.points, p.out.string());
-  a += "# finished point there. A task that was cancelled or failed: `sbatch --array=K THIS_FILE` reruns it\n";
+  a += fmt::format("# Slurm job array of `microbed {}`, written by microbed {}.\n", job.command,
+                   MICROBED_VERSION);
+  a += fmt::format(
+      "# Task K of {0} runs shard K/{0} of the grid ({1} points) into {2}/shard-K, keeping every\n", p.tasks,
+      job.points, p.out.string());
+  a +=
+      "# finished point there. A task that was cancelled or failed: `sbatch --array=K THIS_FILE` reruns it\n";
   a += "# alone (it resumes), then `sbatch THIS_FILE.merge` writes the table. Both at once:\n";
   a += "#   sbatch --dependency=afterany:$(sbatch --parsable THIS_FILE) THIS_FILE.merge\n";
   for (const auto& kv : p.sbatch) a += sbatch_line(kv);
   a += "set -euo pipefail\n";
   a += "k=${SLURM_ARRAY_TASK_ID:?submit this with sbatch: it is a Slurm array script}\n";
-  a += fmt::format("if [ \"$k\" -lt 1 ] || [ \"$k\" -gt {0} ]; then echo \"array task $k: not in 1..{0}\" >&2; exit 2; fi\n",
-                   p.tasks);
+  a += fmt::format(
+      "if [ \"$k\" -lt 1 ] || [ \"$k\" -gt {0} ]; then echo \"array task $k: not in 1..{0}\" >&2; exit 2; "
+      "fi\n",
+      p.tasks);
   std::vector<std::string> words = job.task_words;
-  a += "exec " + qexe + " " + sh_words(words) + " " + job.shard_option + "=\"$k/" + std::to_string(p.tasks) + "\" " +
-       job.out_option + "=" + qout + "/shard-\"$k\" " + job.jobs_option + "=\"${SLURM_CPUS_PER_TASK:-" +
-       std::to_string(cpus) + "}\"\n";
+  a += "exec " + qexe + " " + sh_words(words) + " " + job.shard_option + "=\"$k/" + std::to_string(p.tasks) +
+       "\" " + job.out_option + "=" + qout + "/shard-\"$k\" " + job.jobs_option +
+       "=\"${SLURM_CPUS_PER_TASK:-" + std::to_string(cpus) + "}\"\n";
   return a;
-
 }
 
 // The merge step: the table of the shard folders that started, failing (naming them) when points are missing.
@@ -334,31 +350,37 @@ std::string merge_script(const SlurmJob& job, const SlurmPlan& p, const fs::path
   const std::string qscript = sh_quote(p.script.string()), qmerge = sh_quote(p.merge_script.string());
   std::string m;
   m += "#!/bin/bash\n";
-  m += fmt::format("# The merge step of {}: the table of the shard folders {}/shard-1..{}.\n", p.script.string(),
-                   p.out.string(), p.tasks);
-  m += "# Missing points make it fail, naming them; resubmit their array tasks (sbatch --array=K FILE), then this.\n";
+  m += fmt::format("# The merge step of {}: the table of the shard folders {}/shard-1..{}.\n",
+                   p.script.string(), p.out.string(), p.tasks);
+  m += "# Missing points make it fail, naming them; resubmit their array tasks (sbatch --array=K FILE), then "
+       "this.\n";
   for (const auto& kv : p.merge_sbatch) m += sbatch_line(kv);
   m += "set -uo pipefail\n";
   m += fmt::format("out={} tasks={}\n", qout, p.tasks);
   m += "shards=() absent=()\n";
   m += "for k in $(seq 1 \"$tasks\"); do\n";
-  m += "  if [ -f \"$out/shard-$k/" + job.started_marker + "\" ]; then shards+=(\"$out/shard-$k\"); else absent+=(\"$k\"); fi\n";
+  m += "  if [ -f \"$out/shard-$k/" + job.started_marker +
+       "\" ]; then shards+=(\"$out/shard-$k\"); else absent+=(\"$k\"); fi\n";
   m += "done\n";
-  m += "[ ${#absent[@]} -eq 0 ] || echo \"merge step: array tasks that never started (no shard folder): ${absent[*]}\" >&2\n";
+  m += "[ ${#absent[@]} -eq 0 ] || echo \"merge step: array tasks that never started (no shard folder): "
+       "${absent[*]}\" >&2\n";
   m += "if [ ${#shards[@]} -eq 0 ]; then\n";
-  m += fmt::format("  echo \"merge step: nothing to merge in $out; submit the array first: sbatch \"{} >&2\n", qscript);
+  m += fmt::format("  echo \"merge step: nothing to merge in $out; submit the array first: sbatch \"{} >&2\n",
+                   qscript);
   m += "  exit 1\n";
   m += "fi\n";
   m += "rc=0\n";
   for (const auto& step : job.merge_steps) {
     std::string line;
-    for (const auto& w : step) line += " " + (w == "{shards}" ? std::string("\"${shards[@]}\"") : sh_quote(w));
+    for (const auto& w : step)
+      line += " " + (w == "{shards}" ? std::string("\"${shards[@]}\"") : sh_quote(w));
     m += "[ $rc -ne 0 ] || { " + qexe + line + "; rc=$?; }\n";
   }
   m += "if [ $rc -ne 0 ]; then\n";
-  m += fmt::format("  echo \"merge step: exit $rc; resubmit the array tasks of the missing points' shards "
-                   "(sbatch --array=K[,K...] \"{}\"), then: sbatch \"{} >&2\n",
-                   qscript, qmerge);
+  m += fmt::format(
+      "  echo \"merge step: exit $rc; resubmit the array tasks of the missing points' shards "
+      "(sbatch --array=K[,K...] \"{}\"), then: sbatch \"{} >&2\n",
+      qscript, qmerge);
   m += "fi\n";
   m += "exit $rc\n";
   return m;
@@ -369,12 +391,14 @@ std::string merge_script(const SlurmJob& job, const SlurmPlan& p, const fs::path
 SlurmPlan plan_slurm(const SlurmJob& job, const SlurmArgs& sa) {
   SlurmPlan p;
   const std::string what = sa.submit ? "--slurm-submit" : "--slurm-script";
-  if (job.out.empty()) throw cli::UsageError(what + " needs --out DIR (the shard folders and the table go there)");
+  if (job.out.empty())
+    throw cli::UsageError(what + " needs --out DIR (the shard folders and the table go there)");
   if (job.points == 0) throw cli::UsageError(what + ": the grid has no points");
   const int max_tasks = static_cast<int>(std::min<std::size_t>(job.points, 1'000'000));
   if (sa.tasks_given && (sa.tasks < 1 || sa.tasks > max_tasks))
-    throw cli::UsageError(fmt::format("--slurm-tasks {}: must be 1..{} (one task per shard; the grid has {} point{})",
-                                      sa.tasks, max_tasks, job.points, job.points == 1 ? "" : "s"));
+    throw cli::UsageError(
+        fmt::format("--slurm-tasks {}: must be 1..{} (one task per shard; the grid has {} point{})", sa.tasks,
+                    max_tasks, job.points, job.points == 1 ? "" : "s"));
   p.tasks = sa.tasks_given ? sa.tasks : std::min(max_tasks, kDefaultMaxTasks);
   if (job.jobs < 0) throw cli::UsageError(fmt::format("--jobs {}: must be >= 0", job.jobs));
   const int cpus = job.jobs > 0 ? job.jobs : 1;
@@ -386,7 +410,8 @@ SlurmPlan plan_slurm(const SlurmJob& job, const SlurmArgs& sa) {
   if (p.out.has_filename() == false) p.out = p.out.parent_path();
   const fs::path slurm_dir = p.out / "slurm";
   p.logs = slurm_dir / "logs";
-  p.script = sa.script.empty() ? slurm_dir / (job.command + ".sbatch") : fs::absolute(sa.script, ec).lexically_normal();
+  p.script = sa.script.empty() ? slurm_dir / (job.command + ".sbatch")
+                               : fs::absolute(sa.script, ec).lexically_normal();
   p.merge_script = p.script;
   p.merge_script += ".merge";
   const fs::path cwd = fs::current_path(ec);
@@ -445,10 +470,12 @@ int slurm_main(const SlurmJob& job, const SlurmArgs& sa) {
   const std::string cmd = job.command;
   // Everything is checked before anything is written or submitted.
   if (sa.submit && find_in_path("sbatch").empty())
-    throw cli::UsageError("--slurm-submit: sbatch not found on PATH (use --slurm-script FILE and submit it where "
-                          "Slurm is)");
+    throw cli::UsageError(
+        "--slurm-submit: sbatch not found on PATH (use --slurm-script FILE and submit it where "
+        "Slurm is)");
   if (sa.wait && find_in_path("scontrol").empty())
-    throw cli::UsageError("--wait: scontrol not found on PATH (it comes with sbatch, in Slurm's client tools)");
+    throw cli::UsageError(
+        "--wait: scontrol not found on PATH (it comes with sbatch, in Slurm's client tools)");
   SlurmPlan p = plan_slurm(job, sa);
   const std::string opt = sa.script.empty() ? "--out" : "--slurm-script";
   const fs::path sdir = p.script.parent_path();
@@ -459,7 +486,8 @@ int slurm_main(const SlurmJob& job, const SlurmArgs& sa) {
   if (!inside_out) cli::usable_out_file("--slurm-script", p.script.string());
   std::error_code ec;
   if (fs::is_directory(p.merge_script, ec))
-    throw cli::UsageError(fmt::format("--slurm-script '{}': {} is a folder", sa.script, p.merge_script.string()));
+    throw cli::UsageError(
+        fmt::format("--slurm-script '{}': {} is a folder", sa.script, p.merge_script.string()));
   cli::usable_out_dir("--out", p.out.string());
   cli::usable_out_dir("--out", p.logs.string());
   if (inside_out) {
@@ -469,28 +497,31 @@ int slurm_main(const SlurmJob& job, const SlurmArgs& sa) {
   io::write_atomic(p.script, p.array_text);
   io::write_atomic(p.merge_script, p.merge_text);
   for (const auto& f : {p.script, p.merge_script})
-    fs::permissions(f, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add,
-                    ec);
+    fs::permissions(f, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
+                    fs::perm_options::add, ec);
   const int cpus = job.jobs > 0 ? job.jobs : 1;
-  std::fprintf(stderr, "microbed %s: wrote %s (array of %d task%s, %d CPU%s each, %zu points) and %s\n", cmd.c_str(),
-               p.script.c_str(), p.tasks, p.tasks == 1 ? "" : "s", cpus, cpus == 1 ? "" : "s", job.points,
-               p.merge_script.c_str());
+  std::fprintf(stderr, "microbed %s: wrote %s (array of %d task%s, %d CPU%s each, %zu points) and %s\n",
+               cmd.c_str(), p.script.c_str(), p.tasks, p.tasks == 1 ? "" : "s", cpus, cpus == 1 ? "" : "s",
+               job.points, p.merge_script.c_str());
   if (!sa.submit) {
-    std::fprintf(stderr, "microbed %s: submit with: sbatch --dependency=afterany:$(sbatch --parsable %s) %s\n",
+    std::fprintf(stderr,
+                 "microbed %s: submit with: sbatch --dependency=afterany:$(sbatch --parsable %s) %s\n",
                  cmd.c_str(), sh_quote(p.script.string()).c_str(), sh_quote(p.merge_script.string()).c_str());
     return 0;
   }
   const Captured a = run_capture({"sbatch", "--parsable", p.script.string()});
   const std::string aid = a.status == 0 ? parse_job_id(a.out) : std::string();
   if (aid.empty()) {
-    std::fprintf(stderr, "microbed %s: sbatch %s failed (exit %d): %s\n", cmd.c_str(), p.script.c_str(), a.status,
-                 first_line(a.out).c_str());
+    std::fprintf(stderr, "microbed %s: sbatch %s failed (exit %d): %s\n", cmd.c_str(), p.script.c_str(),
+                 a.status, first_line(a.out).c_str());
     return 1;
   }
-  const Captured mg = run_capture({"sbatch", "--parsable", "--dependency=afterany:" + aid, p.merge_script.string()});
+  const Captured mg =
+      run_capture({"sbatch", "--parsable", "--dependency=afterany:" + aid, p.merge_script.string()});
   const std::string mid = mg.status == 0 ? parse_job_id(mg.out) : std::string();
   if (mid.empty()) {
-    std::fprintf(stderr, "microbed %s: array job %s submitted, but sbatch of the merge step failed (exit %d): %s\n",
+    std::fprintf(stderr,
+                 "microbed %s: array job %s submitted, but sbatch of the merge step failed (exit %d): %s\n",
                  cmd.c_str(), aid.c_str(), mg.status, first_line(mg.out).c_str());
     return 1;
   }

@@ -1,4 +1,6 @@
 // `microbed sweep` and `microbed merge`. See docs/STUDY.md.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -6,13 +8,11 @@
 #include <set>
 #include <thread>
 
-#include <fmt/format.h>
-
 #include "microbed/app/cli.hpp"
+#include "microbed/app/commands.hpp"
+#include "microbed/app/slurm.hpp"
 #include "microbed/io.hpp"
 #include "microbed/map.hpp"
-#include "microbed/app/slurm.hpp"
-#include "microbed/app/commands.hpp"
 #include "microbed/sweep.hpp"
 
 namespace microbed::study {
@@ -76,7 +76,8 @@ void add_sweep_options(CLI::App& app, SweepArgs& a) {
       ->check(cli::non_empty("an integer >= 0 (0 = all cores)"));
   app.add_option("--shard", a.shard_text, "run only the K-th of M disjoint parts of the grid (default 1/1)")
       ->type_name("K/M");
-  app.add_flag("--point-dirs", a.point_dirs, "also write DIR/point-<index>/ (result.json, r_pdf.csv, v_pdf.csv)");
+  app.add_flag("--point-dirs", a.point_dirs,
+               "also write DIR/point-<index>/ (result.json, r_pdf.csv, v_pdf.csv)");
   app.add_option("--csv", a.csv_file, "also write the table as CSV to FILE")
       ->type_name("FILE")
       ->check(cli::non_empty("a file name"));
@@ -132,16 +133,18 @@ void write_sweep_manifest(const SweepArgs& a, const std::string& command, const 
   m["base_params"] = params_to_json(base);
   m["base_hash"] = point_hash(base);
   m["points"] = json::array();
-  for (const auto& p : mine) m["points"].push_back({{"index", p.index}, {"hash", p.hash}, {"label", p.label()}});
+  for (const auto& p : mine)
+    m["points"].push_back({{"index", p.index}, {"hash", p.hash}, {"label", p.label()}});
   const fs::path mf = fs::path(a.out) / "sweep.json";
   if (fs::exists(mf)) {
     const json old = json::parse(io::read_file(mf));
     if (old.value("base_hash", "") != m["base_hash"] || old.value("axes", json()) != m["axes"] ||
         old.value("shard", "") != m["shard"])
-      std::fprintf(stderr,
-                   "microbed sweep: note: %s held a different sweep (grid, shard or fixed options); its finished "
-                   "points are reused only where every parameter matches\n",
-                   a.out.c_str());
+      std::fprintf(
+          stderr,
+          "microbed sweep: note: %s held a different sweep (grid, shard or fixed options); its finished "
+          "points are reused only where every parameter matches\n",
+          a.out.c_str());
   }
   io::write_atomic(mf, m.dump(2) + "\n");
 }
@@ -172,8 +175,9 @@ int sweep_body(const CLI::App& app, SweepArgs& a, cli::RunArgs& args, const std:
   check_slurm_args(a.slurm);
   if (a.slurm.active()) {  // a Slurm job array of shards instead of running here
     if (app.count("--shard") || a.dry_run || !a.csv_file.empty() || !a.jsonl_file.empty())
-      throw cli::UsageError("--shard, --dry-run, --csv and --jsonl do not go with --slurm-script/--slurm-submit (the "
-                            "array makes the shards; its merge step writes --out's results.csv and results.jsonl)");
+      throw cli::UsageError(
+          "--shard, --dry-run, --csv and --jsonl do not go with --slurm-script/--slurm-submit (the "
+          "array makes the shards; its merge step writes --out's results.csv and results.jsonl)");
     return slurm_main(sweep_slurm_job(app, a.slurm, a.out, a.jobs, all.size()), a.slurm);
   }
   std::vector<SweepPoint> mine;
@@ -186,8 +190,9 @@ int sweep_body(const CLI::App& app, SweepArgs& a, cli::RunArgs& args, const std:
   check_outputs(a);
   if (!a.out.empty()) write_sweep_manifest(a, command, axes, base, all.size(), shard, mine);
   if (!a.quiet)
-    std::fprintf(stderr, "sweep: %zu points in the grid, %zu in shard %d/%d, %d jobs%s\n", all.size(), mine.size(),
-                 shard.k, shard.m, a.jobs > 0 ? a.jobs : static_cast<int>(std::thread::hardware_concurrency()),
+    std::fprintf(stderr, "sweep: %zu points in the grid, %zu in shard %d/%d, %d jobs%s\n", all.size(),
+                 mine.size(), shard.k, shard.m,
+                 a.jobs > 0 ? a.jobs : static_cast<int>(std::thread::hardware_concurrency()),
                  a.out.empty() ? " (no --out: not resumable)" : "");
   SweepOptions so;
   so.jobs = a.jobs;
@@ -197,12 +202,12 @@ int sweep_body(const CLI::App& app, SweepArgs& a, cli::RunArgs& args, const std:
   const SweepOutcome res = run_sweep(mine, so);
   write_tables(a, res);
   if (!a.quiet)
-    std::fprintf(stderr, "sweep: %zu computed, %zu reused, %zu failed in %.1f s%s%s\n", res.computed, res.reused,
-                 res.errors.size(), res.wall_s, a.out.empty() ? "" : "; table in ",
+    std::fprintf(stderr, "sweep: %zu computed, %zu reused, %zu failed in %.1f s%s%s\n", res.computed,
+                 res.reused, res.errors.size(), res.wall_s, a.out.empty() ? "" : "; table in ",
                  a.out.empty() ? "" : (fs::path(a.out) / "results.csv").c_str());
   if (res.interrupted) {
-    std::fprintf(stderr, "microbed sweep: interrupted; %zu of %zu points are finished%s\n", res.records.size(),
-                 mine.size(), a.out.empty() ? "" : "; rerun the same command to resume");
+    std::fprintf(stderr, "microbed sweep: interrupted; %zu of %zu points are finished%s\n",
+                 res.records.size(), mine.size(), a.out.empty() ? "" : "; rerun the same command to resume");
     return 130;
   }
   for (const auto& e : res.errors) std::fprintf(stderr, "microbed sweep: %s\n", e.c_str());
@@ -220,11 +225,13 @@ int sweep_main(int argc, char** argv) {
   add_sweep_options(app, a);
   app.footer(kSweepFooter);
   if (auto rc = cli::parse(app, argc, argv, "sweep")) return *rc;
-  return cli::guarded_main("sweep", [&]() -> int { return sweep_body(app, a, args, "microbed " + join_args(argc, argv)); });
+  return cli::guarded_main(
+      "sweep", [&]() -> int { return sweep_body(app, a, args, "microbed " + join_args(argc, argv)); });
 }
 
 int merge_main(int argc, char** argv) {
-  CLI::App app{"Combine the folders of a sharded sweep into the table of the unsharded sweep.", "microbed merge"};
+  CLI::App app{"Combine the folders of a sharded sweep into the table of the unsharded sweep.",
+               "microbed merge"};
   std::vector<std::string> dirs;
   std::string out, format;
   bool allow_partial = false;
@@ -246,15 +253,20 @@ int merge_main(int argc, char** argv) {
     std::set<std::string> shards;
     for (const auto& d : dirs) {
       const fs::path mf = fs::path(d) / "sweep.json";
-      if (!fs::is_regular_file(mf)) throw cli::UsageError(fmt::format("{}: no sweep.json (not a sweep folder)", d));
+      if (!fs::is_regular_file(mf))
+        throw cli::UsageError(fmt::format("{}: no sweep.json (not a sweep folder)", d));
       const json m = json::parse(io::read_file(mf));
-      if (ref.is_null()) ref = m;
-      else if (m["axes"] != ref["axes"] || m["base_hash"] != ref["base_hash"] || m["total_points"] != ref["total_points"])
-        throw cli::UsageError(fmt::format("{}: a different sweep than {} (grid or fixed options differ)", d, dirs[0]));
+      if (ref.is_null())
+        ref = m;
+      else if (m["axes"] != ref["axes"] || m["base_hash"] != ref["base_hash"] ||
+               m["total_points"] != ref["total_points"])
+        throw cli::UsageError(
+            fmt::format("{}: a different sweep than {} (grid or fixed options differ)", d, dirs[0]));
       if (!shards.insert(m.value("shard", "")).second)
         std::fprintf(stderr, "microbed merge: note: shard %s given twice\n", m.value("shard", "").c_str());
       std::map<std::string, json> recs;
-      for (auto& r : read_point_records(d)) recs[r.value("hash", "") + "#" + std::to_string(r.value("index", 0ul))] = r;
+      for (auto& r : read_point_records(d))
+        recs[r.value("hash", "") + "#" + std::to_string(r.value("index", 0ul))] = r;
       for (const auto& p : m["points"]) {
         const std::size_t idx = p["index"];
         const std::string h = p["hash"];

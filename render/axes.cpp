@@ -80,7 +80,8 @@ Ticks linear_ticks(double lo, double hi, int target) {
     }
   // Decimals needed to print multiples of step exactly.
   int dec = 0;
-  while (dec < 10 && std::fabs(step * std::pow(10.0, dec) - std::round(step * std::pow(10.0, dec))) > 1e-6) ++dec;
+  while (dec < 10 && std::fabs(step * std::pow(10.0, dec) - std::round(step * std::pow(10.0, dec))) > 1e-6)
+    ++dec;
   const double first = std::ceil(lo / step - 1e-9) * step;
   const bool sci = std::max(std::fabs(lo), std::fabs(hi)) >= 1e5 || (step < 1e-3);
   for (double v = first; v <= hi + step * 1e-9; v += step) {
@@ -95,7 +96,8 @@ Ticks linear_ticks(double lo, double hi, int target) {
     }
   }
   const double minor = step / ((step / p == 2.0 || step / p == 2.5) ? 5 : 5);
-  for (double v = std::ceil(lo / minor - 1e-9) * minor; v <= hi + minor * 1e-9; v += minor) t.minor.push_back(v);
+  for (double v = std::ceil(lo / minor - 1e-9) * minor; v <= hi + minor * 1e-9; v += minor)
+    t.minor.push_back(v);
   return t;
 }
 
@@ -163,9 +165,12 @@ Ticks symlog_ticks(double lo, double hi) {
 
 double Axis::coord(double v) const {
   switch (kind) {
-    case Kind::Linear: return v;
-    case Kind::Log: return std::log10(std::max(v, 1e-300));
-    case Kind::Symlog: return std::log10(std::max(1.0 + v, 1e-3));
+    case Kind::Linear:
+      return v;
+    case Kind::Log:
+      return std::log10(std::max(v, 1e-300));
+    case Kind::Symlog:
+      return std::log10(std::max(1.0 + v, 1e-3));
   }
   return v;
 }
@@ -179,9 +184,12 @@ float Axis::map(double v) const {
 Ticks Axis::ticks(int target) const {
   const double a = std::min(lo, hi), b = std::max(lo, hi);
   switch (kind) {
-    case Kind::Linear: return linear_ticks(a, b, target);
-    case Kind::Log: return log_ticks(a, b);
-    case Kind::Symlog: return symlog_ticks(a, b);
+    case Kind::Linear:
+      return linear_ticks(a, b, target);
+    case Kind::Log:
+      return log_ticks(a, b);
+    case Kind::Symlog:
+      return symlog_ticks(a, b);
   }
   return {};
 }

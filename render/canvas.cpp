@@ -6,12 +6,12 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <stdexcept>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "microbed/render/assets.hpp"
@@ -41,7 +41,8 @@ std::u32string utf8_decode(std::string_view s) {
       len = 3;
     } else if ((c >> 3) == 0x1E && i + 3 < s.size()) {
       cp = ((c & 0x07u) << 18) | ((static_cast<unsigned char>(s[i + 1]) & 0x3Fu) << 12) |
-           ((static_cast<unsigned char>(s[i + 2]) & 0x3Fu) << 6) | (static_cast<unsigned char>(s[i + 3]) & 0x3Fu);
+           ((static_cast<unsigned char>(s[i + 2]) & 0x3Fu) << 6) |
+           (static_cast<unsigned char>(s[i + 3]) & 0x3Fu);
       len = 4;
     }
     out.push_back(cp);
@@ -334,8 +335,10 @@ void Canvas::flush() {
     while (end < verts_.size() && verts_[end].prim() == kind) end += 3;
     if (kind != current) {
       const int mode = static_cast<int>(kind == Prim::OpaqueFlat ? Prim::Flat : kind);
-      if (kind == Prim::OpaqueFlat) gl.Disable(GL_BLEND);
-      else if (current == Prim::OpaqueFlat || !current) gl.Enable(GL_BLEND);
+      if (kind == Prim::OpaqueFlat)
+        gl.Disable(GL_BLEND);
+      else if (current == Prim::OpaqueFlat || !current)
+        gl.Enable(GL_BLEND);
       gl.UseProgram(prog_[mode]);
       gl.Uniform2f(loc_size_[mode], static_cast<float>(w_), static_cast<float>(h_));
       gl.Uniform1i(loc_atlas_[mode], 0);
@@ -388,7 +391,9 @@ void Canvas::quad(float x0, float y0, float x1, float y1, float u0, float v0, fl
   push(x0, y1, u0, v1, c, prim);
 }
 
-void Canvas::rect(float x0, float y0, float x1, float y1, Rgba c) { quad(x0, y0, x1, y1, 0, 0, 0, 0, c, Prim::Flat); }
+void Canvas::rect(float x0, float y0, float x1, float y1, Rgba c) {
+  quad(x0, y0, x1, y1, 0, 0, 0, 0, c, Prim::Flat);
+}
 
 void Canvas::rect_vgradient(float x0, float y0, float x1, float y1, Rgba top, Rgba bottom) {
   push(x0, y0, 0, 0, top, Prim::Flat);
@@ -406,7 +411,9 @@ void Canvas::frame(float x0, float y0, float x1, float y1, float wd, Rgba c) {
   rect(x1 - wd, y0 + wd, x1, y1 - wd, c);
 }
 
-void Canvas::rod(float x0, float y0, float x1, float y1, Rgba c) { quad(x0, y0, x1, y1, -1, -1, 1, 1, c, Prim::Rod); }
+void Canvas::rod(float x0, float y0, float x1, float y1, Rgba c) {
+  quad(x0, y0, x1, y1, -1, -1, 1, 1, c, Prim::Rod);
+}
 
 void Canvas::disc(float cx, float cy, float r, Rgba c) {
   // One pixel of margin so the smooth edge is not cut by the quad.
@@ -487,11 +494,13 @@ float Canvas::text(float x, float y, std::string_view utf8, int px, Rgba c, HAli
     const Font::Glyph& g = font_.glyph(cp, px);
     // Without a shaping engine, combining marks (U+0300..U+036F) sit at lower-case height: lift them
     // above capitals (Z̄, Ā) so they do not merge into the letter.
-    const bool lift = cp >= 0x300 && cp <= 0x36F && ((prev >= U'A' && prev <= U'Z') || (prev >= 0x391 && prev <= 0x3A9));
+    const bool lift =
+        cp >= 0x300 && cp <= 0x36F && ((prev >= U'A' && prev <= U'Z') || (prev >= 0x391 && prev <= 0x3A9));
     prev = cp;
     if (g.w > 0) {
       const float gx0 = pen + static_cast<float>(g.left);
-      const float gy0 = oy - static_cast<float>(g.top) - (lift ? std::round(0.22f * static_cast<float>(px)) : 0.f);
+      const float gy0 =
+          oy - static_cast<float>(g.top) - (lift ? std::round(0.22f * static_cast<float>(px)) : 0.f);
       const float gx1 = gx0 + static_cast<float>(g.w), gy1 = gy0 + static_cast<float>(g.h);
       const float s = 1.f / Font::kAtlas;
       float X[4], Y[4];

@@ -1,10 +1,9 @@
 // The paper's comparison in pictures: a panel per law side by side (column frames) or stacked (space-time).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
-
-#include <cstdio>
 
 #include "microbed/render/scene.hpp"
 #include "microbed/run.hpp"
@@ -14,11 +13,16 @@ namespace microbed::render {
 
 std::uint32_t law_rgb(Law law) {
   switch (law) {
-    case Law::Crc: return 0x4c9be8;             // blue
-    case Law::Vdrc: return 0xf28e2b;            // orange
-    case Law::Bizon: return 0x59c26a;           // green
-    case Law::McNamaraFalcon: return 0xb07aa1;  // purple
-    case Law::Random: return 0xd4c34a;          // olive
+    case Law::Crc:
+      return 0x4c9be8;  // blue
+    case Law::Vdrc:
+      return 0xf28e2b;  // orange
+    case Law::Bizon:
+      return 0x59c26a;  // green
+    case Law::McNamaraFalcon:
+      return 0xb07aa1;  // purple
+    case Law::Random:
+      return 0xd4c34a;  // olive
   }
   return 0xffffff;
 }

@@ -14,15 +14,14 @@ namespace microbed::render {
 void check_size(int w, int h, const char* what) {
   if (w < kMinSide || h < kMinSide || w > kMaxSide || h > kMaxSide)
     throw BadArgument(std::string(what) + " " + std::to_string(w) + "x" + std::to_string(h) +
-                                ": width and height must be integers in [" + std::to_string(kMinSide) +
-                                ", " + std::to_string(kMaxSide) + "], e.g. 1280x720");
+                      ": width and height must be integers in [" + std::to_string(kMinSide) + ", " +
+                      std::to_string(kMaxSide) + "], e.g. 1280x720");
 }
 
 void parse_size(const std::string& text, int& w, int& h) {
   auto bad = [&] {
-    return BadArgument("--size '" + text + "': expected WxH with integers in [" +
-                                 std::to_string(kMinSide) + ", " + std::to_string(kMaxSide) +
-                                 "], e.g. 1280x720");
+    return BadArgument("--size '" + text + "': expected WxH with integers in [" + std::to_string(kMinSide) +
+                       ", " + std::to_string(kMaxSide) + "], e.g. 1280x720");
   };
   const auto x = text.find_first_of("xX");
   if (x == std::string::npos || x == 0 || x + 1 >= text.size()) throw bad();
@@ -36,18 +35,29 @@ void parse_size(const std::string& text, int& w, int& h) {
 
 Context::Context(int width, int height) {
   check_size(width, height);
-  const int attribs[] = {OSMESA_FORMAT,       OSMESA_RGBA,         OSMESA_DEPTH_BITS,  0,
-                         OSMESA_STENCIL_BITS, 0,                   OSMESA_ACCUM_BITS,  0,
-                         OSMESA_PROFILE,      OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
-                         OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         0,
+                         OSMESA_STENCIL_BITS,
+                         0,
+                         OSMESA_ACCUM_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         3,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         3,
+                         0};
   ctx_ = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!ctx_)
     throw NoContextError(
         "OSMesa could not create an OpenGL 3.3 core context (is libosmesa6 installed? see scripts/setup)");
   try {
     resize(width, height);
-#define MICROBED_GL_LOAD(type, name)                                                       \
-  gl_.name = reinterpret_cast<type>(OSMesaGetProcAddress("gl" #name));                     \
+#define MICROBED_GL_LOAD(type, name)                                   \
+  gl_.name = reinterpret_cast<type>(OSMesaGetProcAddress("gl" #name)); \
   if (!gl_.name) throw NoContextError("OSMesa has no entry point gl" #name);
     MICROBED_GL_FUNCS(MICROBED_GL_LOAD)
 #undef MICROBED_GL_LOAD
@@ -76,8 +86,8 @@ void Context::resize(int width, int height) {
 
 void Context::make_current() {
   if (!OSMesaMakeCurrent(static_cast<OSMesaContext>(ctx_), buffer_.data(), GL_UNSIGNED_BYTE, w_, h_))
-    throw NoContextError("OSMesaMakeCurrent failed for a " + std::to_string(w_) + "x" +
-                         std::to_string(h_) + " buffer");
+    throw NoContextError("OSMesaMakeCurrent failed for a " + std::to_string(w_) + "x" + std::to_string(h_) +
+                         " buffer");
 }
 
 std::string Context::version() const {

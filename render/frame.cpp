@@ -142,11 +142,12 @@ void draw_column_title(Canvas& c, const Snapshot& s, const FrameOptions& opt, co
   if (opt.label.empty()) {
     char buf[256];
     std::snprintf(buf, sizeof buf, "microbed — %d rods on a vibrating plate", static_cast<int>(s.z.size()));
-    c.text(L.axis_x - 40 * sc, std::max(10.f, 26 * sc), buf, static_cast<int>(fs * 1.25f), th.fg, HAlign::Left,
-           VAlign::Middle);
+    c.text(L.axis_x - 40 * sc, std::max(10.f, 26 * sc), buf, static_cast<int>(fs * 1.25f), th.fg,
+           HAlign::Left, VAlign::Middle);
   } else {  // a comparison panel: a swatch and the law in its colour
     const Rgba lc = rgb8((opt.label_rgb >> 16) & 255, (opt.label_rgb >> 8) & 255, opt.label_rgb & 255);
-    const float ty = std::max(10.f, 26 * sc), x0 = std::max(4.f, L.axis_x - 40 * sc), sw = std::round(fs * 1.1f);
+    const float ty = std::max(10.f, 26 * sc), x0 = std::max(4.f, L.axis_x - 40 * sc),
+                sw = std::round(fs * 1.1f);
     c.rect(x0, ty - sw / 2, x0 + sw, ty + sw / 2, lc);
     c.text(x0 + sw * 1.5f, ty, opt.label, static_cast<int>(fs * 1.35f), lc, HAlign::Left, VAlign::Middle);
   }
@@ -172,7 +173,8 @@ void draw_column_backdrop(Canvas& c, const ColumnView& view, const FrameLayout& 
     const float py = std::round(view.y.map(yt.major[i]));
     if (py < L.plot_top - 0.5f || py > L.plot_bottom + 0.5f) continue;
     c.rect(L.axis_x - 7 * sc, py, L.axis_x, py + lw, th.axis);
-    wmax = std::max(wmax, c.text(L.axis_x - 10 * sc, py, yt.labels[i], fs, th.fg, HAlign::Right, VAlign::Middle));
+    wmax = std::max(wmax,
+                    c.text(L.axis_x - 10 * sc, py, yt.labels[i], fs, th.fg, HAlign::Right, VAlign::Middle));
   }
   for (double v : yt.minor) {
     const float py = std::round(view.y.map(v));
@@ -226,7 +228,8 @@ void draw_column_colour_bar(Canvas& c, const Snapshot& s, const FrameLayout& L, 
     c.rect(L.bar_x1 + 1, py, L.bar_x1 + 6 * sc, py + 1, th.axis);
     c.text(L.bar_x1 + 9 * sc, py, vt.labels[i], fs, th.fg, HAlign::Left, VAlign::Middle);
   }
-  c.text((L.bar_x0 + L.bar_x1) / 2, L.bar_y0 - 0.9f * fs, "v (m/s)", fs, th.fg, HAlign::Center, VAlign::Baseline);
+  c.text((L.bar_x0 + L.bar_x1) / 2, L.bar_y0 - 0.9f * fs, "v (m/s)", fs, th.fg, HAlign::Center,
+         VAlign::Baseline);
   // Each rod's velocity as a tick on the bar's left edge, the plate's as a triangle.
   for (std::size_t i = 0; i < s.v.size(); ++i) {
     const float py = colour_bar_row(L, s.v[i], vmax);
@@ -257,16 +260,17 @@ float draw_column_text(Canvas& c, const Snapshot& s, const ColumnView& view, con
   };
   std::snprintf(buf, sizeof buf, "t = %.2f cycles   (%s s)", s.t_cycles, num_text(s.time_s, 4).c_str());
   line(buf, th.fg);
-  line("Γ = " + num_text(p.gamma, 4) + "     g = " + sci_text(p.g_scale, 3) + " g₀     f = " +
-           num_text(p.freq(), 4) + " Hz",
+  line("Γ = " + num_text(p.gamma, 4) + "     g = " + sci_text(p.g_scale, 3) +
+           " g₀     f = " + num_text(p.freq(), 4) + " Hz",
        th.fg);
   line("law " + detail::law_text(p), th.fg);
-  line("N = " + std::to_string(p.n) + "     A₀ = " + num_text(p.a0, 3) + " d     t_c = " + sci_text(p.tc_s(), 2) +
-           " s     seed " + std::to_string(p.seed),
+  line("N = " + std::to_string(p.n) + "     A₀ = " + num_text(p.a0, 3) +
+           " d     t_c = " + sci_text(p.tc_s(), 2) + " s     seed " + std::to_string(p.seed),
        th.fg);
   if (s.samples > 0 && std::isfinite(s.lambda)) {
-    std::snprintf(buf, sizeof buf, "λ = %s ± %s    Z̄ = %s ± %s    (%llu samples)", num_text(s.lambda, 4).c_str(),
-                  num_text(s.lambda_err, 2).c_str(), num_text(s.zbar, 4).c_str(), num_text(s.zbar_err, 2).c_str(),
+    std::snprintf(buf, sizeof buf, "λ = %s ± %s    Z̄ = %s ± %s    (%llu samples)",
+                  num_text(s.lambda, 4).c_str(), num_text(s.lambda_err, 2).c_str(),
+                  num_text(s.zbar, 4).c_str(), num_text(s.zbar_err, 2).c_str(),
                   static_cast<unsigned long long>(s.samples));
     line(buf, th.fg);
   } else {
@@ -282,10 +286,12 @@ float draw_column_text(Canvas& c, const Snapshot& s, const ColumnView& view, con
                   100.0 * static_cast<double>(s.tc_elastic) / static_cast<double>(s.collisions));
     line(buf, th.muted);
   }
-  const char* cam = view.scale == FrameOptions::Scale::Follow ? "follow"
-                    : view.scale == FrameOptions::Scale::Linear ? "linear" : "log";
-  std::snprintf(buf, sizeof buf, "camera: %s, top %s d%s;  colour ±%s m/s", cam, num_text(view.y.hi, 4).c_str(),
-                view.extended ? " (raised to keep every rod in view)" : "", num_text(vmax, 3).c_str());
+  const char* cam = view.scale == FrameOptions::Scale::Follow   ? "follow"
+                    : view.scale == FrameOptions::Scale::Linear ? "linear"
+                                                                : "log";
+  std::snprintf(buf, sizeof buf, "camera: %s, top %s d%s;  colour ±%s m/s", cam,
+                num_text(view.y.hi, 4).c_str(), view.extended ? " (raised to keep every rod in view)" : "",
+                num_text(vmax, 3).c_str());
   line(buf, th.muted);
   return y;
 }
@@ -302,8 +308,10 @@ Series pdf_inset_series(const Histogram& h) {
   const std::size_t margin = std::max<std::size_t>(2, (b - a) / 10);
   a = a > margin ? a - margin : 0;
   b = std::min(se.y.size(), b + margin);
-  se.x = std::vector<double>(se.x.begin() + static_cast<std::ptrdiff_t>(a), se.x.begin() + static_cast<std::ptrdiff_t>(b));
-  se.y = std::vector<double>(se.y.begin() + static_cast<std::ptrdiff_t>(a), se.y.begin() + static_cast<std::ptrdiff_t>(b));
+  se.x = std::vector<double>(se.x.begin() + static_cast<std::ptrdiff_t>(a),
+                             se.x.begin() + static_cast<std::ptrdiff_t>(b));
+  se.y = std::vector<double>(se.y.begin() + static_cast<std::ptrdiff_t>(a),
+                             se.y.begin() + static_cast<std::ptrdiff_t>(b));
   rebin(se.x, se.y, 60);
   return se;
 }

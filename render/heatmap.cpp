@@ -35,7 +35,8 @@ void check_spec(const HeatmapSpec& s) {
     for (std::size_t i = 0; i < v->size(); ++i) {
       if (!std::isfinite((*v)[i]) || (log && !((*v)[i] > 0)))
         throw BadArgument("heat map: cell centres must be finite (and > 0 on a log axis)");
-      if (i > 0 && !((*v)[i] > (*v)[i - 1])) throw BadArgument("heat map: cell centres must be strictly increasing");
+      if (i > 0 && !((*v)[i] > (*v)[i - 1]))
+        throw BadArgument("heat map: cell centres must be strictly increasing");
     }
   }
   if (s.panels.empty()) throw BadArgument("heat map: needs at least one panel");
@@ -53,7 +54,9 @@ bool any_title(const HeatmapSpec& s) {
   return false;
 }
 
-float luminance(Rgba c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
+float luminance(Rgba c) {
+  return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b;
+}
 
 }  // namespace
 
@@ -104,7 +107,8 @@ HeatmapLayout heatmap_layout(const HeatmapSpec& spec) {
 double HeatmapScale::fraction(double v) const {
   if (!std::isfinite(v)) return NAN;
   switch (kind) {
-    case HeatmapSpec::Scale::Categorical: return categories > 1 ? v / (categories - 1) : 0;
+    case HeatmapSpec::Scale::Categorical:
+      return categories > 1 ? v / (categories - 1) : 0;
     case HeatmapSpec::Scale::Diverging: {
       if (!(v > 0)) return NAN;
       const double m = std::log(hi / centre);
@@ -132,7 +136,8 @@ HeatmapScale heatmap_scale(const HeatmapSpec& spec) {
   sc.kind = spec.scale;
   sc.centre = spec.centre > 0 && std::isfinite(spec.centre) ? spec.centre : 1;
   sc.categories = static_cast<int>(spec.categories.size());
-  sc.log = spec.scale == HeatmapSpec::Scale::Diverging || (spec.scale == HeatmapSpec::Scale::Sequential && spec.log_z);
+  sc.log = spec.scale == HeatmapSpec::Scale::Diverging ||
+           (spec.scale == HeatmapSpec::Scale::Sequential && spec.log_z);
   double lo = INFINITY, hi = -INFINITY;
   for (const auto& p : spec.panels)
     for (double v : p.z)
@@ -157,9 +162,12 @@ HeatmapScale heatmap_scale(const HeatmapSpec& spec) {
     return sc;
   }
   if (!(hi > lo)) {
-    if (sc.log) lo /= 1.1, hi *= 1.1;
-    else if (lo == 0) lo = -1, hi = 1;
-    else lo -= 0.1 * std::fabs(lo), hi += 0.1 * std::fabs(hi);
+    if (sc.log)
+      lo /= 1.1, hi *= 1.1;
+    else if (lo == 0)
+      lo = -1, hi = 1;
+    else
+      lo -= 0.1 * std::fabs(lo), hi += 0.1 * std::fabs(hi);
   }
   sc.lo = lo;
   sc.hi = hi;
@@ -167,7 +175,8 @@ HeatmapScale heatmap_scale(const HeatmapSpec& spec) {
 }
 
 std::vector<ContourSegment> contour_segments(const std::vector<double>& x, const std::vector<double>& y,
-                                             const std::vector<double>& z, double level, bool logx, bool logy) {
+                                             const std::vector<double>& z, double level, bool logx,
+                                             bool logy) {
   std::vector<ContourSegment> out;
   const std::size_t nx = x.size(), ny = y.size();
   if (nx < 2 || ny < 2 || z.size() != nx * ny || !std::isfinite(level)) return out;
@@ -181,7 +190,8 @@ std::vector<ContourSegment> contour_segments(const std::vector<double>& x, const
       const double v[4] = {z[j * nx + i], z[j * nx + i + 1], z[(j + 1) * nx + i + 1], z[(j + 1) * nx + i]};
       const double cx[4] = {ux(i), ux(i + 1), ux(i + 1), ux(i)};
       const double cy[4] = {uy(j), uy(j), uy(j + 1), uy(j + 1)};
-      if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]) || !std::isfinite(v[3])) continue;
+      if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]) || !std::isfinite(v[3]))
+        continue;
       int code = 0;
       for (int c = 0; c < 4; ++c)
         if (v[c] >= level) code |= 1 << c;
@@ -304,7 +314,8 @@ void draw_heatmap_contours(Canvas& c, const HeatmapSpec& spec, const HeatmapLayo
     if (best > 0 && spec.contour_labels) {
       const std::string t = num_text(level, 3);
       const float w = c.text_width(t, vfs);
-      c.rect(lx - w / 2 - 2 * s, ly - 0.65f * vfs, lx + w / 2 + 2 * s, ly + 0.65f * vfs, rgb8(255, 255, 255, 0.9f));
+      c.rect(lx - w / 2 - 2 * s, ly - 0.65f * vfs, lx + w / 2 + 2 * s, ly + 0.65f * vfs,
+             rgb8(255, 255, 255, 0.9f));
       c.text(lx, ly, t, vfs, rgb8(0, 0, 0), HAlign::Center, VAlign::Middle);
     }
   }
@@ -363,11 +374,13 @@ void draw_heatmap_colour_bar(Canvas& c, const HeatmapSpec& spec, const HeatmapLa
     const float py = std::round(by1 - static_cast<float>(f) * (by1 - by0));
     c.rect(bx0, py - 1, bx1, py + 1, rgb8(0, 0, 0));
   }
-  c.text(bx1 + 7 * s + wmax + 0.5f * fs, (by0 + by1) / 2, spec.zlabel, fs, th.fg, HAlign::Center, VAlign::Top, 90);
+  c.text(bx1 + 7 * s + wmax + 0.5f * fs, (by0 + by1) / 2, spec.zlabel, fs, th.fg, HAlign::Center, VAlign::Top,
+         90);
   if (no_data) {
     const float sw = std::round(1.1f * fs);
     c.rect(bx0, by1 + 0.6f * fs, bx0 + sw, by1 + 0.6f * fs + sw, HeatmapScale::no_data());
-    c.text(bx0 + sw + 0.4f * fs, by1 + 0.6f * fs + sw / 2, "no data", vfs, th.fg, HAlign::Left, VAlign::Middle);
+    c.text(bx0 + sw + 0.4f * fs, by1 + 0.6f * fs + sw / 2, "no data", vfs, th.fg, HAlign::Left,
+           VAlign::Middle);
   }
 }
 

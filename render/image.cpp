@@ -1,8 +1,6 @@
 // PNG encoding/decoding and atomic writes: see image.hpp.
 #include "microbed/render/image.hpp"
 
-#include "microbed/io.hpp"
-
 #include <png.h>
 #include <unistd.h>
 
@@ -15,6 +13,8 @@
 #include <cstring>
 #include <memory>
 #include <stdexcept>
+
+#include "microbed/io.hpp"
 
 namespace microbed::render {
 namespace {
@@ -89,8 +89,7 @@ std::string encode_png(const Image& img, const TextChunks& text, const PngOption
   }
   png_set_write_fn(png, &st, png_write_fn, png_flush_fn);
   png_set_IHDR(png, info, static_cast<png_uint_32>(img.width), static_cast<png_uint_32>(img.height), 8,
-               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-               PNG_FILTER_TYPE_DEFAULT);
+               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(png, opt.compression < 0 ? 0 : opt.compression > 9 ? 9 : opt.compression);
   if (opt.fast_filter) png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
   if (!chunks.empty()) png_set_text(png, info, chunks.data(), static_cast<int>(chunks.size()));
@@ -139,9 +138,8 @@ Image read_png(const std::filesystem::path& path, TextChunks* text) {
     int n = 0;
     png_get_text(png, info, &t, &n);
     for (int i = 0; i < n; ++i)
-      (*text)[t[i].key] = std::string(t[i].text, t[i].compression >= PNG_ITXT_COMPRESSION_NONE
-                                                      ? t[i].itxt_length
-                                                      : t[i].text_length);
+      (*text)[t[i].key] = std::string(
+          t[i].text, t[i].compression >= PNG_ITXT_COMPRESSION_NONE ? t[i].itxt_length : t[i].text_length);
   }
   png_destroy_read_struct(&png, &info, nullptr);
   return img;

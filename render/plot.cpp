@@ -9,12 +9,12 @@
 namespace microbed::render::detail {
 
 Theme dark_theme() {
-  return {rgb8(20, 23, 29), rgb8(31, 35, 43), rgb8(230, 232, 236), rgb8(150, 156, 168), rgb8(48, 53, 63),
-          rgb8(140, 146, 158), rgb8(26, 29, 36, 0.92f)};
+  return {rgb8(20, 23, 29), rgb8(31, 35, 43),    rgb8(230, 232, 236),    rgb8(150, 156, 168),
+          rgb8(48, 53, 63), rgb8(140, 146, 158), rgb8(26, 29, 36, 0.92f)};
 }
 Theme light_theme() {
-  return {rgb8(255, 255, 255), rgb8(250, 250, 250), rgb8(25, 25, 25), rgb8(60, 60, 60), rgb8(228, 228, 228),
-          rgb8(110, 110, 110), rgb8(255, 255, 255, 0.9f)};
+  return {rgb8(255, 255, 255), rgb8(250, 250, 250), rgb8(25, 25, 25),         rgb8(60, 60, 60),
+          rgb8(228, 228, 228), rgb8(110, 110, 110), rgb8(255, 255, 255, 0.9f)};
 }
 
 bool clip_segment(float& x0, float& y0, float& x1, float& y1, float rx0, float ry0, float rx1, float ry1) {
@@ -94,7 +94,9 @@ void draw_axes(Canvas& c, const Axis& x, const Axis& y, const Theme& th, int fs,
 
 namespace {
 
-bool usable(double v, bool log) { return std::isfinite(v) && (!log || v > 0); }
+bool usable(double v, bool log) {
+  return std::isfinite(v) && (!log || v > 0);
+}
 
 void data_range(const PlotSpec& spec, bool along_y, double& lo, double& hi) {
   const bool log = along_y ? spec.logy : spec.logx;
@@ -184,7 +186,8 @@ void draw_plot(Canvas& c, const PlotSpec& spec, float x0, float y0, float x1, fl
   const float left = x0 + fs * (spec.ylabel.empty() ? 4.2f : 5.8f);
   const float bottom = y1 - fs * (spec.xlabel.empty() ? 2.4f : 3.8f);
   const float right = x1 - fs * 1.2f;
-  if (!spec.title.empty()) c.text((left + right) / 2, y0 + tfs * 0.6f, spec.title, tfs, th.fg, HAlign::Center, VAlign::Top);
+  if (!spec.title.empty())
+    c.text((left + right) / 2, y0 + tfs * 0.6f, spec.title, tfs, th.fg, HAlign::Center, VAlign::Top);
   if (right - left < 10 || bottom - top < 10) return;
   Axis ax, ay;
   ax.kind = spec.logx ? Axis::Kind::Log : Axis::Kind::Linear;
@@ -266,7 +269,9 @@ void draw_plot(Canvas& c, const PlotSpec& spec, float x0, float y0, float x1, fl
     float bx0 = 0, by0 = 0;
     std::size_t best = static_cast<std::size_t>(-1);
     const float m = fs * 0.6f;
-    const float cand[4][2] = {{right - m - bw, top + m}, {left + m, top + m}, {right - m - bw, bottom - m - bh},
+    const float cand[4][2] = {{right - m - bw, top + m},
+                              {left + m, top + m},
+                              {right - m - bw, bottom - m - bh},
                               {left + m, bottom - m - bh}};
     for (const auto& cd : cand) {
       std::size_t hidden = 0;
@@ -302,9 +307,12 @@ void draw_plot(Canvas& c, const PlotSpec& spec, float x0, float y0, float x1, fl
 std::string law_text(const Params& p) {
   const std::string name(law_name(p.law));
   switch (p.law) {
-    case Law::Crc: return name + " (r = " + num_text(p.r_c, 3) + ")";
-    case Law::Random: return name + " (r from a PDF)";
-    default: return name + " (ε = " + num_text(p.eps, 3) + ", v_c = " + num_text(p.vc(), 3) + " m/s)";
+    case Law::Crc:
+      return name + " (r = " + num_text(p.r_c, 3) + ")";
+    case Law::Random:
+      return name + " (r from a PDF)";
+    default:
+      return name + " (ε = " + num_text(p.eps, 3) + ", v_c = " + num_text(p.vc(), 3) + " m/s)";
   }
 }
 

@@ -36,8 +36,8 @@ std::map<std::string, std::string> param_chunks(const Params& p) {
   t["Software"] = std::string("microbed ") + MICROBED_VERSION;
   t["microbed.params"] = params_to_json(p).dump();
   char buf[256];
-  std::snprintf(buf, sizeof buf, "N=%d law=%s gamma=%g g_scale=%g a0=%g d eps=%g r_c=%g tc=%g s seed=%llu", p.n,
-                std::string(law_name(p.law)).c_str(), p.gamma, p.g_scale, p.a0, p.eps, p.r_c, p.tc_s(),
+  std::snprintf(buf, sizeof buf, "N=%d law=%s gamma=%g g_scale=%g a0=%g d eps=%g r_c=%g tc=%g s seed=%llu",
+                p.n, std::string(law_name(p.law)).c_str(), p.gamma, p.g_scale, p.a0, p.eps, p.r_c, p.tc_s(),
                 static_cast<unsigned long long>(p.seed));
   t["Description"] = buf;
   return t;
@@ -53,8 +53,9 @@ TextChunks frame_chunks(const Snapshot& s, const FrameOptions& opt) {
     std::snprintf(buf, sizeof buf, "%.9g", s.lambda);
     t["microbed.lambda"] = buf;
   }
-  t["microbed.camera"] = opt.scale == FrameOptions::Scale::Follow ? "follow"
-                         : opt.scale == FrameOptions::Scale::Linear ? "linear" : "log";
+  t["microbed.camera"] = opt.scale == FrameOptions::Scale::Follow   ? "follow"
+                         : opt.scale == FrameOptions::Scale::Linear ? "linear"
+                                                                    : "log";
   for (const auto& [k, v] : opt.text) t[k] = v;
   return t;
 }

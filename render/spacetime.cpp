@@ -14,11 +14,11 @@ namespace {
 struct SpaceTimeFrame {
   Axis ax, ay;
   float left = 0, right = 0, top = 0, bottom = 0;
-  std::size_t n = 0;      // the most rods in any sample
+  std::size_t n = 0;  // the most rods in any sample
   bool log_height = false;
   double a0_m = 0;
   double value(double z_m) const { return log_height ? (z_m + a0_m) / kD : z_m / kD; }  // z (m) -> ay
-  float row(double z_m) const { return std::clamp(ay.map(value(z_m)), top, bottom); }  // clamped to the plot
+  float row(double z_m) const { return std::clamp(ay.map(value(z_m)), top, bottom); }   // clamped to the plot
 };
 
 // The ranges of the axes and the margins; the right one holds the key, its bar and the wider of its
@@ -50,7 +50,8 @@ SpaceTimeFrame spacetime_frame(Canvas& c, const SpaceTime& st, const SpaceTimeOp
   }
   const float key_w = std::max(18.f, 40 * s) + std::max(6.f, 18 * s) + 5 * s +
                       std::max(c.text_width(by_v ? "-0.00" : std::to_string(F.n) + " (top)", fs),
-                               c.text_width(by_v ? "v (m/s)" : "1 (bottom)", fs)) + 6;
+                               c.text_width(by_v ? "v (m/s)" : "1 (bottom)", fs)) +
+                      6;
   F.left = std::round(std::max(40.f, 100 * s));
   F.right = std::round(opt.width - std::max({60.f, 150 * s, key_w}));
   F.top = std::round(std::max(20.f, 56 * s));
@@ -69,8 +70,9 @@ void draw_spacetime_title(Canvas& c, const SpaceTime& st, const SpaceTimeOptions
   char buf[256];
   if (opt.label.empty()) {
     std::snprintf(buf, sizeof buf, "Space-time: N = %zu, Γ = %s, g = %s g₀, law %s, t = %s … %s cycles", F.n,
-                  num_text(p.gamma, 4).c_str(), sci_text(p.g_scale, 3).c_str(), std::string(law_name(p.law)).c_str(),
-                  num_text(F.ax.lo, 6).c_str(), num_text(F.ax.hi, 6).c_str());
+                  num_text(p.gamma, 4).c_str(), sci_text(p.g_scale, 3).c_str(),
+                  std::string(law_name(p.law)).c_str(), num_text(F.ax.lo, 6).c_str(),
+                  num_text(F.ax.hi, 6).c_str());
     c.text(F.left, std::max(10.f, 28 * s), buf, static_cast<int>(fs * 1.2f), th.fg, HAlign::Left,
            VAlign::Middle);
   } else {  // a comparison panel: the law in its colour, then the shared parameters
@@ -78,9 +80,9 @@ void draw_spacetime_title(Canvas& c, const SpaceTime& st, const SpaceTimeOptions
     const float ty = std::max(10.f, 28 * s);
     const float w =
         c.text(F.left, ty, opt.label, static_cast<int>(fs * 1.3f), lc, HAlign::Left, VAlign::Middle);
-    std::snprintf(buf, sizeof buf, "   %s   N = %zu, Γ = %s, g = %s g₀, t = %s … %s cycles", detail::law_text(p).c_str(),
-                  F.n, num_text(p.gamma, 4).c_str(), sci_text(p.g_scale, 3).c_str(),
-                  num_text(F.ax.lo, 6).c_str(), num_text(F.ax.hi, 6).c_str());
+    std::snprintf(buf, sizeof buf, "   %s   N = %zu, Γ = %s, g = %s g₀, t = %s … %s cycles",
+                  detail::law_text(p).c_str(), F.n, num_text(p.gamma, 4).c_str(),
+                  sci_text(p.g_scale, 3).c_str(), num_text(F.ax.lo, 6).c_str(), num_text(F.ax.hi, 6).c_str());
     c.text(F.left + w, ty, buf, fs, th.fg, HAlign::Left, VAlign::Middle);
   }
 }
@@ -120,7 +122,8 @@ void draw_spacetime_rods(Canvas& c, const SpaceTime& st, const SpaceTimeFrame& F
       pts.emplace_back(F.ax.map(st.t_cycles[k]), F.row(st.z[k][i]));
       if (by_v) cols.push_back(velocity_colour(i < st.v[k].size() ? st.v[k][i] : 0.0, vmax));
     }
-    const Rgba col = Colormap::viridis().at(n > 1 ? 0.22 + 0.78 * static_cast<double>(i) / static_cast<double>(n - 1) : 0.6);
+    const Rgba col = Colormap::viridis().at(
+        n > 1 ? 0.22 + 0.78 * static_cast<double>(i) / static_cast<double>(n - 1) : 0.6);
     c.polyline(pts, lw, col, cols);
   }
 }

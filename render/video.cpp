@@ -11,7 +11,9 @@ namespace microbed::render {
 
 namespace fs = std::filesystem;
 
-bool have_ffmpeg() { return std::system("command -v ffmpeg >/dev/null 2>&1") == 0; }
+bool have_ffmpeg() {
+  return std::system("command -v ffmpeg >/dev/null 2>&1") == 0;
+}
 
 std::string shell_quote(const std::string& s) {
   std::string q = "'";

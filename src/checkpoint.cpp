@@ -7,13 +7,12 @@
 // plain records are tripwires for that, and tests/core_checkpoint.cpp compares split runs with whole ones.
 #include "microbed/checkpoint.hpp"
 
+#include <fmt/format.h>
 #include <zlib.h>
 
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-
-#include <fmt/format.h>
 
 #include "microbed/engine.hpp"
 #include "microbed/io.hpp"
@@ -73,8 +72,10 @@ static_assert(sizeof(Params) == 256, "Params changed: update put_params/get_para
 static_assert(sizeof(Engine) == 1104, "Engine changed: update Engine::save_state/load_state");
 static_assert(sizeof(Scheduler) == 176, "Scheduler changed: update Scheduler::save/load");
 static_assert(sizeof(Measurement) == 1152, "Measurement changed: update Measurement::save_state/load_state");
-static_assert(sizeof(Histogram) == 72 && sizeof(BatchMean) == 64, "Histogram/BatchMean changed: update their save/load");
-static_assert(sizeof(Session) == 216 && sizeof(SessionOptions) == 16, "Session changed: update Session::save_state/load_state");
+static_assert(sizeof(Histogram) == 72 && sizeof(BatchMean) == 64,
+              "Histogram/BatchMean changed: update their save/load");
+static_assert(sizeof(Session) == 216 && sizeof(SessionOptions) == 16,
+              "Session changed: update Session::save_state/load_state");
 #endif
 
 // ---- the byte stream -----------------------------------------------------------------------------
@@ -430,21 +431,29 @@ std::string save_checkpoint(const Session& s) {
   return out;
 }
 
-void write_checkpoint(const fs::path& file, const Session& s) { io::write_atomic(file, save_checkpoint(s)); }
+void write_checkpoint(const fs::path& file, const Session& s) {
+  io::write_atomic(file, save_checkpoint(s));
+}
 
 std::unique_ptr<Session> load_checkpoint(std::string_view b, const std::string& name,
                                          const std::function<void(Params&)>& adjust) {
-  const auto bad = [&](const std::string& what) { return CheckpointError(fmt::format("{}: {}", name, what)); };
-  if (b.size() < sizeof kCheckpointMagic || std::memcmp(b.data(), kCheckpointMagic, sizeof kCheckpointMagic) != 0)
+  const auto bad = [&](const std::string& what) {
+    return CheckpointError(fmt::format("{}: {}", name, what));
+  };
+  if (b.size() < sizeof kCheckpointMagic ||
+      std::memcmp(b.data(), kCheckpointMagic, sizeof kCheckpointMagic) != 0)
     throw bad("not a microbed checkpoint (no MBCKPT magic)");
-  if (b.size() < kHeaderBytes) throw bad(fmt::format("truncated ({} bytes, shorter than the header)", b.size()));
+  if (b.size() < kHeaderBytes)
+    throw bad(fmt::format("truncated ({} bytes, shorter than the header)", b.size()));
   std::uint32_t format = 0;
   std::uint64_t size = 0;
   std::memcpy(&format, b.data() + 8, sizeof format);
   std::memcpy(&size, b.data() + 12, sizeof size);
   if (format != kCheckpointFormat)
-    throw bad(fmt::format("checkpoint format version {}; this microbed reads version {}", format, kCheckpointFormat));
-  const std::size_t room = b.size() >= kHeaderBytes + kTrailerBytes ? b.size() - kHeaderBytes - kTrailerBytes : 0;
+    throw bad(fmt::format("checkpoint format version {}; this microbed reads version {}", format,
+                          kCheckpointFormat));
+  const std::size_t room =
+      b.size() >= kHeaderBytes + kTrailerBytes ? b.size() - kHeaderBytes - kTrailerBytes : 0;
   if (b.size() < kHeaderBytes + kTrailerBytes || size > room)
     throw bad(fmt::format("truncated ({} bytes; the header announces {})", b.size(),
                           size + kHeaderBytes + kTrailerBytes));
@@ -453,7 +462,8 @@ std::unique_ptr<Session> load_checkpoint(std::string_view b, const std::string& 
                           size + kHeaderBytes + kTrailerBytes));
   std::uint32_t crc = 0;
   std::memcpy(&crc, b.data() + kHeaderBytes + size, sizeof crc);
-  if (crc32_of(b.substr(0, kHeaderBytes + size)) != crc) throw bad("checksum mismatch: the file is corrupted");
+  if (crc32_of(b.substr(0, kHeaderBytes + size)) != crc)
+    throw bad("checksum mismatch: the file is corrupted");
   try {
     ckpt::Reader r(b.substr(kHeaderBytes, size));
     const std::string version = r.get_string();
@@ -486,7 +496,8 @@ std::unique_ptr<Session> load_checkpoint(std::string_view b, const std::string& 
 std::unique_ptr<Session> read_checkpoint(const fs::path& file, const std::function<void(Params&)>& adjust) {
   std::error_code ec;
   if (!fs::exists(file, ec)) throw CheckpointError(fmt::format("{}: no such file", file.string()));
-  if (!fs::is_regular_file(file, ec)) throw CheckpointError(fmt::format("{}: not a regular file", file.string()));
+  if (!fs::is_regular_file(file, ec))
+    throw CheckpointError(fmt::format("{}: not a regular file", file.string()));
   std::string bytes;
   try {
     bytes = io::read_file(file);

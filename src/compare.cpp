@@ -36,11 +36,13 @@ std::vector<CompareEntry> parse_compare(const std::string& list, bool has_r_pdf,
   }
   std::vector<CompareEntry> out;
   for (const std::string& t : parts) {
-    if (t.empty()) throw std::invalid_argument(what + "an empty entry; give 2 to 4 distinct laws of " + allowed_laws());
+    if (t.empty())
+      throw std::invalid_argument(what + "an empty entry; give 2 to 4 distinct laws of " + allowed_laws());
     CompareEntry e;
     if (t == "random:auto") {
       if (!allow_auto)
-        throw std::invalid_argument(what + "random:auto is live only (microbed explore); here give random with --r-pdf FILE");
+        throw std::invalid_argument(
+            what + "random:auto is live only (microbed explore); here give random with --r-pdf FILE");
       e.law = Law::Random;
       e.random_auto = true;
     } else if (const auto l = parse_law(t)) {
@@ -57,12 +59,15 @@ std::vector<CompareEntry> parse_compare(const std::string& list, bool has_r_pdf,
   if (static_cast<int>(out.size()) < kCompareMin || static_cast<int>(out.size()) > kCompareMax)
     throw std::invalid_argument(what + std::to_string(out.size()) + (out.size() == 1 ? " law" : " laws") +
                                 "; give 2 to 4 distinct laws of " + allowed_laws());
-  const bool has_vdrc = std::any_of(out.begin(), out.end(), [](const CompareEntry& e) { return e.law == Law::Vdrc; });
+  const bool has_vdrc =
+      std::any_of(out.begin(), out.end(), [](const CompareEntry& e) { return e.law == Law::Vdrc; });
   for (const CompareEntry& e : out) {
     if (e.random_auto && !has_vdrc)
-      throw std::invalid_argument(what + "random:auto draws r from the VDRC column's PDF: put vdrc in the list too");
+      throw std::invalid_argument(what +
+                                  "random:auto draws r from the VDRC column's PDF: put vdrc in the list too");
     if (e.law == Law::Random && !e.random_auto && !has_r_pdf)
-      throw std::invalid_argument(what + "random needs a PDF of r: give --r-pdf FILE, or use random:auto (with vdrc)");
+      throw std::invalid_argument(
+          what + "random needs a PDF of r: give --r-pdf FILE, or use random:auto (with vdrc)");
   }
   return out;
 }

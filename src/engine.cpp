@@ -52,9 +52,10 @@
 // See scheduler.hpp: one prediction per slot, overwritten when a rod changes; ties go to the lower slot.
 #include "microbed/engine.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 
 namespace microbed {
 
@@ -180,10 +181,12 @@ void Engine::set_state(double t_cycles, const std::vector<double>& z, const std:
   epoch_ = static_cast<std::int64_t>(std::floor(t_cycles));
   now_ = (t_cycles - static_cast<double>(epoch_)) * period_;
   for (int i = 0; i < p_.n; ++i) {
-    if (!std::isfinite(z[i]) || !std::isfinite(v[i])) throw std::invalid_argument("set_state: non-finite state");
+    if (!std::isfinite(z[i]) || !std::isfinite(v[i]))
+      throw std::invalid_argument("set_state: non-finite state");
     const double floor_z = i == 0 ? plate_z_at(now_) + 0.5 * kD : z[i - 1] + kD;
     if (z[i] < floor_z - 1e-12)
-      throw std::invalid_argument(fmt::format("set_state: rod {} at z = {} m overlaps (lowest allowed {} m)", i, z[i], floor_z));
+      throw std::invalid_argument(
+          fmt::format("set_state: rod {} at z = {} m overlaps (lowest allowed {} m)", i, z[i], floor_z));
     set_free(i, now_, z[i], v[i]);
   }
   clear_contacts();
@@ -214,9 +217,15 @@ inline fastmath::SinCos Engine::plate_sincos(double ph) const {
     return fastmath::sincos(ph);
   return fastmath::SinCos{std::sin(ph), std::cos(ph)};
 }
-double Engine::plate_z_at(double t) const { return a0_ * plate_sincos(omega_ * t).s; }
-double Engine::plate_v_at(double t) const { return aw_ * plate_sincos(omega_ * t).c; }
-double Engine::plate_a_at(double t) const { return -aw2_ * plate_sincos(omega_ * t).s; }
+double Engine::plate_z_at(double t) const {
+  return a0_ * plate_sincos(omega_ * t).s;
+}
+double Engine::plate_v_at(double t) const {
+  return aw_ * plate_sincos(omega_ * t).c;
+}
+double Engine::plate_a_at(double t) const {
+  return -aw2_ * plate_sincos(omega_ * t).s;
+}
 
 double Engine::zat(int i, double t) const {
   if (i < n_rest_) return plate_z_at(t) + 0.5 * kD + i * kD;
@@ -236,10 +245,18 @@ double Engine::rod_energy(int i, double t) const {
   return 0.5 * v * v + g_ * (zat(i, t) - i * kD - 0.5 * kD);
 }
 
-double Engine::time_cycles() const { return static_cast<double>(epoch_) + now_ / period_; }
-double Engine::time_s() const { return static_cast<double>(epoch_) * period_ + now_; }
-double Engine::plate_z() const { return plate_z_at(now_); }
-double Engine::plate_v() const { return plate_v_at(now_); }
+double Engine::time_cycles() const {
+  return static_cast<double>(epoch_) + now_ / period_;
+}
+double Engine::time_s() const {
+  return static_cast<double>(epoch_) * period_ + now_;
+}
+double Engine::plate_z() const {
+  return plate_z_at(now_);
+}
+double Engine::plate_v() const {
+  return plate_v_at(now_);
+}
 double Engine::plate_phase() const {
   double ph = std::fmod(omega_ * now_, 2 * kPi);
   return ph < 0 ? ph + 2 * kPi : ph;
@@ -266,12 +283,15 @@ double Engine::plate_work_net() const {
   return w;
 }
 
-double Engine::rest_time_rods() const { return c_.rest_time_rods + n_rest_ * (now_ - rest_since_); }
+double Engine::rest_time_rods() const {
+  return c_.rest_time_rods + n_rest_ * (now_ - rest_since_);
+}
 
 // ---- prediction -------------------------------------------------------------------------------
 
 double Engine::pair_time(int k) const {
-  if (k < n_rest_ || rods_[k].bond) return kNever;  // inside the stack, or the stack top (the base event handles it)
+  if (k < n_rest_ || rods_[k].bond)
+    return kNever;  // inside the stack, or the stack top (the base event handles it)
   return pair_time_free(k, now_);
 }
 
@@ -377,7 +397,9 @@ double Engine::ceiling_step(double H, double v) const {
   return v > 0 ? (v + root) / g_ : 2 * H / (root - v);
 }
 
-double Engine::next_phase_time(double phase) const { return next_phase_time_from(now_, phase); }
+double Engine::next_phase_time(double phase) const {
+  return next_phase_time_from(now_, phase);
+}
 
 double Engine::next_phase_time_from(double t0, double phase) const {
   // First t >= t0 with ωt ≡ phase (mod 2π).
@@ -411,10 +433,12 @@ Engine::Guard Engine::guard(int i, double t) const {
   const Rod& r = rods_[i];
   if (!(t - r.t_last < tc_)) return Guard::None;
   switch (contact_) {
-    case Contact::Elastic: return Guard::Instant;
+    case Contact::Elastic:
+      return Guard::Instant;
     case Contact::Lasting:
       if (!lasting_on_) return Guard::Instant;
-      return r.span + static_cast<float>((t - r.t_last) * inv_tc_) >= lasting_span_ || r.chain + 1 >= lasting_count_
+      return r.span + static_cast<float>((t - r.t_last) * inv_tc_) >= lasting_span_ ||
+                     r.chain + 1 >= lasting_count_
                  ? Guard::Lasting
                  : Guard::Instant;
     case Contact::Merge:
@@ -447,9 +471,9 @@ void Engine::lasting_window(double t) {
   if (!(span >= period_) && (lasting_on_ || !(count > lasting_rate_ * p_.n))) return;
   const double rate = span >= period_ ? count * period_ / (span * p_.n) : count / p_.n;
   if (lasting_on_) c_.lasting_time_s += span;
-  // Off again only when no rod rests on the base and the rate has stayed low for kLastingOffWindows windows in
-  // a row: a resting stack is itself a lasting contact, and a column that rests or flies between bursts would
-  // otherwise meet each burst in pure TC (docs/MODEL.md).
+  // Off again only when no rod rests on the base and the rate has stayed low for kLastingOffWindows windows
+  // in a row: a resting stack is itself a lasting contact, and a column that rests or flies between bursts
+  // would otherwise meet each burst in pure TC (docs/MODEL.md).
   low_windows_ = rate > lasting_off_rate_ || n_rest_ > 0 ? 0 : low_windows_ + 1;
   const bool on = lasting_on_ ? low_windows_ < kLastingOffWindows : rate > lasting_rate_;
   c_.lasting_on += on && !lasting_on_;
@@ -685,8 +709,8 @@ EventKind Engine::step() {
   const auto [slot, t] = sched_.top_event();
   if (t == kNever) return EventKind::None;
   if (p_.validate && t < last_event_t_ - 1e-12 * std::max(1.0, std::fabs(t)))
-    throw ValidationError(fmt::format("event order violated: t = {:.17g} s after {:.17g} s (slot {})", t,
-                                      last_event_t_, slot));
+    throw ValidationError(
+        fmt::format("event order violated: t = {:.17g} s after {:.17g} s (slot {})", t, last_event_t_, slot));
   last_event_t_ = t;
   now_ = t;
   ++c_.events;
@@ -696,7 +720,7 @@ EventKind Engine::step() {
     kind = EventKind::Search;
   } else
 #endif
-  if (slot == kBase) {
+      if (slot == kBase) {
     kind = do_base(t);
   } else if (slot == kRelease) {
     do_release(t);
@@ -764,7 +788,9 @@ void Engine::shift_epoch(std::int64_t cycles) {
 
 // ---- validating mode --------------------------------------------------------------------------
 
-void Engine::check_invariants() const { validate_after(now_); }
+void Engine::check_invariants() const {
+  validate_after(now_);
+}
 
 void Engine::validate_after(double t) const {
   const int n = p_.n;
@@ -772,14 +798,14 @@ void Engine::validate_after(double t) const {
   for (int i = 0; i < n; ++i) {
     const double z = zat(i, t), v = vat(i, t);
     if (!std::isfinite(z) || !std::isfinite(v))
-      throw ValidationError(fmt::format("non-finite state: rod {} z = {} v = {} at t = {} cycles", i, z, v,
-                                        time_cycles()));
+      throw ValidationError(
+          fmt::format("non-finite state: rod {} z = {} v = {} at t = {} cycles", i, z, v, time_cycles()));
     const double tol = 1e-10 + 1e-12 * std::fabs(z);
     if (i == 0) {
       const double F = z - 0.5 * kD - plate_z_at(t);
       if (F < -tol)
-        throw ValidationError(fmt::format("rod 0 below the plate by {:.3e} m at t = {} cycles", -F,
-                                          time_cycles()));
+        throw ValidationError(
+            fmt::format("rod 0 below the plate by {:.3e} m at t = {} cycles", -F, time_cycles()));
     } else {
       const double gap = z - zprev - kD;
       if (gap < -tol)
@@ -792,8 +818,8 @@ void Engine::validate_after(double t) const {
   const double e = energy();
   const double w = plate_work_net();
   const double err = (e - e_start_) - (w - c_.d_pair);
-  const double scale = std::fabs(e) + std::fabs(e_start_) + std::fabs(w) + c_.d_pair + c_.d_plate +
-                       n * g_ * kD * 1e-6;
+  const double scale =
+      std::fabs(e) + std::fabs(e_start_) + std::fabs(w) + c_.d_pair + c_.d_plate + n * g_ * kD * 1e-6;
   const double rel = std::fabs(err) / scale;
   worst_ledger_ = std::max(worst_ledger_, rel);
   if (!(rel < 1e-9))
@@ -804,7 +830,9 @@ void Engine::validate_after(double t) const {
 // ---- scenarios --------------------------------------------------------------------------------
 
 namespace scenario {
-Params paper_default() { return Params{}; }
+Params paper_default() {
+  return Params{};
+}
 Params single_rod(Law law, double r, double gamma, double g_scale) {
   Params p;
   p.n = 1;

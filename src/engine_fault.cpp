@@ -3,9 +3,10 @@
 // Each fault does to one event what a bug in the engine would do, and leaves the rest of the run alone;
 // the validating mode has to catch it (tests/fault_injection.cpp, tests/e2e/core_validate_faults.sh).
 #ifdef MICROBED_FAULT_INJECTION
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdlib>
-#include <fmt/format.h>
 #include <stdexcept>
 
 #include "microbed/engine.hpp"
@@ -19,10 +20,13 @@ Fault Engine::parse_fault(const std::string& name) {
   if (name == "below-plate") return Fault::BelowPlate;
   if (name == "none") return Fault::None;
   throw std::invalid_argument(fmt::format(
-      "MICROBED_FAULT '{}': unknown fault (allowed: missed-root, swapped-order, ledger, below-plate, none)", name));
+      "MICROBED_FAULT '{}': unknown fault (allowed: missed-root, swapped-order, ledger, below-plate, none)",
+      name));
 }
 
-void Engine::inject_fault(Fault f, std::uint64_t at) { fault_ = FaultState{f, at == 0 ? 1 : at, 0, 0, 0.0}; }
+void Engine::inject_fault(Fault f, std::uint64_t at) {
+  fault_ = FaultState{f, at == 0 ? 1 : at, 0, 0, 0.0};
+}
 
 void Engine::fault_from_env() {
   const char* env = std::getenv("MICROBED_FAULT");
@@ -43,7 +47,8 @@ void Engine::fault_from_env() {
 
 bool Engine::fault_skip_event(int slot, double t) {
   ++fault_.seen;
-  if (fault_.kind != Fault::MissedRoot || fault_.fired || fault_.seen < fault_.at || slot != kBase) return false;
+  if (fault_.kind != Fault::MissedRoot || fault_.fired || fault_.seen < fault_.at || slot != kBase)
+    return false;
   BaseProbe pr;
   if (!base_probe(t, &pr)) return false;  // a search step: no root here to miss
   // The root is due now: miss it, as a search that stepped over it would, and search on from 1e-3 cycles

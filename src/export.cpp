@@ -1,6 +1,7 @@
 #include "microbed/export.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <unistd.h>
 #include <zlib.h>
 
@@ -9,8 +10,6 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 #include "microbed/io.hpp"
 #include "microbed/run.hpp"
@@ -73,8 +72,10 @@ StagedFile::~StagedFile() {
 void StagedFile::write(const void* data, std::size_t n) {
   if (n == 0) return;
   bool ok;
-  if (gz_) ok = gzwrite(static_cast<gzFile>(gz_), data, static_cast<unsigned>(n)) == static_cast<int>(n);
-  else ok = std::fwrite(data, 1, n, f_) == n;
+  if (gz_)
+    ok = gzwrite(static_cast<gzFile>(gz_), data, static_cast<unsigned>(n)) == static_cast<int>(n);
+  else
+    ok = std::fwrite(data, 1, n, f_) == n;
   if (!ok) throw std::runtime_error("cannot write '" + path_.string() + "': " + std::strerror(errno));
 }
 
@@ -126,8 +127,9 @@ bool ends_with(const std::string& s, const std::string& e) {
 
 TrajectoryWriter::TrajectoryWriter(const fs::path& path, const Params& p)
     : file_(path, ends_with(path.filename().string(), ".gz")) {
-  fixed_ = fmt::format(" pbc=\"F F F\" n={} law={} gamma={:.17g} g_scale={:.17g} tc={:.17g} seed={} microbed_version={}",
-                       p.n, law_name(p.law), p.gamma, p.g_scale, p.tc_s(), p.seed, MICROBED_VERSION);
+  fixed_ = fmt::format(
+      " pbc=\"F F F\" n={} law={} gamma={:.17g} g_scale={:.17g} tc={:.17g} seed={} microbed_version={}", p.n,
+      law_name(p.law), p.gamma, p.g_scale, p.tc_s(), p.seed, MICROBED_VERSION);
 }
 
 void TrajectoryWriter::frame(const Engine& e) {
@@ -141,16 +143,20 @@ void TrajectoryWriter::frame(double time_s, double t_cycles, double plate_z, dou
   const double box = top_ + kD;
   buf_.clear();
   fmt::format_to(std::back_inserter(buf_),
-                 "{}\nLattice=\"{:.17g} 0 0 0 {:.17g} 0 0 0 {:.17g}\" Properties=species:S:1:pos:R:3:velocities:R:3:id:I:1 "
+                 "{}\nLattice=\"{:.17g} 0 0 0 {:.17g} 0 0 0 {:.17g}\" "
+                 "Properties=species:S:1:pos:R:3:velocities:R:3:id:I:1 "
                  "Time={:.17g} cycle={:.17g} plate_z={:.17g} plate_v={:.17g}{}\n",
                  z.size(), kD, kD, box, time_s, t_cycles, plate_z, plate_v, fixed_);
   for (std::size_t i = 0; i < z.size(); ++i)
-    fmt::format_to(std::back_inserter(buf_), "Fe 0 0 {:.17g} 0 0 {:.17g} {}\n", z[i], i < v.size() ? v[i] : 0.0, i);
+    fmt::format_to(std::back_inserter(buf_), "Fe 0 0 {:.17g} 0 0 {:.17g} {}\n", z[i],
+                   i < v.size() ? v[i] : 0.0, i);
   file_.write(buf_.data(), buf_.size());
   ++frames_;
 }
 
-void TrajectoryWriter::finish() { file_.commit(); }
+void TrajectoryWriter::finish() {
+  file_.commit();
+}
 
 // ---- EventLog ---------------------------------------------------------------------------------------
 
@@ -208,7 +214,8 @@ nlohmann::json EventLog::fields() {
       {"t", "f8: time of the collision, s since the start of the run"},
       {"kind", "u1: 0 rod-rod, 1 rod-plate, 2 rod on the resting stack"},
       {"i", "i4: 0-based index of the upper rod (counted from the bottom; 0 for a plate collision)"},
-      {"v_below", "f8: velocity of the lower body (plate, resting stack or rod i-1) just before the impact, m/s"},
+      {"v_below",
+       "f8: velocity of the lower body (plate, resting stack or rod i-1) just before the impact, m/s"},
       {"v_above", "f8: velocity of the upper rod i just before the impact, m/s"},
       {"r", "f8: the restitution applied (1 when the TC guard made it elastic, 0 for a rest or a merge)"},
       {"flags", "u1: bit 0 the TC guard flagged it, bit 1 it ended in rest or a merge"},

@@ -17,8 +17,8 @@ namespace fs = std::filesystem;
 void write_atomic(const fs::path& path, std::string_view data) {
   static std::atomic<unsigned> counter{0};
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  const fs::path tmp =
-      dir / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++));
+  const fs::path tmp = dir / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
+                              std::to_string(counter++));
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0)
     throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(errno) +
@@ -53,7 +53,8 @@ void ensure_writable_dir(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir))
-    throw std::runtime_error("cannot create folder " + dir.string() + ": " + (ec ? ec.message() : "not a folder"));
+    throw std::runtime_error("cannot create folder " + dir.string() + ": " +
+                             (ec ? ec.message() : "not a folder"));
   if (::access(dir.c_str(), W_OK | X_OK) != 0)
     throw std::runtime_error("folder " + dir.string() + " is not writable: " + std::strerror(errno));
 }

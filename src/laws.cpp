@@ -61,14 +61,29 @@ double PiecewisePdf::mean() const {
 }
 
 RestitutionLaw::RestitutionLaw(const Params& p)
-    : law_(p.law), rc_(p.r_c), eps_(p.eps), one_m_eps_(1.0 - p.eps), vc_(p.vc()), inv_vc_(1.0 / p.vc()),
+    : law_(p.law),
+      rc_(p.r_c),
+      eps_(p.eps),
+      one_m_eps_(1.0 - p.eps),
+      vc_(p.vc()),
+      inv_vc_(1.0 / p.vc()),
       expo_(p.law == Law::Bizon ? 0.75 : 0.2) {
   switch (p.law) {
-    case Law::Crc: kind_ = Kind::Crc; break;
-    case Law::Vdrc: kind_ = p.fast_math ? Kind::Vdrc : Kind::VdrcLibm; break;
-    case Law::Bizon: kind_ = p.fast_math ? Kind::Bizon : Kind::BizonLibm; break;
-    case Law::McNamaraFalcon: kind_ = p.fast_math ? Kind::McNamaraFalcon : Kind::McNamaraFalconLibm; break;
-    case Law::Random: kind_ = Kind::Random; break;
+    case Law::Crc:
+      kind_ = Kind::Crc;
+      break;
+    case Law::Vdrc:
+      kind_ = p.fast_math ? Kind::Vdrc : Kind::VdrcLibm;
+      break;
+    case Law::Bizon:
+      kind_ = p.fast_math ? Kind::Bizon : Kind::BizonLibm;
+      break;
+    case Law::McNamaraFalcon:
+      kind_ = p.fast_math ? Kind::McNamaraFalcon : Kind::McNamaraFalconLibm;
+      break;
+    case Law::Random:
+      kind_ = Kind::Random;
+      break;
   }
   if (p.law == Law::Random) pdf_ = PiecewisePdf(p.r_pdf_edges, p.r_pdf_density);
   if (p.law == Law::Vdrc) {

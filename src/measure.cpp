@@ -8,7 +8,8 @@ namespace microbed {
 void Histogram::double_range() {
   const int n = bins();
   std::vector<double> c(counts.size(), 0.0);
-  for (int b = 0; b < n; ++b) c[static_cast<std::size_t>(n / 4 + b / 2)] += counts[static_cast<std::size_t>(b)];
+  for (int b = 0; b < n; ++b)
+    c[static_cast<std::size_t>(n / 4 + b / 2)] += counts[static_cast<std::size_t>(b)];
   counts = std::move(c);
   const double mid = 0.5 * (lo + hi), half = hi - lo;
   lo = mid - half;
@@ -74,8 +75,8 @@ double BatchMean::error() const {
 namespace {
 // Paired batch means of two series added in lockstep, or false when they do not share their batches.
 bool paired(const BatchMean& a, const BatchMean& b) {
-  return a.count() == b.count() && a.batch_size() == b.batch_size() && a.batches().size() == b.batches().size() &&
-         a.batches().size() >= 2;
+  return a.count() == b.count() && a.batch_size() == b.batch_size() &&
+         a.batches().size() == b.batches().size() && a.batches().size() >= 2;
 }
 double mean_of(const std::vector<double>& x) {
   double m = 0;
@@ -200,8 +201,8 @@ void Measurement::sample(const Engine& e) {
   prev_d_ = d;
   prev_t_ = t;
   if (keep_series_)
-    series.push_back({e.time_cycles(), lam / scale, zbar / scale, sum_z / n / kD, en,
-                      static_cast<double>(e.n_resting())});
+    series.push_back(
+        {e.time_cycles(), lam / scale, zbar / scale, sum_z / n / kD, en, static_cast<double>(e.n_resting())});
 }
 
 void Measurement::clear() {
@@ -230,9 +231,17 @@ double Measurement::v_out_of_range_fraction() const {
   return all > 0 ? static_cast<double>(v_hist.below + v_hist.above) / all : 0.0;
 }
 
-double Measurement::lambda() const { return lambda_.mean(); }
-double Measurement::lambda_err() const { return lambda_.error(); }
-double Measurement::zbar() const { return zbar_.mean(); }
-double Measurement::zbar_err() const { return zbar_.error(); }
+double Measurement::lambda() const {
+  return lambda_.mean();
+}
+double Measurement::lambda_err() const {
+  return lambda_.error();
+}
+double Measurement::zbar() const {
+  return zbar_.mean();
+}
+double Measurement::zbar_err() const {
+  return zbar_.error();
+}
 
 }  // namespace microbed

@@ -1,5 +1,9 @@
 #include "microbed/options.hpp"
 
+#include <fmt/format.h>
+#include <toml++/toml.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -10,11 +14,6 @@
 #include <fstream>
 #include <sstream>
 #include <vector>
-
-#include <unistd.h>
-
-#include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include "microbed/engine.hpp"
 
@@ -99,14 +98,20 @@ void set_contact(Params& p, std::string_view, const std::string& v) {
   p.contact = *c;
 }
 void set_resting(Params& p, std::string_view, const std::string& v) {
-  if (v == "tc") p.resting = Resting::Tc;
-  else if (v == "off") p.resting = Resting::Off;
-  else throw UsageError(fmt::format("--resting '{}': allowed: tc, off", v));
+  if (v == "tc")
+    p.resting = Resting::Tc;
+  else if (v == "off")
+    p.resting = Resting::Off;
+  else
+    throw UsageError(fmt::format("--resting '{}': allowed: tc, off", v));
 }
 void set_fast_math(Params& p, std::string_view, const std::string& v) {
-  if (v == "on" || v == "true" || v == "1") p.fast_math = true;
-  else if (v == "off" || v == "false" || v == "0") p.fast_math = false;
-  else throw UsageError(fmt::format("--fast-math '{}': allowed: on, off", v));
+  if (v == "on" || v == "true" || v == "1")
+    p.fast_math = true;
+  else if (v == "off" || v == "false" || v == "0")
+    p.fast_math = false;
+  else
+    throw UsageError(fmt::format("--fast-math '{}': allowed: on, off", v));
 }
 void set_tc(Params& p, std::string_view n, const std::string& v) {
   if (v == "scaled") {
@@ -115,7 +120,8 @@ void set_tc(Params& p, std::string_view n, const std::string& v) {
     return;
   }
   const double x = parse_double(n, v);
-  if (x < 0 || x > 1) throw UsageError(fmt::format("--tc {}: t_c must be in [0, 1] s (0 turns the guard off)", v));
+  if (x < 0 || x > 1)
+    throw UsageError(fmt::format("--tc {}: t_c must be in [0, 1] s (0 turns the guard off)", v));
   p.set_tc(x);
 }
 std::string show_tc(const Params& p) {
@@ -136,9 +142,12 @@ void set_r_pdf(Params& p, std::string_view, const std::string& v) {
   p.r_pdf_density.clear();
 }
 void set_validate(Params& p, std::string_view, const std::string& v) {
-  if (v == "true" || v == "1") p.validate = true;
-  else if (v == "false" || v == "0") p.validate = false;
-  else throw UsageError(fmt::format("validate '{}': must be true or false", v));
+  if (v == "true" || v == "1")
+    p.validate = true;
+  else if (v == "false" || v == "0")
+    p.validate = false;
+  else
+    throw UsageError(fmt::format("validate '{}': must be true or false", v));
 }
 
 using K = OptionKind;
@@ -153,8 +162,8 @@ const RunOption kRunOptions[] = {
      show_real<&Params::r_c>, json_of<&Params::r_c>},
     {"eps", "EPS", "ε, restitution at and above v_c, in (0,1]", K::Real, 4, false, set_real<&Params::eps>,
      show_real<&Params::eps>, json_of<&Params::eps>},
-    {"vc", "M/S", "v_c, material velocity scale in m/s; 0 = sqrt(g0 d) = 0.313 m/s (independent of g)", K::Real, 5,
-     false, set_real<&Params::v_c>, show_real<&Params::v_c>,
+    {"vc", "M/S", "v_c, material velocity scale in m/s; 0 = sqrt(g0 d) = 0.313 m/s (independent of g)",
+     K::Real, 5, false, set_real<&Params::v_c>, show_real<&Params::v_c>,
      [](const Params& p) { return nlohmann::json(p.vc()); }},
     {"gamma", "GAMMA", "Γ = A0 ω² / g, dimensionless", K::Real, 18, true, set_real<&Params::gamma>,
      show_real<&Params::gamma>, json_of<&Params::gamma>},
@@ -162,8 +171,8 @@ const RunOption kRunOptions[] = {
      show_real<&Params::g_scale>, json_of<&Params::g_scale>},
     {"a0", "D", "plate amplitude A0 in units of d = 0.01 m (0 = still plate)", K::Real, 6, false,
      set_real<&Params::a0>, show_real<&Params::a0>, json_of<&Params::a0>},
-    {"cycles", "CYCLES", "measurement length T in plate cycles", K::Real, 12, false, set_real<&Params::cycles>,
-     show_real<&Params::cycles>, json_of<&Params::cycles>},
+    {"cycles", "CYCLES", "measurement length T in plate cycles", K::Real, 12, false,
+     set_real<&Params::cycles>, show_real<&Params::cycles>, json_of<&Params::cycles>},
     {"warmup", "COLL", "warm-up in collisions per rod", K::Real, 13, false, set_real<&Params::warmup>,
      show_real<&Params::warmup>, json_of<&Params::warmup>},
     {"samples-per-cycle", "INT", "samples per plate cycle", K::Integer, 14, false,
@@ -174,51 +183,58 @@ const RunOption kRunOptions[] = {
      "1e-5 s · sqrt(1e-4 g0 / g): 1e-5 s at 1e-4 g, 1e-7 s at g",
      K::Real, 7, false, set_tc, show_tc, [](const Params& p) { return nlohmann::json(p.tc_s()); }},
     {"contact", "MODEL",
-     "contact model for TC-flagged collisions: lasting (elastic as pure TC; a lasting contact, a chain of flagged "
-     "collisions spanning --lasting-span t_c, merges or rests), merge (every flagged collision merges or rests), "
+     "contact model for TC-flagged collisions: lasting (elastic as pure TC; a lasting contact, a chain of "
+     "flagged "
+     "collisions spanning --lasting-span t_c, merges or rests), merge (every flagged collision merges or "
+     "rests), "
      "elastic (pure TC)",
      K::Choice, -1, false, set_contact, [](const Params& p) { return std::string(contact_name(p.contact)); },
      [](const Params& p) { return nlohmann::json(std::string(contact_name(p.contact))); }},
     {"lasting-span", "K",
-     "contact model lasting: a rod's chain of collisions, each within t_c of the previous, is a lasting contact "
+     "contact model lasting: a rod's chain of collisions, each within t_c of the previous, is a lasting "
+     "contact "
      "once it spans K t_c",
      K::Real, 8, false, set_real<&Params::lasting_span>, show_real<&Params::lasting_span>,
      lasting_json<&Params::lasting_span>},
     {"lasting-rate", "R",
-     "contact model lasting: engaged only while the column collides more than R times per rod per plate cycle "
+     "contact model lasting: engaged only while the column collides more than R times per rod per plate "
+     "cycle "
      "(pure TC below; a window closes as soon as it holds R collisions per rod)",
      K::Real, 10, false, set_real<&Params::lasting_rate>, show_real<&Params::lasting_rate>,
      lasting_json<&Params::lasting_rate>},
     {"lasting-off-rate", "R",
-     "contact model lasting: disengaged again once the rate falls below R collisions per rod per cycle", K::Real,
-     11, false, set_real<&Params::lasting_off_rate>, show_real<&Params::lasting_off_rate>,
+     "contact model lasting: disengaged again once the rate falls below R collisions per rod per cycle",
+     K::Real, 11, false, set_real<&Params::lasting_off_rate>, show_real<&Params::lasting_off_rate>,
      lasting_json<&Params::lasting_off_rate>},
-    {"lasting-count", "INT", "contact model lasting: ... or once it holds INT collisions (256 = never)", K::Integer,
-     9, false, set_int<&Params::lasting_count, 1, 256>, show_int<&Params::lasting_count>,
+    {"lasting-count", "INT", "contact model lasting: ... or once it holds INT collisions (256 = never)",
+     K::Integer, 9, false, set_int<&Params::lasting_count, 1, 256>, show_int<&Params::lasting_count>,
      lasting_json<&Params::lasting_count>},
     {"resting", "RULE",
      "resting rule on the plate: tc (a landing whose rebound would return within t_c rests) or off (only "
      "zero-speed landings rest)",
-     K::Choice, -1, false, set_resting, [](const Params& p) { return std::string(p.resting == Resting::Tc ? "tc" : "off"); },
+     K::Choice, -1, false, set_resting,
+     [](const Params& p) { return std::string(p.resting == Resting::Tc ? "tc" : "off"); },
      [](const Params& p) { return nlohmann::json(p.resting == Resting::Tc ? "tc" : "off"); }},
     {"fast-math", "on|off",
-     "fast sin/cos of the plate and fifth root of the laws; off = libm (an ablation switch)", K::Choice, -1, false,
-     set_fast_math, [](const Params& p) { return std::string(p.fast_math ? "on" : "off"); },
+     "fast sin/cos of the plate and fifth root of the laws; off = libm (an ablation switch)", K::Choice, -1,
+     false, set_fast_math, [](const Params& p) { return std::string(p.fast_math ? "on" : "off"); },
      json_of<&Params::fast_math>},
     {"seed", "INT", "random seed: initial state and law random", K::Integer, 19, true, set_seed,
      [](const Params& p) { return std::to_string(p.seed); }, json_of<&Params::seed>},
-    {"r-pdf", "FILE", "CSV PDF of r for law random (columns r_lo,r_hi,density or r,density)", K::Text, -1, false,
-     set_r_pdf, [](const Params& p) { return p.r_pdf.empty() ? std::string("none") : p.r_pdf; },
+    {"r-pdf", "FILE", "CSV PDF of r for law random (columns r_lo,r_hi,density or r,density)", K::Text, -1,
+     false, set_r_pdf, [](const Params& p) { return p.r_pdf.empty() ? std::string("none") : p.r_pdf; },
      [](const Params& p) { return p.r_pdf.empty() ? nlohmann::json() : nlohmann::json(p.r_pdf); }},
-    {"r-bins", "INT", "bins of the PDFs of r over [0,1]", K::Integer, 15, false, set_int<&Params::r_bins, 1, 1'000'000>,
-     show_int<&Params::r_bins>, json_of<&Params::r_bins>},
+    {"r-bins", "INT", "bins of the PDFs of r over [0,1]", K::Integer, 15, false,
+     set_int<&Params::r_bins, 1, 1'000'000>, show_int<&Params::r_bins>, json_of<&Params::r_bins>},
     {"v-bins", "INT",
-     "bins of the PDF of v (0.04 A0ω each over the automatic range by default; the automatic range grows only "
+     "bins of the PDF of v (0.04 A0ω each over the automatic range by default; the automatic range grows "
+     "only "
      "for a multiple of 4)",
      K::Integer, 16, false, set_int<&Params::v_bins, 1, 1'000'000>, show_int<&Params::v_bins>,
      json_of<&Params::v_bins>},
     {"v-range", "M/S",
-     "PDF of v over ±v-range m/s, fixed; 0 = automatic: ±10 A0ω (±10 sqrt(g d) if A0 = 0), doubled as often as "
+     "PDF of v over ±v-range m/s, fixed; 0 = automatic: ±10 A0ω (±10 sqrt(g d) if A0 = 0), doubled as often "
+     "as "
      "the velocities need",
      K::Real, 17, false, set_real<&Params::v_range>, show_real<&Params::v_range>, json_of<&Params::v_range>},
     {"validate", "", "check every invariant after every event (slow)", K::Flag, -1, false, set_validate,
@@ -235,7 +251,9 @@ std::string node_text(const toml::node& node, const std::string& file, const std
 
 }  // namespace
 
-std::span<const RunOption> run_options() { return kRunOptions; }
+std::span<const RunOption> run_options() {
+  return kRunOptions;
+}
 
 const RunOption* find_run_option(std::string_view name) {
   for (const auto& o : kRunOptions)
@@ -277,8 +295,8 @@ void apply_toml_file(Params& p, const std::string& path) {
       if (ch == '_') ch = '-';
     if (key == "description" || key == "name") continue;
     if (!find_run_option(key))
-      throw UsageError(fmt::format("{}: unknown key '{}' (keys are the run options, e.g. gamma, g-scale, law)",
-                                   path, key));
+      throw UsageError(fmt::format(
+          "{}: unknown key '{}' (keys are the run options, e.g. gamma, g-scale, law)", path, key));
     std::string val = node_text(node, path, key);
     if (key == "r-pdf" && fs::path(val).is_relative()) val = (base / val).string();
     try {
@@ -320,9 +338,12 @@ void usable_out_dir(const std::string& option, const std::string& dir, bool keep
   }
   std::string why;
   fs::create_directories(d, ec);
-  if (ec) why = "cannot create folder: " + ec.message();
-  else if (!fs::is_directory(d, ec)) why = "not a folder";
-  else why = probe_writable(d);
+  if (ec)
+    why = "cannot create folder: " + ec.message();
+  else if (!fs::is_directory(d, ec))
+    why = "not a folder";
+  else
+    why = probe_writable(d);
   if (!why.empty() || !keep)
     for (const auto& p : made) fs::remove(p, ec);  // only empty folders, innermost first
   if (!why.empty()) throw UsageError(fmt::format("{} '{}': {}", option, dir, why));
@@ -334,7 +355,8 @@ void usable_out_file(const std::string& option, const std::string& file) {
     throw UsageError(fmt::format("{} '{}': needs a file name", option, file));
   const fs::path dir = f.has_parent_path() ? f.parent_path() : fs::path(".");
   std::error_code ec;
-  if (fs::is_directory(f, ec)) throw UsageError(fmt::format("{} '{}': is a folder; needs a file name", option, file));
+  if (fs::is_directory(f, ec))
+    throw UsageError(fmt::format("{} '{}': is a folder; needs a file name", option, file));
   if (!fs::is_directory(dir, ec))
     throw UsageError(fmt::format("{} '{}': folder '{}' does not exist", option, file, dir.string()));
   if (const std::string why = probe_writable(dir); !why.empty())
@@ -355,16 +377,19 @@ std::string preset_path(const std::string& name) {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec))
     if (e.path().extension() == ".toml") known += (known.empty() ? "" : ", ") + e.path().stem().string();
-  throw UsageError(fmt::format("--preset '{}': unknown; known presets: {}", name, known.empty() ? "(none)" : known));
+  throw UsageError(
+      fmt::format("--preset '{}': unknown; known presets: {}", name, known.empty() ? "(none)" : known));
 }
 
 void load_r_pdf(Params& p) {
   if (p.r_pdf.empty() || !p.r_pdf_density.empty()) return;
   std::error_code ec;
   if (!fs::is_regular_file(p.r_pdf, ec))
-    throw UsageError(fmt::format("--r-pdf {}: not a regular file (a CSV of r_lo,r_hi,density or r,density)", p.r_pdf));
+    throw UsageError(
+        fmt::format("--r-pdf {}: not a regular file (a CSV of r_lo,r_hi,density or r,density)", p.r_pdf));
   if (fs::file_size(p.r_pdf, ec) > (64u << 20))
-    throw UsageError(fmt::format("--r-pdf {}: larger than 64 MiB; a PDF of r has a few thousand bins at most", p.r_pdf));
+    throw UsageError(
+        fmt::format("--r-pdf {}: larger than 64 MiB; a PDF of r has a few thousand bins at most", p.r_pdf));
   std::ifstream in(p.r_pdf);
   if (!in) throw UsageError(fmt::format("--r-pdf {}: cannot read the file", p.r_pdf));
   std::string line;
@@ -396,29 +421,34 @@ void load_r_pdf(Params& p) {
       throw UsageError(fmt::format("--r-pdf {}:{}: not a number in '{}'", p.r_pdf, lineno, line));
     }
     for (double x : row)
-      if (!std::isfinite(x)) throw UsageError(fmt::format("--r-pdf {}:{}: non-finite value", p.r_pdf, lineno));
+      if (!std::isfinite(x))
+        throw UsageError(fmt::format("--r-pdf {}:{}: non-finite value", p.r_pdf, lineno));
     rows.push_back(row);
   }
   if (rows.empty()) throw UsageError(fmt::format("--r-pdf {}: no data rows", p.r_pdf));
   const size_t cols = rows[0].size();
   for (const auto& r : rows)
-    if (r.size() != cols) throw UsageError(fmt::format("--r-pdf {}: rows have different numbers of columns", p.r_pdf));
+    if (r.size() != cols)
+      throw UsageError(fmt::format("--r-pdf {}: rows have different numbers of columns", p.r_pdf));
   std::vector<double> edges, dens;
   if (cols >= 3) {  // r_lo, r_hi, density
     for (size_t i = 0; i < rows.size(); ++i) {
       if (i > 0 && std::fabs(rows[i][0] - rows[i - 1][1]) > 1e-12)
-        throw UsageError(fmt::format("--r-pdf {}: bins must be contiguous (r_lo of a row = r_hi of the previous)", p.r_pdf));
+        throw UsageError(fmt::format(
+            "--r-pdf {}: bins must be contiguous (r_lo of a row = r_hi of the previous)", p.r_pdf));
       if (i == 0) edges.push_back(rows[i][0]);
       edges.push_back(rows[i][1]);
       dens.push_back(rows[i][2]);
     }
   } else if (cols == 2) {  // r (bin centre, uniform spacing), density
-    if (rows.size() < 2) throw UsageError(fmt::format("--r-pdf {}: need at least two rows of r,density", p.r_pdf));
+    if (rows.size() < 2)
+      throw UsageError(fmt::format("--r-pdf {}: need at least two rows of r,density", p.r_pdf));
     const double h = rows[1][0] - rows[0][0];
     if (!(h > 0)) throw UsageError(fmt::format("--r-pdf {}: r must increase", p.r_pdf));
     for (size_t i = 0; i < rows.size(); ++i) {
       if (i > 0 && std::fabs(rows[i][0] - rows[i - 1][0] - h) > 1e-9 * std::max(1.0, h) + 1e-12)
-        throw UsageError(fmt::format("--r-pdf {}: r must be uniformly spaced in the r,density form", p.r_pdf));
+        throw UsageError(
+            fmt::format("--r-pdf {}: r must be uniformly spaced in the r,density form", p.r_pdf));
       edges.push_back(rows[i][0] - 0.5 * h);
       dens.push_back(rows[i][1]);
     }

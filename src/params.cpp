@@ -1,17 +1,23 @@
 #include "microbed/params.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 
 namespace microbed {
 
 std::string_view law_name(Law law) {
   switch (law) {
-    case Law::Crc: return "crc";
-    case Law::Vdrc: return "vdrc";
-    case Law::Bizon: return "bizon";
-    case Law::McNamaraFalcon: return "mcnamara-falcon";
-    case Law::Random: return "random";
+    case Law::Crc:
+      return "crc";
+    case Law::Vdrc:
+      return "vdrc";
+    case Law::Bizon:
+      return "bizon";
+    case Law::McNamaraFalcon:
+      return "mcnamara-falcon";
+    case Law::Random:
+      return "random";
   }
   return "?";
 }
@@ -24,9 +30,12 @@ std::optional<Law> parse_law(std::string_view s) {
 
 std::string_view contact_name(Contact c) {
   switch (c) {
-    case Contact::Lasting: return "lasting";
-    case Contact::Merge: return "merge";
-    case Contact::Elastic: return "elastic";
+    case Contact::Lasting:
+      return "lasting";
+    case Contact::Merge:
+      return "merge";
+    case Contact::Elastic:
+      return "elastic";
   }
   return "?";
 }
@@ -39,18 +48,24 @@ std::optional<Contact> parse_contact(std::string_view s) {
 
 std::string_view tc_rule_name(TcRule r) {
   switch (r) {
-    case TcRule::Scaled: return "scaled";
-    case TcRule::Fixed: return "fixed";
-    case TcRule::Off: return "off";
+    case TcRule::Scaled:
+      return "scaled";
+    case TcRule::Fixed:
+      return "fixed";
+    case TcRule::Off:
+      return "off";
   }
   return "?";
 }
 
 double Params::tc_s() const {
   switch (tc_rule) {
-    case TcRule::Scaled: return kTcRef * std::sqrt(1e-4 / g_scale);  // kTcRef · sqrt(1e-4 g0 / g)
-    case TcRule::Fixed: return tc;
-    case TcRule::Off: return 0;
+    case TcRule::Scaled:
+      return kTcRef * std::sqrt(1e-4 / g_scale);  // kTcRef · sqrt(1e-4 g0 / g)
+    case TcRule::Fixed:
+      return tc;
+    case TcRule::Off:
+      return 0;
   }
   return 0;
 }
@@ -61,21 +76,28 @@ double Params::omega() const {
   return std::sqrt(gamma * g() / a);
 }
 
-double Params::vc() const { return v_c > 0 ? v_c : std::sqrt(kG0 * kD); }
+double Params::vc() const {
+  return v_c > 0 ? v_c : std::sqrt(kG0 * kD);
+}
 
 std::vector<std::string> Params::validate_all() const {
   std::vector<std::string> e;
   auto fin = [](double x) { return std::isfinite(x); };
-  if (n < 1 || n > 10'000'000) e.push_back(fmt::format("--n {}: the number of rods must be an integer in 1..10000000", n));
-  if (!fin(r_c) || r_c < 0 || r_c > 1) e.push_back(fmt::format("--r {}: the CRC restitution must be in [0, 1]", r_c));
+  if (n < 1 || n > 10'000'000)
+    e.push_back(fmt::format("--n {}: the number of rods must be an integer in 1..10000000", n));
+  if (!fin(r_c) || r_c < 0 || r_c > 1)
+    e.push_back(fmt::format("--r {}: the CRC restitution must be in [0, 1]", r_c));
   if (!fin(eps) || eps <= 0 || eps > 1) e.push_back(fmt::format("--eps {}: ε must be in (0, 1]", eps));
   if (!fin(v_c) || v_c < 0 || v_c > 1e3)
     e.push_back(fmt::format("--vc {}: v_c must be in (0, 1000] m/s (0 = default sqrt(g0 d))", v_c));
-  if (!fin(gamma) || gamma <= 0 || gamma > 1e6) e.push_back(fmt::format("--gamma {}: Γ must be a finite number in (0, 1e6]", gamma));
+  if (!fin(gamma) || gamma <= 0 || gamma > 1e6)
+    e.push_back(fmt::format("--gamma {}: Γ must be a finite number in (0, 1e6]", gamma));
   if (!fin(g_scale) || g_scale <= 0 || g_scale > 1e3)
     e.push_back(fmt::format("--g-scale {}: g/g0 must be a finite number in (0, 1000]", g_scale));
-  if (!fin(a0) || a0 < 0 || a0 > 1e4) e.push_back(fmt::format("--a0 {}: the amplitude (units of d) must be in [0, 1e4]", a0));
-  if (!fin(cycles) || cycles <= 0 || cycles > 1e9) e.push_back(fmt::format("--cycles {}: the measurement length must be in (0, 1e9] cycles", cycles));
+  if (!fin(a0) || a0 < 0 || a0 > 1e4)
+    e.push_back(fmt::format("--a0 {}: the amplitude (units of d) must be in [0, 1e4]", a0));
+  if (!fin(cycles) || cycles <= 0 || cycles > 1e9)
+    e.push_back(fmt::format("--cycles {}: the measurement length must be in (0, 1e9] cycles", cycles));
   if (!fin(warmup) || warmup < 0 || warmup > 1e9)
     e.push_back(fmt::format("--warmup {}: the warm-up must be in [0, 1e9] collisions per rod", warmup));
   if (samples_per_cycle < 1 || samples_per_cycle > 100000)
@@ -88,7 +110,8 @@ std::vector<std::string> Params::validate_all() const {
   if (!fin(lasting_span) || lasting_span <= 0 || lasting_span > 1e6)
     e.push_back(fmt::format("--lasting-span {}: must be in (0, 1e6] (units of t_c)", lasting_span));
   if (!fin(lasting_rate) || lasting_rate < 0 || lasting_rate > 1e12)
-    e.push_back(fmt::format("--lasting-rate {}: must be in [0, 1e12] collisions per rod per cycle", lasting_rate));
+    e.push_back(
+        fmt::format("--lasting-rate {}: must be in [0, 1e12] collisions per rod per cycle", lasting_rate));
   if (!fin(lasting_off_rate) || lasting_off_rate < 0 || lasting_off_rate > lasting_rate)
     e.push_back(fmt::format("--lasting-off-rate {}: must be in [0, --lasting-rate]", lasting_off_rate));
   if (lasting_count < 1 || lasting_count > 256)
@@ -117,7 +140,8 @@ std::vector<std::string> Params::validate_all() const {
       }
       if (mass == 0) e.push_back("the PDF of r has zero total mass");
       if (!r_pdf_edges.empty() && (r_pdf_edges.front() < 0 || r_pdf_edges.back() > 1))
-        e.push_back(fmt::format("the PDF of r spans [{}, {}]: r must lie in [0, 1]", r_pdf_edges.front(), r_pdf_edges.back()));
+        e.push_back(fmt::format("the PDF of r spans [{}, {}]: r must lie in [0, 1]", r_pdf_edges.front(),
+                                r_pdf_edges.back()));
     }
   }
   return e;

@@ -1,12 +1,12 @@
 #include "microbed/run.hpp"
 
-#include "microbed/options.hpp"
-#include "microbed/session.hpp"
+#include <fmt/format.h>
 
 #include <chrono>
 #include <cmath>
 
-#include <fmt/format.h>
+#include "microbed/options.hpp"
+#include "microbed/session.hpp"
 
 namespace microbed {
 
@@ -34,7 +34,9 @@ nlohmann::json params_to_json(const Params& p) {
 
 nlohmann::json RunResult::to_json() const {
   nlohmann::json j;
-  auto num = [](double x) -> nlohmann::json { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
+  auto num = [](double x) -> nlohmann::json {
+    return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json();
+  };
   j["lambda"] = num(lambda);
   j["lambda_err"] = num(lambda_err);
   j["zbar"] = num(zbar);
@@ -102,7 +104,9 @@ RunResult run_protocol(const Params& p, const RunOptions& opt) {
 RunResult continue_protocol(Session& s, const RunOptions& opt) {
   const Params& p = s.params();
   const auto t_wall0 = std::chrono::steady_clock::now();
-  auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_wall0).count(); };
+  auto wall = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_wall0).count();
+  };
   auto check_wall = [&] {
     if (p.max_wall_s > 0 && wall() > p.max_wall_s)
       throw std::runtime_error(fmt::format("run exceeded its wall-time limit of {} s", p.max_wall_s));
@@ -118,7 +122,8 @@ RunResult continue_protocol(Session& s, const RunOptions& opt) {
   const auto checkpoint_due = [&] {
     if (!periodic || s.engine().time_cycles() < next_checkpoint) return;
     opt.checkpoint(s);
-    next_checkpoint = (std::floor(s.engine().time_cycles() / opt.checkpoint_every) + 1) * opt.checkpoint_every;
+    next_checkpoint =
+        (std::floor(s.engine().time_cycles() / opt.checkpoint_every) + 1) * opt.checkpoint_every;
   };
   checkpoint_due();
 

@@ -1,15 +1,17 @@
 #include "microbed/session.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 namespace microbed {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-int grid_per_cycle(const Params& p) { return std::max(p.samples_per_cycle, 1); }
+int grid_per_cycle(const Params& p) {
+  return std::max(p.samples_per_cycle, 1);
+}
 }  // namespace
 
 Session::Session(const Params& p, const SessionOptions& o) : opt_(o) {
@@ -62,7 +64,9 @@ void Session::attach_observers() {
   e_->set_observer(fanout_.to.empty() ? nullptr : fanout_.to.size() == 1 ? fanout_.to.front() : &fanout_);
 }
 
-double Session::next_sample_time() const { return t0_ + static_cast<double>(k_) / grid_per_cycle(params()); }
+double Session::next_sample_time() const {
+  return t0_ + static_cast<double>(k_) / grid_per_cycle(params());
+}
 
 void Session::advance_to(double t) {
   if (!measuring_) {
@@ -153,8 +157,9 @@ Observables Session::observables(double duration_s) const {
   // Error of τ_D f = ⟨E⟩/P_diss f from the batch means of E and of the dissipation rate per sample
   // interval, taken together per batch (ratio_rel_error: their correlation is kept). Fallback when
   // there are too few batches: the error of ⟨E⟩ alone.
-  o.tau_d_f_err = std::isfinite(m.tau_rel_err()) || o.mean_energy != 0 ? std::fabs(o.tau_d_f) * m.tau_rel_err_or_energy()
-                                                                        : 0;
+  o.tau_d_f_err = std::isfinite(m.tau_rel_err()) || o.mean_energy != 0
+                      ? std::fabs(o.tau_d_f) * m.tau_rel_err_or_energy()
+                      : 0;
   o.tc_elastic_fraction = c.collisions ? static_cast<double>(c.tc_elastic) / c.collisions : 0;
   o.contact_time_fraction = e.rest_time_rods() / (p.n * t_meas);
   const double d_total = c.d_pair + c.d_plate;
@@ -167,24 +172,28 @@ namespace {
 void add_warnings(RunResult& res, const Counters& c, const Params& p) {
   const double d_total = c.d_pair + c.d_plate;
   if (res.guard_dissipation_fraction > 0.05)
-    res.warnings.push_back(fmt::format(
-        "{:.1f}% of the dissipated energy went through the contact model (merges {:.1f}%, landings that came to "
-        "rest {:.1f}%, bounces on the resting stack {:.1f}%; contact model {}, t_c = {:.3g} s): the result is "
-        "partly the contact model's, not the restitution law's",
-        100 * res.guard_dissipation_fraction, 100 * c.d_merge / d_total, 100 * c.d_rest / d_total,
-        100 * c.d_stack / d_total, contact_name(p.contact), p.tc_s()));
+    res.warnings.push_back(
+        fmt::format("{:.1f}% of the dissipated energy went through the contact model (merges {:.1f}%, "
+                    "landings that came to "
+                    "rest {:.1f}%, bounces on the resting stack {:.1f}%; contact model {}, t_c = {:.3g} s): "
+                    "the result is "
+                    "partly the contact model's, not the restitution law's",
+                    100 * res.guard_dissipation_fraction, 100 * c.d_merge / d_total, 100 * c.d_rest / d_total,
+                    100 * c.d_stack / d_total, contact_name(p.contact), p.tc_s()));
   if (res.tc_elastic_fraction > 0.2)
-    res.warnings.push_back(fmt::format(
-        "{:.1f}% of the collisions came within t_c = {:.3g} s of the previous one (the TC guard's case; contact "
-        "model {}): the result is set by the guard, not by the restitution law",
-        100 * res.tc_elastic_fraction, p.tc_s(), contact_name(p.contact)));
+    res.warnings.push_back(
+        fmt::format("{:.1f}% of the collisions came within t_c = {:.3g} s of the previous one (the TC "
+                    "guard's case; contact "
+                    "model {}): the result is set by the guard, not by the restitution law",
+                    100 * res.tc_elastic_fraction, p.tc_s(), contact_name(p.contact)));
   if (res.contact_time_fraction > 0.2)
-    res.warnings.push_back(fmt::format(
-        "rods spent {:.1f}% of the time in resting contact on the plate: the contact model sets much of the result",
-        100 * res.contact_time_fraction));
+    res.warnings.push_back(
+        fmt::format("rods spent {:.1f}% of the time in resting contact on the plate: the contact model sets "
+                    "much of the result",
+                    100 * res.contact_time_fraction));
   if (c.collisions > 0 && c.resting > 0.2 * c.collisions)
-    res.warnings.push_back(fmt::format("{:.1f}% of the collisions ended in resting contact",
-                                       100.0 * c.resting / c.collisions));
+    res.warnings.push_back(
+        fmt::format("{:.1f}% of the collisions ended in resting contact", 100.0 * c.resting / c.collisions));
   if (c.collisions == 0) res.warnings.push_back("no collision during the measurement");
   // Batch-means error bars assume batches longer than the correlation time; the column's state (E, λ,
   // Z̄) relaxes over ~τ_D, which for near-elastic laws is longer than the batches of a paper-protocol run.
@@ -192,7 +201,8 @@ void add_warnings(RunResult& res, const Counters& c, const Params& p) {
   if (res.error_correlation_factor >= kErrorCorrelationWarn)
     res.warnings.push_back(fmt::format(
         "the error bars of λ and Z̄ are probably {:.1f}× too small (τ_D f's can be off either way): their "
-        "batches ({:.3g} cycles) are not much longer than τ_D f = {:.3g} cycles, over which the column's state "
+        "batches ({:.3g} cycles) are not much longer than τ_D f = {:.3g} cycles, over which the column's "
+        "state "
         "stays correlated; measure for ≥ {:.3g} cycles (--cycles), or use the scatter over seeds",
         res.error_correlation_factor, res.batch_cycles, res.tau_d_f, 100 * res.tau_d_f));
 }

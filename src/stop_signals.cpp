@@ -6,7 +6,9 @@ namespace microbed {
 
 namespace {
 std::atomic<int> g_caught{0};
-extern "C" void on_stop_signal(int sig) { g_caught.store(sig); }
+extern "C" void on_stop_signal(int sig) {
+  g_caught.store(sig);
+}
 }  // namespace
 
 StopSignals::StopSignals(std::initializer_list<int> signals) {
@@ -24,7 +26,11 @@ StopSignals::~StopSignals() {
   for (auto it = old_.rbegin(); it != old_.rend(); ++it) sigaction(it->first, &it->second, nullptr);
 }
 
-int StopSignals::caught() { return g_caught.load(); }
-void StopSignals::clear() { g_caught.store(0); }
+int StopSignals::caught() {
+  return g_caught.load();
+}
+void StopSignals::clear() {
+  g_caught.store(0);
+}
 
 }  // namespace microbed

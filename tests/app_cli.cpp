@@ -1,14 +1,13 @@
 // The command line over the run-option table (app/cli.cpp, src/options.cpp): every option of the table
 // reaches the CLI, TOML, sweep axes and the JSON params under one name, and --help shows Params{}.
 #include <doctest/doctest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <fstream>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <unistd.h>
 
 #include "microbed/app/cli.hpp"
 #include "microbed/run.hpp"
@@ -52,7 +51,9 @@ TEST_CASE("option table: --help lists every option with its default shown from P
   }
 }
 
-TEST_CASE("option table: a default typed back changes nothing, and a value lands in one field from the line and from TOML") {
+TEST_CASE(
+    "option table: a default typed back changes nothing, and a value lands in one field from the line and "
+    "from TOML") {
   const nlohmann::json defaults = params_to_json(Params{});
   for (const cli::RunOption& o : cli::run_options()) {
     if (o.kind == cli::OptionKind::Flag || o.kind == cli::OptionKind::Text) continue;
@@ -62,8 +63,8 @@ TEST_CASE("option table: a default typed back changes nothing, and a value lands
   }
   // One value per kind, on the command line and in a TOML file (with '_' in the key): same Params.
   const std::vector<std::pair<std::string, std::string>> given = {
-      {"n", "17"}, {"g-scale", "0.003"}, {"tc", "2e-06"}, {"resting", "off"}, {"law", "crc"}, {"fast-math", "off"},
-      {"lasting-count", "40"}, {"seed", "12345678901"}};
+      {"n", "17"},    {"g-scale", "0.003"}, {"tc", "2e-06"},         {"resting", "off"},
+      {"law", "crc"}, {"fast-math", "off"}, {"lasting-count", "40"}, {"seed", "12345678901"}};
   std::vector<std::string> args = {"run"};
   const std::string toml = "/tmp/microbed-app-cli-" + std::to_string(::getpid()) + ".toml";
   {
@@ -72,7 +73,8 @@ TEST_CASE("option table: a default typed back changes nothing, and a value lands
       args.push_back("--" + k);
       args.push_back(v);
       std::string key = cli::json_key(k);
-      const bool text = !std::all_of(v.begin(), v.end(), [](char c) { return std::isdigit(c) || c == '.' || c == 'e' || c == '-'; });
+      const bool text = !std::all_of(
+          v.begin(), v.end(), [](char c) { return std::isdigit(c) || c == '.' || c == 'e' || c == '-'; });
       f << key << " = " << (text ? "\"" + v + "\"" : v) << "\n";
     }
   }
@@ -97,10 +99,11 @@ TEST_CASE("option table: sweep axes in one strict order, integers parsed as inte
     if (o.axis_rank >= 0) CHECK(ranks.insert(o.axis_rank).second);
   CHECK(ranks.size() == 20);
   CHECK(*ranks.begin() == 0);
-  CHECK(*ranks.rbegin() == 19);  // no gaps: 0..19
-  CHECK(cli::find_run_option("law")->axis_rank == 0);   // slowest
+  CHECK(*ranks.rbegin() == 19);                          // no gaps: 0..19
+  CHECK(cli::find_run_option("law")->axis_rank == 0);    // slowest
   CHECK(cli::find_run_option("seed")->axis_rank == 19);  // fastest
   CHECK(study::parse_axis_values("lasting-count", "16:32:3") == std::vector<std::string>{"16", "24", "32"});
   CHECK_THROWS_AS(study::parse_axis_values("lasting-count", "1.5"), cli::UsageError);
-  CHECK(study::parse_axis_values("contact", "elastic,lasting") == std::vector<std::string>{"elastic", "lasting"});
+  CHECK(study::parse_axis_values("contact", "elastic,lasting") ==
+        std::vector<std::string>{"elastic", "lasting"});
 }

@@ -37,8 +37,11 @@ json record(const std::string& law, int n, double gamma, double g, int seed, jso
   json r;
   r["index"] = 0;
   r["hash"] = "x";
-  r["grid"] = {{"law", law}, {"n", std::to_string(n)}, {"gamma", format_number(gamma)},
-               {"g-scale", format_number(g)}, {"seed", std::to_string(seed)}};
+  r["grid"] = {{"law", law},
+               {"n", std::to_string(n)},
+               {"gamma", format_number(gamma)},
+               {"g-scale", format_number(g)},
+               {"seed", std::to_string(seed)}};
   r["result"] = std::move(result);
   return r;
 }
@@ -87,7 +90,8 @@ TEST_CASE("map plan: --quick is >= 4 Γ with 10, >= 3 g with 1 and 1e-4, 2 laws,
   CHECK(p.base.cycles == 500);
   CHECK(p.base.warmup == 3000);
   // Options given win over --quick's.
-  const MapPlan q = plan_map(parse_map_args({"map", "--quick", "--cycles", "800", "--seeds", "3", "--gammas", "10"}));
+  const MapPlan q =
+      plan_map(parse_map_args({"map", "--quick", "--cycles", "800", "--seeds", "3", "--gammas", "10"}));
   CHECK(q.base.cycles == 800);
   CHECK(q.base.warmup == 3000);
   CHECK(q.grid.seeds.size() == 3);
@@ -129,7 +133,8 @@ TEST_CASE("map plan: bad grids and grid quantities given as run options are refu
 }
 
 TEST_CASE("map plan: the shard and point commands rebuild the same points") {
-  const MapPlan p = plan_map(parse_map_args({"map", "--quick", "--laws", "vdrc", "--ns", "10,30", "--contact", "elastic"}));
+  const MapPlan p =
+      plan_map(parse_map_args({"map", "--quick", "--laws", "vdrc", "--ns", "10,30", "--contact", "elastic"}));
   CHECK(p.points.size() == 1 * 2 * 4 * 3 * 2);
   // A shard command parsed again gives the same plan (the same hashes in the same order).
   std::vector<std::string> cmd = p.shard_command(Shard{2, 5}, "/tmp/x", 1);
@@ -184,7 +189,8 @@ TEST_CASE("map regimes: each rule at its edge, in order") {
   CHECK(classify_regime(in) == "condensed");
 }
 
-TEST_CASE("map rows: seed means, standard errors, one-seed errors, the guard's share when present, grid order") {
+TEST_CASE(
+    "map rows: seed means, standard errors, one-seed errors, the guard's share when present, grid order") {
   MapGrid g;
   g.laws = {"crc", "vdrc"};
   g.ns = {10};
@@ -192,16 +198,32 @@ TEST_CASE("map rows: seed means, standard errors, one-seed errors, the guard's s
   g.g_scales = {1e-4, 1};
   g.seeds = {1, 2};
   std::vector<json> recs;
-  recs.push_back(record("vdrc", 10, 10, 1e-4, 1, {{"lambda", 4.0}, {"lambda_err", 0.3}, {"zbar", 2.0}, {"tau_d_f", 10.0},
-                                                    {"tc_elastic_fraction", 0.0}, {"contact_time_fraction", 0.1},
-                                                    {"guard_dissipation_fraction", 0.125}}));
-  recs.push_back(record("vdrc", 10, 10, 1e-4, 2, {{"lambda", 6.0}, {"lambda_err", 0.3}, {"zbar", 3.0}, {"tau_d_f", 12.0},
-                                                    {"tc_elastic_fraction", 0.1}, {"contact_time_fraction", 0.3},
-                                                    {"guard_dissipation_fraction", 0.375}}));
-  recs.push_back(record("crc", 10, 3, 1, 1, {{"lambda", 0.5}, {"lambda_err", 0.05}, {"zbar", 0.4}, {"zbar_err", 0.01},
-                                              {"tau_d_f", 2.0}, {"tau_d_f_err", 0.2}, {"tc_elastic_fraction", 0.0},
-                                              {"contact_time_fraction", 0.0}}));
-  recs.push_back(record("crc", 30, 3, 1, 1, {{"lambda", 9.0}}));   // N not in the grid: ignored
+  recs.push_back(record("vdrc", 10, 10, 1e-4, 1,
+                        {{"lambda", 4.0},
+                         {"lambda_err", 0.3},
+                         {"zbar", 2.0},
+                         {"tau_d_f", 10.0},
+                         {"tc_elastic_fraction", 0.0},
+                         {"contact_time_fraction", 0.1},
+                         {"guard_dissipation_fraction", 0.125}}));
+  recs.push_back(record("vdrc", 10, 10, 1e-4, 2,
+                        {{"lambda", 6.0},
+                         {"lambda_err", 0.3},
+                         {"zbar", 3.0},
+                         {"tau_d_f", 12.0},
+                         {"tc_elastic_fraction", 0.1},
+                         {"contact_time_fraction", 0.3},
+                         {"guard_dissipation_fraction", 0.375}}));
+  recs.push_back(record("crc", 10, 3, 1, 1,
+                        {{"lambda", 0.5},
+                         {"lambda_err", 0.05},
+                         {"zbar", 0.4},
+                         {"zbar_err", 0.01},
+                         {"tau_d_f", 2.0},
+                         {"tau_d_f_err", 0.2},
+                         {"tc_elastic_fraction", 0.0},
+                         {"contact_time_fraction", 0.0}}));
+  recs.push_back(record("crc", 30, 3, 1, 1, {{"lambda", 9.0}}));    // N not in the grid: ignored
   recs.push_back(record("bizon", 10, 3, 1, 1, {{"lambda", 9.0}}));  // law not in the grid: ignored
   const auto rows = map_rows(g, recs);
   REQUIRE(rows.size() == 2);
@@ -239,10 +261,13 @@ TEST_CASE("map regimes on real runs whose regime is known") {
     in.lambda = r.lambda;
     in.tc_elastic_fraction = r.tc_elastic_fraction;
     in.contact_time_fraction = r.contact_time_fraction;
-    in.guard_dissipation_fraction = j.contains("guard_dissipation_fraction") && j["guard_dissipation_fraction"].is_number()
-                                        ? j["guard_dissipation_fraction"].get<double>() : NAN;
+    in.guard_dissipation_fraction =
+        j.contains("guard_dissipation_fraction") && j["guard_dissipation_fraction"].is_number()
+            ? j["guard_dissipation_fraction"].get<double>()
+            : NAN;
     INFO("λ = " << r.lambda << ", TC-flagged " << r.tc_elastic_fraction << ", resting time "
-                << r.contact_time_fraction << ", guard's dissipation share " << in.guard_dissipation_fraction);
+                << r.contact_time_fraction << ", guard's dissipation share "
+                << in.guard_dissipation_fraction);
     return classify_regime(in);
   };
   Params p;

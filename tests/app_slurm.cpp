@@ -38,11 +38,15 @@ std::vector<std::string> words_of(std::vector<std::string> args, const std::set<
 }
 }  // namespace
 
-TEST_CASE("given_words: each form of an option given comes back as one canonical word, dropped and Slurm options do not") {
+TEST_CASE(
+    "given_words: each form of an option given comes back as one canonical word, dropped and Slurm options "
+    "do not") {
   using V = std::vector<std::string>;
   // Order is the app's option order, not the command line's; values starting with '-' stay one word.
-  CHECK(words_of({"-q", "--gamma", "-1", "-j2", "--out=x"}) == V{"--gamma=-1", "--out=x", "--jobs=2", "--quiet"});
-  CHECK(words_of({"--validate=false", "--gamma", "1,log:2:8:3"}) == V{"--gamma=1,log:2:8:3", "--validate=false"});
+  CHECK(words_of({"-q", "--gamma", "-1", "-j2", "--out=x"}) ==
+        V{"--gamma=-1", "--out=x", "--jobs=2", "--quiet"});
+  CHECK(words_of({"--validate=false", "--gamma", "1,log:2:8:3"}) ==
+        V{"--gamma=1,log:2:8:3", "--validate=false"});
   CHECK(words_of({"--v-range", "-3", "3", "f.toml"}) == V{"--v-range", "-3", "3", "f.toml"});
   CHECK(words_of({"--gamma", "5", "--out", "o", "-j", "3"}, {"out", "jobs"}) == V{"--gamma=5"});
   // The Slurm options never reach a task.

@@ -2,6 +2,7 @@
 // bit for bit (every observable of `run --json`, every histogram bin, the r sequence and the series, and the
 // complete final state: the final checkpoints are the same bytes); bad files are refused with one line.
 #include <doctest/doctest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
@@ -9,8 +10,6 @@
 #include <fstream>
 #include <string>
 #include <vector>
-
-#include <unistd.h>
 
 #include "core_helpers.hpp"
 #include "microbed/checkpoint.hpp"
@@ -66,7 +65,8 @@ std::string json_of(const RunResult& r) {
 }
 
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
 
 void check_same(const RunResult& a, const RunResult& b) {
@@ -80,7 +80,8 @@ void check_same(const RunResult& a, const RunResult& b) {
   CHECK(x.v_hist.lo == y.v_hist.lo);
   CHECK(same_bits(x.r_sequence, y.r_sequence));
   REQUIRE(x.series.size() == y.series.size());
-  CHECK((x.series.empty() || std::memcmp(x.series.data(), y.series.data(), x.series.size() * sizeof(SampleRow)) == 0));
+  CHECK((x.series.empty() ||
+         std::memcmp(x.series.data(), y.series.data(), x.series.size() * sizeof(SampleRow)) == 0));
 }
 
 // Every checkpoint a run takes (its bytes, and where the protocol was).
@@ -128,7 +129,8 @@ std::vector<const Taken*> splits(const Recorded& rec) {
 
 }  // namespace
 
-TEST_CASE("checkpoint: split during the warm-up, mid-measurement and at the end equals the whole run, every law") {
+TEST_CASE(
+    "checkpoint: split during the warm-up, mid-measurement and at the end equals the whole run, every law") {
   for (Law law : kAllLaws) {
     CAPTURE(law_name(law));
     const Params p = short_run(law);
@@ -199,7 +201,9 @@ TEST_CASE("checkpoint: with clusters and the resting stack in use (N = 30, Γ = 
   }
 }
 
-TEST_CASE("checkpoint: a dense column restored after every few collisions (mid-cascade, in a cluster) goes on identically") {
+TEST_CASE(
+    "checkpoint: a dense column restored after every few collisions (mid-cascade, in a cluster) goes on "
+    "identically") {
   // Warm-up chunks end right after a collision, often inside a cascade at one instant or a chain of
   // collisions within t_c: the TC memories, bonds and the resting stack are then all in use.
   for (Contact c : {Contact::Merge, Contact::Lasting}) {
@@ -234,7 +238,8 @@ TEST_CASE("checkpoint: a dense column restored after every few collisions (mid-c
   }
 }
 
-TEST_CASE("checkpoint: a Session saved and restored anywhere (off the grid, on a sample) goes on identically") {
+TEST_CASE(
+    "checkpoint: a Session saved and restored anywhere (off the grid, on a sample) goes on identically") {
   const Params p = short_run(Law::Bizon);
   SessionOptions so;
   so.keep_sequence = so.keep_series = true;

@@ -21,7 +21,9 @@ std::string refusal(const std::string& list, bool has_pdf = false, bool allow_au
   }
   return {};
 }
-bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+bool has(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
 
 Params live(Law law) {
   Params p;  // the paper's default column at g: many cycles per second of test time
@@ -65,7 +67,8 @@ TEST_CASE("parse_compare: 2-4 distinct laws, in order, every refusal names what 
   CHECK(has(refusal("crc,random:auto"), "put vdrc in the list"));
   CHECK(has(refusal("vdrc,random:auto", false, false), "live only"));
   CHECK(has(refusal("vdrc,random,random:auto", true), "twice"));  // one random column at most
-  for (const std::string& bad : {"crc", "crc,crc", "x,y", "crc,random"}) CHECK(has(refusal(bad), "--compare '" + bad + "'"));
+  for (const std::string& bad : {"crc", "crc,crc", "x,y", "crc,random"})
+    CHECK(has(refusal(bad), "--compare '" + bad + "'"));
 }
 
 TEST_CASE("compare_params: every option shared, only the law differs") {
@@ -90,7 +93,8 @@ TEST_CASE("LockStep: lock-stepped columns read the same clock and equal lone col
   std::unique_ptr<Session> a, b, c, lone;
   LockStep lock(3);
   REQUIRE(lock.size() == 3);
-  std::vector<Session*> cols = {fresh(a, live(Law::Vdrc)), fresh(b, live(Law::Vdrc)), fresh(c, live(Law::Crc))};
+  std::vector<Session*> cols = {fresh(a, live(Law::Vdrc)), fresh(b, live(Law::Vdrc)),
+                                fresh(c, live(Law::Crc))};
   fresh(lone, live(Law::Vdrc));
   // Uneven chunks, ending on and off the sample grid.
   double t = 0;
@@ -100,7 +104,8 @@ TEST_CASE("LockStep: lock-stepped columns read the same clock and equal lone col
     for (Session* s : cols) CHECK(s->engine().time_cycles() == t);
   }
   lone->advance_to(t);
-  const Observables oa = a->observables(), ob = b->observables(), ol = lone->observables(), oc = c->observables();
+  const Observables oa = a->observables(), ob = b->observables(), ol = lone->observables(),
+                    oc = c->observables();
   CHECK(oa.samples > 50);
   CHECK(oa.collisions > 100);
   for (const Observables* o : {&ob, &ol}) {
@@ -116,7 +121,8 @@ TEST_CASE("LockStep: lock-stepped columns read the same clock and equal lone col
   CHECK(oc.collisions != oa.collisions);  // and another law
 }
 
-TEST_CASE("LockStep: every job runs once per call, on k threads, the first error is rethrown after all finish") {
+TEST_CASE(
+    "LockStep: every job runs once per call, on k threads, the first error is rethrown after all finish") {
   LockStep lock(4);
   std::atomic<int> runs{0};
   std::vector<std::thread::id> who(4);
@@ -133,7 +139,7 @@ TEST_CASE("LockStep: every job runs once per call, on k threads, the first error
     ++finished;
   }),
                        "column 2 failed", std::runtime_error);
-  CHECK(finished == 3);  // the others ran to the end
+  CHECK(finished == 3);            // the others ran to the end
   lock.run([&](int) { ++runs; });  // still usable
   CHECK(runs == 8);
   LockStep single(1);

@@ -139,7 +139,8 @@ TEST_CASE("t_c and contact: bad values are refused naming the value and what is 
     FAIL("accepted");
   } catch (const cli::UsageError& e) {
     const std::string m = e.what();
-    for (const char* name : {"sticky", "lasting", "merge", "elastic"}) CHECK(m.find(name) != std::string::npos);
+    for (const char* name : {"sticky", "lasting", "merge", "elastic"})
+      CHECK(m.find(name) != std::string::npos);
   }
   CHECK_THROWS_AS(cli::apply_option(p, "resting", "never"), cli::UsageError);
   CHECK_THROWS_AS(cli::apply_option(p, "fast-math", "maybe"), cli::UsageError);
@@ -147,8 +148,8 @@ TEST_CASE("t_c and contact: bad values are refused naming the value and what is 
 }
 
 TEST_CASE("contact lasting: an impact through a touching block at one instant stays elastic, as in pure TC") {
-  // Ten touching rods fall onto a still plate at 0.1 m/s: the impact runs up the block at one instant. Pure TC
-  // and the default must give the same bits (no merge, no rest); merge-everything rests the block.
+  // Ten touching rods fall onto a still plate at 0.1 m/s: the impact runs up the block at one instant. Pure
+  // TC and the default must give the same bits (no merge, no rest); merge-everything rests the block.
   auto run = [](Contact c) {
     Params p;
     p.n = 10;
@@ -374,23 +375,22 @@ TEST_CASE("the hard regime engages the lasting treatment and says how much of th
   CHECK(r.lasting_switched_on >= 1);
   CHECK(r.guard_dissipation_fraction > 0.01);
   CHECK(r.guard_dissipation_fraction <= 1.0);
-  CHECK(r.d_merge + r.d_rest + r.d_stack == doctest::Approx(r.guard_dissipation_fraction * r.power_diss *
-                                                             p.cycles * p.period()).epsilon(1e-9));
+  CHECK(r.d_merge + r.d_rest + r.d_stack ==
+        doctest::Approx(r.guard_dissipation_fraction * r.power_diss * p.cycles * p.period()).epsilon(1e-9));
   bool warned = false;
   for (const auto& w : r.warnings) warned |= w.find("contact model") != std::string::npos;
   CHECK(warned);
 }
 
-
 TEST_CASE("the hard regime: once engaged, the treatment stays on through the column's lulls" *
           doctest::skip(kStatisticsSkipped)) {
-  // The whole protocol of the preset (200 cycles). The treatment switches off only when no rod rests on the base
-  // and the rate has stayed below the off rate for several windows: before that rule it switched off in every
-  // lull (6 times in these 200 cycles) and met each following burst in pure TC, ~8e6 collisions per cycle for a
-  // cycle or more (113 million collisions in all instead of 37 million).
+  // The whole protocol of the preset (200 cycles). The treatment switches off only when no rod rests on the
+  // base and the rate has stayed below the off rate for several windows: before that rule it switched off in
+  // every lull (6 times in these 200 cycles) and met each following burst in pure TC, ~8e6 collisions per
+  // cycle for a cycle or more (113 million collisions in all instead of 37 million).
   const RunResult r = run_protocol(scenario::hard_regime());
-  MESSAGE("switched on " << r.lasting_switched_on << ", off " << r.lasting_switched_off << "; " << r.collisions
-                         << " collisions; engaged " << r.lasting_engaged_fraction);
+  MESSAGE("switched on " << r.lasting_switched_on << ", off " << r.lasting_switched_off << "; "
+                         << r.collisions << " collisions; engaged " << r.lasting_engaged_fraction);
   CHECK(r.lasting_switched_off == 0);
   CHECK(r.lasting_engaged_fraction > 0.95);
   CHECK(r.collisions < 50000000);

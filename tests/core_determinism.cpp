@@ -145,7 +145,9 @@ TEST_CASE("scheduler: the engine's pattern (re-key the top and its neighbours) o
           s.set(slot, x);
         };
         // Integer steps keep ties frequent.
-        const auto later = [&] { return rng.next() % 5 == 0 ? Scheduler::kNever : now + static_cast<double>(rng.next() % 40); };
+        const auto later = [&] {
+          return rng.next() % 5 == 0 ? Scheduler::kNever : now + static_cast<double>(rng.next() % 40);
+        };
         if (rng.next() % 2) rekey(best, Scheduler::kNever);  // sometimes first, as the lookahead does
         rekey(best - 1, later());
         rekey(best, later());

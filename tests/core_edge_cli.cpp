@@ -1,7 +1,6 @@
 // Input readers at their edges: the TOML config reader and the --r-pdf reader.
 // Each bad input is refused with UsageError naming the file; findings are skipped tests with a comment.
 #include <doctest/doctest.h>
-
 #include <unistd.h>
 
 #include <cstdio>
@@ -70,7 +69,8 @@ TEST_CASE("edge cli: TOML configs with the wrong shapes are refused naming the f
 }
 
 TEST_CASE("edge cli: a good TOML config sets every key it names") {
-  TempFile f("n = 3\nlaw = \"crc\"\nr = 0.5\ng_scale = 1e-2\nvalidate = true\ncontact = \"elastic\"\n", ".toml");
+  TempFile f("n = 3\nlaw = \"crc\"\nr = 0.5\ng_scale = 1e-2\nvalidate = true\ncontact = \"elastic\"\n",
+             ".toml");
   Params p;
   cli::apply_toml_file(p, f.path);
   CHECK(p.n == 3);
@@ -87,14 +87,14 @@ TEST_CASE("edge cli: bad --r-pdf files are refused") {
   CHECK(rpdf_refused("0.5,0.7,nan\n"));
   CHECK(rpdf_refused("0.5,0.7,inf\n"));
   CHECK(rpdf_refused("0.5,0.7,1\n0.8,0.9,1\n"));  // not contiguous
-  CHECK(rpdf_refused("0.5,0.7,-1\n"));              // negative density
-  CHECK(rpdf_refused("0.7,0.5,1\n"));               // decreasing edges
-  CHECK(rpdf_refused("0.5,1.5,1\n"));               // beyond r = 1
-  CHECK(rpdf_refused("0.5,0.7,0\n"));               // zero mass
-  CHECK(rpdf_refused("0.9,1\n"));                   // one row of r,density
-  CHECK(rpdf_refused("0.9,1\n0.9,1\n"));            // r does not increase
-  CHECK(rpdf_refused("0.5,0.7,1\n0.7,0.9\n"));      // ragged rows
-  CHECK(rpdf_refused("0.5\n"));                     // one column
+  CHECK(rpdf_refused("0.5,0.7,-1\n"));            // negative density
+  CHECK(rpdf_refused("0.7,0.5,1\n"));             // decreasing edges
+  CHECK(rpdf_refused("0.5,1.5,1\n"));             // beyond r = 1
+  CHECK(rpdf_refused("0.5,0.7,0\n"));             // zero mass
+  CHECK(rpdf_refused("0.9,1\n"));                 // one row of r,density
+  CHECK(rpdf_refused("0.9,1\n0.9,1\n"));          // r does not increase
+  CHECK(rpdf_refused("0.5,0.7,1\n0.7,0.9\n"));    // ragged rows
+  CHECK(rpdf_refused("0.5\n"));                   // one column
   CHECK(rpdf_refused("r_lo,r_hi,density\n0.5,0.7,1\nx,y,z\n"));
   CHECK(rpdf_refused("1e999,1,1\n"));
   // A folder opens as a stream on Linux; it must still be refused.
@@ -115,4 +115,3 @@ TEST_CASE("edge cli: --r-pdf cells with trailing text are refused") {
   CHECK(rpdf_refused("0.5abc,0.7,1\n0.7,1.0,2\n"));
   CHECK(rpdf_refused("0.5,0.7,1junk\n0.7,1.0,2\n"));
 }
-

@@ -161,7 +161,8 @@ TEST_CASE("edge: phase precision after 1e8 cycles: a resting rod at Gamma < 1 ri
   e.check_invariants();
 }
 
-TEST_CASE("edge: phase precision after 1e8 cycles: a bouncing rod's orbit is the same at t = 1e8 as at t = 0") {
+TEST_CASE(
+    "edge: phase precision after 1e8 cycles: a bouncing rod's orbit is the same at t = 1e8 as at t = 0") {
   // A single CRC rod (r = 0.92, Γ = 0.5, inside the period-1 window) started at the same phase and the
   // same height above the plate, once at t = 0.125 and once at t = 1e8 + 0.125 cycles. The dynamics depend
   // on the phase only, so the two runs must agree to round-off.

@@ -29,7 +29,8 @@ TEST_CASE("correlation_error_factor: limits") {
   // either side, they differ by the series' truncation (x³/24 next term x⁴/120: x³/60 relative in f, half
   // that in the factor, 8e-12), the closed form's cancellation (1 - 0.9995: 2e-16 × 2000 = 4e-13) and the
   // true change (1e-12): 3e-11 bounds all three; a dropped series term would be x/3 = 3e-4 off.
-  CHECK(rel(correlation_error_factor(1e-3 * (1 - 1e-12), 1), correlation_error_factor(1e-3 * (1 + 1e-12), 1), 3e-11));
+  CHECK(rel(correlation_error_factor(1e-3 * (1 - 1e-12), 1), correlation_error_factor(1e-3 * (1 + 1e-12), 1),
+            3e-11));
   double prev = 1;
   for (double tau = 0.1; tau < 1e3; tau *= 2) {  // grows with tau at fixed L
     const double f = correlation_error_factor(10, tau);
@@ -113,7 +114,9 @@ SeedScatter over_seeds(Params p, int seeds) {
 // Over M seeds the seed sd has a relative standard error 1/sqrt(2(M-1)) (0.11 for 40; the rms error bar
 // over M runs scatters far less, 1/sqrt(2 · 49 batches · M) = 0.016); 4 of those, so a re-rolled
 // trajectory fails a check by chance with p ≈ 6e-5 per check.
-double tol(int seeds) { return 4 / std::sqrt(2.0 * (seeds - 1)); }
+double tol(int seeds) {
+  return 4 / std::sqrt(2.0 * (seeds - 1));
+}
 constexpr int kSeeds = 40;
 const double kTol = tol(kSeeds);
 }  // namespace
@@ -127,7 +130,8 @@ TEST_CASE("near-elastic CRC (r = 0.99): error bars too small by the predicted fa
   const SeedScatter s = over_seeds(p, kSeeds);
   MESSAGE("r = 0.99: factor " << s.factor << "; seed sd / error (λ, Z̄, τ_D f): " << s.ratio_raw[0] << ", "
                               << s.ratio_raw[1] << ", " << s.ratio_raw[2] << "; with the factor "
-                              << s.ratio_corrected[0] << ", " << s.ratio_corrected[1] << ", " << s.ratio_corrected[2]);
+                              << s.ratio_corrected[0] << ", " << s.ratio_corrected[1] << ", "
+                              << s.ratio_corrected[2]);
   CHECK(s.warned == s.runs);
   CHECK(s.factor > kErrorCorrelationWarn);
   for (int q = 0; q < 2; ++q) {  // λ and Z̄ (τ_D f's paired error, printed above, is not the factor's)

@@ -17,10 +17,14 @@ inline void uniform_r_pdf(Params& p, double lo = 0.8, double hi = 1.0) {
 
 // Combined statistical tolerance: k standard errors of a difference of two independent estimates. k = 4:
 // a fixed-seed check that a re-rolled trajectory (any engine change) fails by chance with p = 6e-5.
-inline double k_sigma(double e1, double e2, double k = 4) { return k * std::sqrt(e1 * e1 + e2 * e2); }
+inline double k_sigma(double e1, double e2, double k = 4) {
+  return k * std::sqrt(e1 * e1 + e2 * e2);
+}
 
 // doctest's Approx compares |a - b| < eps (scale + max(|a|, |b|)) with scale 1, so for values well
 // below 1 its epsilon is absolute. rel() is a purely relative comparison: |a - b| < eps max(|a|, |b|).
-inline bool rel(double a, double b, double eps) { return std::fabs(a - b) <= eps * std::max(std::fabs(a), std::fabs(b)); }
+inline bool rel(double a, double b, double eps) {
+  return std::fabs(a - b) <= eps * std::max(std::fabs(a), std::fabs(b));
+}
 
 }  // namespace microbed::testing

@@ -6,7 +6,6 @@
 
 #include <cmath>
 #include <limits>
-
 #include <nlohmann/json.hpp>
 
 #include "microbed/measure.hpp"
@@ -57,7 +56,8 @@ TEST_CASE("near-elastic CRC: the automatic velocity range grows past ±10 A0ω, 
   const double aw = p.a0_m() * p.omega();
   const RunResult r = run_protocol(p);
   const Measurement& m = *r.measurement;
-  MESSAGE("r = 0.995: v in [" << m.v_min / aw << ", " << m.v_max / aw << "] A0w, range ±" << m.v_hist.hi / aw);
+  MESSAGE("r = 0.995: v in [" << m.v_min / aw << ", " << m.v_max / aw << "] A0w, range ±"
+                              << m.v_hist.hi / aw);
   REQUIRE(std::max(-m.v_min, m.v_max) > kVPdfAutoRange * aw);  // the premise: beyond the initial range
   CHECK(m.v_hist.growth >= 1);
   CHECK(m.v_out_of_range_fraction() == 0);

@@ -52,7 +52,7 @@ TEST_CASE("VDRC law matches 1 - (1-eps)(v/vc)^(1/5) with std::pow to 1e-12 over 
     MESSAGE("worst relative error of the VDRC law, eps = " << eps << ": " << worst);
     CHECK(worst < 1e-12);
     CHECK(law(std::nextafter(vc, 0.0), rng) == doctest::Approx(eps).epsilon(1e-12));  // continuous at v_c
-    CHECK(law(1e-310, rng) == doctest::Approx(1.0).epsilon(1e-12));                 // subnormal speeds
+    CHECK(law(1e-310, rng) == doctest::Approx(1.0).epsilon(1e-12));                   // subnormal speeds
   }
 }
 

@@ -4,10 +4,9 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "microbed/measure.hpp"
 #include "microbed/run.hpp"
@@ -38,11 +37,11 @@ void fill(const Lockstep& c, std::uint64_t n, std::mt19937_64& rng, BatchMean& a
 }
 
 struct ReplicaStats {
-  double est_rms = 0;        // sqrt(mean over replicas of ratio_rel_error²)
-  double emp = 0;            // relative sd of the ratio over the replicas
-  double quad_rms = 0;       // the two relative errors in quadrature (ignores the correlation)
-  double num_only_rms = 0;   // the numerator's relative error alone (the old τ_D f error)
-  double mean_corr = 0;      // mean batch correlation
+  double est_rms = 0;       // sqrt(mean over replicas of ratio_rel_error²)
+  double emp = 0;           // relative sd of the ratio over the replicas
+  double quad_rms = 0;      // the two relative errors in quadrature (ignores the correlation)
+  double num_only_rms = 0;  // the numerator's relative error alone (the old τ_D f error)
+  double mean_corr = 0;     // mean batch correlation
   int replicas = 0;
 };
 ReplicaStats replicas(const Lockstep& c, int m, std::uint64_t n, std::uint64_t seed) {
@@ -76,7 +75,9 @@ ReplicaStats replicas(const Lockstep& c, int m, std::uint64_t n, std::uint64_t s
 // 4 of those, plus 3 % for the bias of batch means (correlation time 1/(1-φ) = 10 samples against
 // batches of 1024: 1 + τ/(2L) ≈ 0.5 %, and the batch-means error of 32 batches is biased low by ~1/(4·32)
 // ≈ 0.8 %) and of the linearisation of the ratio (second order in the relative errors ~1 %: 1e-4).
-double tolerance(int m) { return 4 / std::sqrt(2.0 * m) + 0.03; }
+double tolerance(int m) {
+  return 4 / std::sqrt(2.0 * m) + 0.03;
+}
 
 constexpr std::uint64_t kLen = 32768;  // exactly 32 batches of 1024
 constexpr int kReplicas = 800;
@@ -116,7 +117,7 @@ TEST_CASE("ratio_rel_error: negatively correlated, where the numerator's error a
   MESSAGE("rho = -0.8: estimated " << s.est_rms << ", empirical " << s.emp << ", quadrature " << s.quad_rms
                                    << ", numerator only " << s.num_only_rms);
   CHECK(std::fabs(s.est_rms / s.emp - 1) < tolerance(kReplicas));
-  CHECK(s.quad_rms / s.emp < 0.85);     // 0.75 expected
+  CHECK(s.quad_rms / s.emp < 0.85);      // 0.75 expected
   CHECK(s.num_only_rms / s.emp < 0.62);  // 0.53 expected
   CHECK(s.mean_corr < -0.7);
 }
@@ -145,7 +146,7 @@ TEST_CASE("ratio_rel_error and batch_correlation: NaN when there is no paired es
   a.add(1.5);
   d.add(2.5);
   CHECK(std::isfinite(ratio_rel_error(a, d)));  // two batches of one
-  a.add(1.2);                                    // not in lockstep any more
+  a.add(1.2);                                   // not in lockstep any more
   CHECK(std::isnan(ratio_rel_error(a, d)));
   CHECK(std::isnan(batch_correlation(a, d)));
   BatchMean z, w;  // numerator with mean 0
@@ -155,7 +156,7 @@ TEST_CASE("ratio_rel_error and batch_correlation: NaN when there is no paired es
   }
   CHECK(std::isnan(ratio_rel_error(z, w)));
   CHECK(std::isnan(ratio_rel_error(w, z)));  // denominator with mean 0
-  BatchMean k1, k2;  // a constant series has no correlation coefficient
+  BatchMean k1, k2;                          // a constant series has no correlation coefficient
   for (double x : {1.0, 2.0, 3.0, 4.0}) {
     k1.add(5);
     k2.add(x);
@@ -187,8 +188,8 @@ TEST_CASE("run: the per-interval dissipation rates average to P_diss, τ_D f's e
   CHECK(r.tau_d_f_err > 0);
   CHECK(r.tau_d_f_err < 0.1 * r.tau_d_f);  // resolving power: the seed-scatter test below leans on it
   const auto j = r.to_json();
-  for (const char* k : {"mean_energy_err", "power_diss_err", "tau_d_f_err_energy_only", "energy_diss_batch_correlation",
-                        "v_out_of_range_fraction", "v_min", "v_max"}) {
+  for (const char* k : {"mean_energy_err", "power_diss_err", "tau_d_f_err_energy_only",
+                        "energy_diss_batch_correlation", "v_out_of_range_fraction", "v_min", "v_max"}) {
     CAPTURE(k);
     REQUIRE(j.contains(k));
     CHECK(j[k].is_number());
@@ -218,8 +219,8 @@ TEST_CASE("τ_D f's error bar matches the scatter of τ_D f over independent see
   }
   const double mean = s / kSeeds, sd = std::sqrt((s2 - kSeeds * mean * mean) / (kSeeds - 1));
   const double est = std::sqrt(e2 / kSeeds), old = std::sqrt(e2_old / kSeeds);
-  MESSAGE("tau_D f over " << kSeeds << " seeds: sd " << sd << ", rms error bar " << est << " (<E> only: " << old
-                          << ")");
+  MESSAGE("tau_D f over " << kSeeds << " seeds: sd " << sd << ", rms error bar " << est
+                          << " (<E> only: " << old << ")");
   // sd over M seeds: relative standard error 1/sqrt(2(M-1)) = 0.15; allow 4 of them (0.59).
   const double tol = 4 / std::sqrt(2.0 * (kSeeds - 1));
   CHECK(std::fabs(est / sd - 1) < tol);

@@ -14,7 +14,9 @@
 using namespace microbed;
 
 namespace {
-bool rel(double a, double b, double eps) { return std::fabs(a - b) <= eps * std::max(std::fabs(a), std::fabs(b)); }
+bool rel(double a, double b, double eps) {
+  return std::fabs(a - b) <= eps * std::max(std::fabs(a), std::fabs(b));
+}
 }  // namespace
 
 TEST_CASE("observables of a hand-made state: λ, Z̄, ⟨z_cm⟩ and E by hand") {
@@ -63,7 +65,7 @@ TEST_CASE("observables: the dissipation rate over an interval holding one pair c
   e.set_state(0.0, {zc, zc + d + 0.001}, {0.01, -0.01});
   Measurement m(p);
   e.set_observer(&m);
-  m.sample(e);  // opens the interval
+  m.sample(e);            // opens the interval
   const double dt = 0.1;  // s
   e.advance_to_cycles(dt / p.period());
   REQUIRE(e.counters().pair == 1);
@@ -140,7 +142,8 @@ TEST_CASE("histogram: known values in known bins, the edges, out of range, densi
   Histogram h(0, 1, 10);
   for (double x : {0.0, 0.05, 0.0999, 0.1, 0.15, 0.55, 0.999, 1.0, -0.1, 1.1}) h.add(x);
   const std::vector<double> want{3, 2, 0, 0, 0, 1, 0, 0, 0, 2};  // 0.1 opens bin 1; 1.0 = hi is in bin 9
-  for (int b = 0; b < 10; ++b) CHECK(h.counts[static_cast<std::size_t>(b)] == want[static_cast<std::size_t>(b)]);
+  for (int b = 0; b < 10; ++b)
+    CHECK(h.counts[static_cast<std::size_t>(b)] == want[static_cast<std::size_t>(b)]);
   CHECK(h.total == 8);
   CHECK(h.below == 1);
   CHECK(h.above == 1);

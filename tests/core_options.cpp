@@ -3,7 +3,6 @@
 // change what they should (merges, TC-elastic collisions); --preset and --config together, the command
 // line winning over both.
 #include <doctest/doctest.h>
-
 #include <unistd.h>
 
 #include <cmath>
@@ -11,11 +10,10 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "microbed/options.hpp"
 #include "microbed/run.hpp"
@@ -71,8 +69,8 @@ std::map<std::string, std::string> preset_lines(const fs::path& f) {
 
 TEST_CASE("options: every preset in assets/presets loads and gives the parameters its file states") {
   // The presets the README documents, exactly: a missing, renamed or undocumented one fails.
-  const std::set<std::string> documented{"paper-default", "paper-crc", "paper-g", "paper-bizon", "paper-n30",
-                                         "hard-regime"};
+  const std::set<std::string> documented{"paper-default", "paper-crc", "paper-g",
+                                         "paper-bizon",   "paper-n30", "hard-regime"};
   std::set<std::string> found;
   for (const auto& ent : fs::directory_iterator(fs::path(MICROBED_TEST_DIR) / ".." / "assets" / "presets")) {
     if (ent.path().extension() != ".toml") continue;
@@ -115,11 +113,13 @@ TEST_CASE("options: --r-pdf reads r_lo,r_hi,density and r,density to the same bi
     REQUIRE(p.r_pdf_density.size() == want_dens.size());
     // Centres ± half the spacing: the spacing 0.05 is computed from decimal centres, so 1 ulp-scale
     // round-off (1e-15) is allowed; the densities are read as written.
-    for (std::size_t i = 0; i < want_edges.size(); ++i) CHECK(std::fabs(p.r_pdf_edges[i] - want_edges[i]) < 1e-15);
+    for (std::size_t i = 0; i < want_edges.size(); ++i)
+      CHECK(std::fabs(p.r_pdf_edges[i] - want_edges[i]) < 1e-15);
     for (std::size_t i = 0; i < want_dens.size(); ++i) CHECK(p.r_pdf_density[i] == want_dens[i]);
   }
   // And the law draws from it: with this PDF no r falls below 0.85 (a short run, every collision's r).
-  Params p = resolve_with("", "", {{"law", "random"}, {"r-pdf", centres.path}, {"cycles", "20"}, {"warmup", "50"}});
+  Params p =
+      resolve_with("", "", {{"law", "random"}, {"r-pdf", centres.path}, {"cycles", "20"}, {"warmup", "50"}});
   const RunResult r = run_protocol(p);
   REQUIRE(r.measurement);
   const Histogram& h = r.measurement->r_all;
@@ -135,22 +135,23 @@ TEST_CASE("options: --preset, --config and the command line together, the comman
   // and adds cycles; the command line overrides gamma again and the seed.
   const TempFile cfg("n = 4\ngamma = 12.5\ncycles = 77\n", ".toml");
   const Params p = resolve_with("paper-crc", cfg.path, {{"gamma", "11"}, {"seed", "9"}});
-  CHECK(p.law == Law::Crc);     // preset
-  CHECK(p.r_c == 0.92);         // preset
-  CHECK(p.g_scale == 1e-4);     // preset
-  CHECK(p.n == 4);              // config over preset
-  CHECK(p.cycles == 77);        // config over the default
-  CHECK(p.gamma == 11);         // command line over config and preset
-  CHECK(p.seed == 9);           // command line over the default
+  CHECK(p.law == Law::Crc);      // preset
+  CHECK(p.r_c == 0.92);          // preset
+  CHECK(p.g_scale == 1e-4);      // preset
+  CHECK(p.n == 4);               // config over preset
+  CHECK(p.cycles == 77);         // config over the default
+  CHECK(p.gamma == 11);          // command line over config and preset
+  CHECK(p.seed == 9);            // command line over the default
   CHECK(p.eps == Params{}.eps);  // nobody: the default
 }
 
-TEST_CASE("options: --contact merge merges, --contact elastic and --tc 0 never do, a longer --tc flags more") {
+TEST_CASE(
+    "options: --contact merge merges, --contact elastic and --tc 0 never do, a longer --tc flags more") {
   // A dense, weakly driven column (N = 30, Γ = 2, 1e-4 g; 10 cycles) where some contacts last: ~100
   // merges with merge, ~5 TC-elastic collisions with elastic at t_c = 1e-5 s and ~220 at 1e-3 s (seeds
   // 1-3). The contact model is always named: the default may change.
-  const std::map<std::string, std::string> base{
-      {"n", "30"}, {"gamma", "2"}, {"g-scale", "1e-4"}, {"cycles", "10"}, {"warmup", "20"}, {"tc", "1e-5"}};
+  const std::map<std::string, std::string> base{{"n", "30"},      {"gamma", "2"},   {"g-scale", "1e-4"},
+                                                {"cycles", "10"}, {"warmup", "20"}, {"tc", "1e-5"}};
   auto run = [&](const std::map<std::string, std::string>& extra) {
     std::map<std::string, std::string> all = extra;
     all.insert(base.begin(), base.end());  // extra wins
@@ -162,11 +163,11 @@ TEST_CASE("options: --contact merge merges, --contact elastic and --tc 0 never d
   const RunResult longer = run({{"contact", "elastic"}, {"tc", "1e-3"}});
   MESSAGE("merge: merges " << merge.merges << ", tc_elastic " << merge.tc_elastic << "; elastic: merges "
                            << elastic.merges << ", tc_elastic " << elastic.tc_elastic << "; tc 0: merges "
-                           << off.merges << ", tc_elastic " << off.tc_elastic << "; elastic, tc 1e-3: "
-                           << longer.tc_elastic);
+                           << off.merges << ", tc_elastic " << off.tc_elastic
+                           << "; elastic, tc 1e-3: " << longer.tc_elastic);
   CHECK(merge.merges > 0);
-  CHECK(elastic.merges == 0);     // pure TC: flagged collisions are made elastic, never merged
-  CHECK(off.merges == 0);         // no guard: nothing is flagged
+  CHECK(elastic.merges == 0);  // pure TC: flagged collisions are made elastic, never merged
+  CHECK(off.merges == 0);      // no guard: nothing is flagged
   CHECK(off.tc_elastic == 0);
   CHECK(longer.merges == 0);
   // 100 times the t_c flags more collisions: beyond 4 Poisson standard errors of the two counts.

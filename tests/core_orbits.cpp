@@ -120,6 +120,7 @@ TEST_CASE("Completely inelastic rod: period-1 locking for 3.297 < Gamma < 3.724"
   const auto imp = impacts(p, 200, 20);
   REQUIRE(imp.size() == 20);
   double worst = 0;
-  for (size_t k = 1; k < imp.size(); ++k) worst = std::max(worst, std::fabs(imp[k].t_cycles - imp[k - 1].t_cycles - 1));
+  for (size_t k = 1; k < imp.size(); ++k)
+    worst = std::max(worst, std::fabs(imp[k].t_cycles - imp[k - 1].t_cycles - 1));
   CHECK(worst > 1e-3);
 }

@@ -30,13 +30,17 @@ double first_hit_from(const Params& p, double t0, double z, double v, double hor
   }
   return -2;
 }
-double first_hit(const Params& p, double z, double v, double horizon_s) { return first_hit_from(p, 0.0, z, v, horizon_s); }
+double first_hit(const Params& p, double z, double v, double horizon_s) {
+  return first_hit_from(p, 0.0, z, v, horizon_s);
+}
 // The gap at time t of a rod that was free at (z, v) at time t0.
 double F_from(const Params& p, double t0, double z, double v, double t) {
   const double s = t - t0;
   return z + v * s - 0.5 * p.g() * s * s - 0.5 * kD - p.a0_m() * std::sin(p.omega() * t);
 }
-double F(const Params& p, double z, double v, double t) { return F_from(p, 0.0, z, v, t); }
+double F(const Params& p, double z, double v, double t) {
+  return F_from(p, 0.0, z, v, t);
+}
 }  // namespace
 
 TEST_CASE("grazing: a trajectory that just touches the plate is found, a near miss is not") {
@@ -102,8 +106,10 @@ TEST_CASE("random cases: the search finds the first root a dense scan finds") {
         // Never later than the scan's root (a graze between scan points may make it earlier, then it
         // must be a real touching point).
         CHECK(t_found <= t_scan + 1e-9 * T);
-        if (t_found < t_scan - 1e-9 * T) CHECK(std::fabs(F(p, z, v, t_found)) < 1e-12);
-        else CHECK(t_found == doctest::Approx(t_scan).epsilon(1e-9));
+        if (t_found < t_scan - 1e-9 * T)
+          CHECK(std::fabs(F(p, z, v, t_found)) < 1e-12);
+        else
+          CHECK(t_found == doctest::Approx(t_scan).epsilon(1e-9));
         ++checked;
       }
     }
@@ -125,7 +131,8 @@ TEST_CASE("rising plate: starts inside the band at random phases find the first 
       for (int c = 0; c < 20; ++c) {
         const double t0 = T * rng.uniform();
         const double zp = A * std::sin(w * t0) + 0.5 * kD;
-        const double z = zp + (1e-6 + 1.5 * rng.uniform()) * A;  // above the plate, inside its band or just over
+        const double z =
+            zp + (1e-6 + 1.5 * rng.uniform()) * A;  // above the plate, inside its band or just over
         const double v = A * w * std::cos(w * t0) + (2 * rng.uniform() - 1) * 2 * aw;
         if (F_from(p, t0, z, v, t0) <= 0) continue;
         const int steps = 200000;
@@ -151,8 +158,10 @@ TEST_CASE("rising plate: starts inside the band at random phases find the first 
         CAPTURE(v);
         REQUIRE(t_found > 0);
         CHECK(t_found <= t_scan + 1e-9 * T);
-        if (t_found < t_scan - 1e-9 * T) CHECK(std::fabs(F_from(p, t0, z, v, t_found)) < 1e-12);
-        else CHECK(t_found == doctest::Approx(t_scan).epsilon(1e-9));
+        if (t_found < t_scan - 1e-9 * T)
+          CHECK(std::fabs(F_from(p, t0, z, v, t_found)) < 1e-12);
+        else
+          CHECK(t_found == doctest::Approx(t_scan).epsilon(1e-9));
         ++checked;
         if (std::cos(w * t_scan) > 0) ++rising;
       }
@@ -163,7 +172,9 @@ TEST_CASE("rising plate: starts inside the band at random phases find the first 
   CHECK(rising > 40);
 }
 
-TEST_CASE("rising plate: a microgravity trajectory that just touches the rising plate is found, a near miss is not") {
+TEST_CASE(
+    "rising plate: a microgravity trajectory that just touches the rising plate is found, a near miss is "
+    "not") {
   for (double gs : {1e-4, 1e-2}) {
     const Params p = one_rod(10, gs);
     const double w = p.omega(), A = p.a0_m(), g = p.g(), T = p.period();

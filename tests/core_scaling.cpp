@@ -113,7 +113,7 @@ TEST_CASE("steady state: P_in equals P_diss within the change of E over the wind
   for (const auto& row : s) m1 += row.energy / s.size(), m2 += row.energy * row.energy / s.size();
   const double sd_e = std::sqrt(m2 - m1 * m1);
   MESSAGE("(P_in - P_diss) T = " << (r.power_in - r.power_diss) * t << " J/kg, sd of E " << sd_e << ", <E> "
-                                  << r.mean_energy);
+                                 << r.mean_energy);
   CHECK(sd_e > 0);
   CHECK(std::fabs(r.power_in - r.power_diss) * t < 4 * std::sqrt(2.0) * sd_e);
   CHECK(r.power_diss > 0);

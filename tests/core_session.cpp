@@ -90,7 +90,8 @@ TEST_CASE("Session: a live column samples on its grid, restarts its statistics a
     s.advance_to(t);
   }
   const auto spc = static_cast<std::uint64_t>(p.samples_per_cycle);
-  const auto expect = static_cast<std::uint64_t>(std::floor(t * static_cast<double>(spc))) + 1;  // t = 0 included
+  const auto expect =
+      static_cast<std::uint64_t>(std::floor(t * static_cast<double>(spc))) + 1;  // t = 0 included
   CHECK(s.measurement().samples() == expect);
   CHECK(hooked == static_cast<int>(expect));
   CHECK(s.engine().time_cycles() == doctest::Approx(t).epsilon(1e-12));

@@ -19,7 +19,8 @@ struct Recorder : CollisionObserver {
 };
 }  // namespace
 
-TEST_CASE("TC guard, merge: an impact through three touching rods, the middle rod's third collision is elastic") {
+TEST_CASE(
+    "TC guard, merge: an impact through three touching rods, the middle rod's third collision is elastic") {
   // Rods 0, 1, 2 touching, high above the plate; rod 0 moves up at v, the others rest (relative to free
   // fall). CRC r = 1/2. At t = 0: (0,1) collides (both rods' first), then (1,2) (rod 1's second: still
   // ordinary, the impact passes on), then rod 0, left at v(1-r)/2 = v/4, catches rod 1, left at
@@ -64,7 +65,8 @@ TEST_CASE("TC guard, merge: an impact through three touching rods, the middle ro
   CHECK(std::fabs(rec.c[2].v_rel - v / 16) < 1e-15 * v);
 }
 
-TEST_CASE("TC guard, elastic: a replay of the rule over a dense run flags exactly the collisions the engine does") {
+TEST_CASE(
+    "TC guard, elastic: a replay of the rule over a dense run flags exactly the collisions the engine does") {
   // N = 30, Γ = 2, 1e-4 g (lasting contacts do occur) with a long t_c (1e-3 s) so hundreds are flagged.
   // The replay keeps each rod's last collision time from the collision records alone; with the pure TC
   // rule nothing else matters. Times come as cycles (t·f): a comparison within 1e-9 t_c of the threshold

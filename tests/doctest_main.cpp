@@ -12,7 +12,7 @@
 
 namespace {
 
-unsigned g_passing_filters = 0;  // test cases that passed the filters (and were not skipped)
+unsigned g_passing_filters = 0;       // test cases that passed the filters (and were not skipped)
 bool g_skipped_by_decorator = false;  // a test case named by the filter was skipped by doctest::skip
 std::string g_filter;                 // the --test-case filter, unescaped ("\," is ",")
 
@@ -20,7 +20,9 @@ struct FilterCheck : doctest::IReporter {
   explicit FilterCheck(const doctest::ContextOptions&) {}
   void report_query(const doctest::QueryData&) override {}
   void test_run_start() override {}
-  void test_run_end(const doctest::TestRunStats& s) override { g_passing_filters = s.numTestCasesPassingFilters; }
+  void test_run_end(const doctest::TestRunStats& s) override {
+    g_passing_filters = s.numTestCasesPassingFilters;
+  }
   void test_case_start(const doctest::TestCaseData&) override {}
   void test_case_reenter(const doctest::TestCaseData&) override {}
   void test_case_end(const doctest::CurrentTestCaseStats&) override {}
@@ -59,7 +61,8 @@ int main(int argc, char** argv) {
   const int rc = context.run();
   if (context.shouldExit() || rc != 0 || g_filter.empty() || g_passing_filters > 0) return rc;
   if (g_skipped_by_decorator) return 77;
-  std::fprintf(stderr, "doctest: no test case matches --test-case=%s (a ';' in a TEST_CASE name splits it in CTest)\n",
-               g_filter.c_str());
+  std::fprintf(
+      stderr, "doctest: no test case matches --test-case=%s (a ';' in a TEST_CASE name splits it in CTest)\n",
+      g_filter.c_str());
   return 1;
 }

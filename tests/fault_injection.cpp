@@ -21,9 +21,9 @@ Params validated(int n, double gamma, double g_scale, std::uint64_t seed) {
   p.g_scale = g_scale;
   p.seed = seed;
   p.contact = Contact::Merge;  // named explicitly: the default contact model may change
-  // t_c fixed at 1e-5 s, the guard these cases were built and checked with. (With the scaled default, 1e-7 s at g,
-  // a root missed at event 20000 of the N = 30, Γ = 4 column at g was not caught within 2e5 events: not yet
-  // explained, see docs/TESTING.md.)
+  // t_c fixed at 1e-5 s, the guard these cases were built and checked with. (With the scaled default, 1e-7 s
+  // at g, a root missed at event 20000 of the N = 30, Γ = 4 column at g was not caught within 2e5 events: not
+  // yet explained, see docs/TESTING.md.)
   p.set_tc(1e-5);
   p.validate = true;
   return p;
@@ -52,7 +52,9 @@ Caught step_until_caught(Engine& e, std::uint64_t max_events) {
   return c;
 }
 
-bool contains(const std::string& s, const char* part) { return s.find(part) != std::string::npos; }
+bool contains(const std::string& s, const char* part) {
+  return s.find(part) != std::string::npos;
+}
 
 // The cases: the paper's default (10 rods, fluidised at 1e-4 g), a dense column at g (N = 30, Γ = 4) and
 // a single rod (the plate only); each from a few injection points (early, in and after the transient).

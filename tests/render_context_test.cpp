@@ -29,9 +29,9 @@ TEST_CASE("render: draw, read out and PNG round trip") {
   Context ctx(96, 64);
   Canvas c(ctx);
   c.begin(96, 64, rgb8(10, 20, 30), 0);
-  c.rect(10, 5, 30, 15, rgb8(255, 0, 0));        // rows 5..14, columns 10..29
-  c.rect(0, 60, 96, 64, rgb8(0, 255, 0));        // the bottom four rows
-  c.rect(50, 30, 60, 40, rgb8(0, 0, 255, 0.5f)); // half-transparent over the background
+  c.rect(10, 5, 30, 15, rgb8(255, 0, 0));         // rows 5..14, columns 10..29
+  c.rect(0, 60, 96, 64, rgb8(0, 255, 0));         // the bottom four rows
+  c.rect(50, 30, 60, 40, rgb8(0, 0, 255, 0.5f));  // half-transparent over the background
   Image img;
   c.finish(img);
   REQUIRE(img.width == 96);
@@ -45,7 +45,7 @@ TEST_CASE("render: draw, read out and PNG round trip") {
   CHECK(eq(img.at(29, 14), 255, 0, 0));
   CHECK(eq(img.at(30, 14), 10, 20, 30));
   CHECK(eq(img.at(10, 15), 10, 20, 30));
-  CHECK(eq(img.at(5, 63), 0, 255, 0));   // top-down rows: the bottom row is y = 63
+  CHECK(eq(img.at(5, 63), 0, 255, 0));  // top-down rows: the bottom row is y = 63
   CHECK(eq(img.at(5, 59), 10, 20, 30));
   CHECK(eq(img.at(55, 35), 5, 10, 142));  // 0.5 blue + 0.5 background
 

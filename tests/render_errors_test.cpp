@@ -14,7 +14,8 @@ using namespace microbed::render;
 
 TEST_CASE("render: bad sizes are refused with the value and what is allowed") {
   int w = 0, h = 0;
-  for (const char* bad : {"0x10", "foo", "10x", "x10", "1280x720x3", "-5x10", "99999x10", "12x12", "", "1280 x720"}) {
+  for (const char* bad :
+       {"0x10", "foo", "10x", "x10", "1280x720x3", "-5x10", "99999x10", "12x12", "", "1280 x720"}) {
     INFO(bad);
     try {
       parse_size(bad, w, h);
@@ -35,7 +36,8 @@ TEST_CASE("render: bad sizes are refused with the value and what is allowed") {
   FrameOptions o;
   o.width = 0;
   o.height = 10;
-  CHECK_THROWS_AS(write_column_png(render_test::snapshot({0.005}, {0}), (dir / "f.png").string(), o), BadArgument);
+  CHECK_THROWS_AS(write_column_png(render_test::snapshot({0.005}, {0}), (dir / "f.png").string(), o),
+                  BadArgument);
   PlotSpec ps;
   ps.width = 10;
   CHECK_THROWS_AS(write_plot_png(ps, (dir / "p.png").string()), std::runtime_error);

@@ -19,13 +19,15 @@ FrameOptions pk_width(FrameOptions o, int w) {
   return o;
 }
 bool near(Image::Px p, Rgba c, int tol) {
-  return std::abs(p.r - c.r * 255) <= tol && std::abs(p.g - c.g * 255) <= tol && std::abs(p.b - c.b * 255) <= tol;
+  return std::abs(p.r - c.r * 255) <= tol && std::abs(p.g - c.g * 255) <= tol &&
+         std::abs(p.b - c.b * 255) <= tol;
 }
 }  // namespace
 
 TEST_CASE("render: colour map anchors (coolwarm ends and centre)") {
   const double vmax = 0.02;
-  const Rgba lo = velocity_colour(-vmax, vmax), mid = velocity_colour(0, vmax), hi = velocity_colour(vmax, vmax);
+  const Rgba lo = velocity_colour(-vmax, vmax), mid = velocity_colour(0, vmax),
+             hi = velocity_colour(vmax, vmax);
   // Moreland's endpoints RGB(59,76,192), RGB(180,4,38) and the grey centre.
   CHECK(std::abs(lo.r * 255 - 59) < 1.5);
   CHECK(std::abs(lo.g * 255 - 76) < 1.5);
@@ -73,7 +75,8 @@ TEST_CASE("render: rods at known heights land on the expected pixel rows") {
     // Find the run of rod-coloured pixels around the expected row.
     const Rgba col = velocity_colour(v[i], vmax);
     int first = -1, last = -1;
-    for (int y = static_cast<int>(expected - 2 * px_per_d); y <= static_cast<int>(expected + 2 * px_per_d); ++y) {
+    for (int y = static_cast<int>(expected - 2 * px_per_d); y <= static_cast<int>(expected + 2 * px_per_d);
+         ++y) {
       if (y < 0 || y >= o.height) continue;
       if (near(img.at(cx, y), col, 10)) {
         if (first < 0) first = y;

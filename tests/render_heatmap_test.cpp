@@ -17,7 +17,8 @@ using namespace microbed::render;
 namespace {
 
 bool near(Image::Px p, Rgba c, int tol) {
-  return std::abs(p.r - c.r * 255) <= tol && std::abs(p.g - c.g * 255) <= tol && std::abs(p.b - c.b * 255) <= tol;
+  return std::abs(p.r - c.r * 255) <= tol && std::abs(p.g - c.g * 255) <= tol &&
+         std::abs(p.b - c.b * 255) <= tol;
 }
 
 // A (Γ, g)-like grid: 5 Γ on a log grid, 4 g on a log grid, z = log10(Γ) + 0.25 log10(g/1e-4) + 1.
@@ -69,7 +70,9 @@ TEST_CASE("heatmap: cells fill the log grid up to their edges (±1 px) in the sc
   for (std::size_t j = 0; j < ye.size(); ++j) CHECK(std::abs(L.y_edges[j] - L.y.map(ye[j])) <= 1.0f);
   // The geometric midpoint between Γ = 3 and 7 is at the same fraction of the axis as its log.
   const float f = (L.x[0].map(std::sqrt(21.0)) - L.x[0].p0) / (L.x[0].p1 - L.x[0].p0);
-  CHECK(f == doctest::Approx((std::log10(std::sqrt(21.0)) - std::log10(xe[0])) / (std::log10(xe[5]) - std::log10(xe[0]))).epsilon(1e-4));
+  CHECK(f == doctest::Approx((std::log10(std::sqrt(21.0)) - std::log10(xe[0])) /
+                             (std::log10(xe[5]) - std::log10(xe[0])))
+                 .epsilon(1e-4));
   // Each interior edge: 2 px on either side the pixels have the two cells' colours (exact up to ±3
   // levels: the colour map's 8-bit entries), at mid-height of every row of cells.
   const std::size_t nx = s.x.size();
@@ -91,7 +94,8 @@ TEST_CASE("heatmap: cells fill the log grid up to their edges (±1 px) in the sc
   }
 }
 
-TEST_CASE("heatmap: the colour bar runs the colour map from the smallest value (bottom) to the largest (top)") {
+TEST_CASE(
+    "heatmap: the colour bar runs the colour map from the smallest value (bottom) to the largest (top)") {
   HeatmapSpec s = grid_spec(900, 600);
   const HeatmapLayout L = heatmap_layout(s);
   const HeatmapScale sc = heatmap_scale(s);
@@ -156,9 +160,11 @@ TEST_CASE("heatmap: marching squares puts the contour where the field crosses th
   z[1] = NAN;
   CHECK(contour_segments(x, y, z, 0.15, true, true).size() == 1);
   // Saddle: two segments, no crossing through the middle when the centre is low.
-  const std::vector<double> sx{1, 2}, sy{1, 2}, sz{1, 0, 1, 0};  // (0,0)=1 (1,0)=0 (0,1)=1 (1,1)=0 -> not a saddle
+  const std::vector<double> sx{1, 2}, sy{1, 2},
+      sz{1, 0, 1, 0};  // (0,0)=1 (1,0)=0 (0,1)=1 (1,1)=0 -> not a saddle
   CHECK(contour_segments(sx, sy, sz, 0.5, false, false).size() == 1);
-  const std::vector<double> saddle{1, 0, 0, 1};  // high corners at bottom-left and top-right, centre 0.5 (high)
+  const std::vector<double> saddle{1, 0, 0,
+                                   1};  // high corners at bottom-left and top-right, centre 0.5 (high)
   CHECK(contour_segments(sx, sy, saddle, 0.6, false, false).size() == 2);
 }
 
@@ -199,9 +205,11 @@ TEST_CASE("heatmap: drawn contour lines are on the crossing, and hatched cells c
   render_heatmap(h, hi);
   auto varied = [&](const Image& im, std::size_t i, std::size_t j) {
     int n = 0;
-    const Image::Px ref = im.at(static_cast<int>(L.x_edges[0][i] + 3), static_cast<int>(L.y_edges[j + 1] + 3));
+    const Image::Px ref =
+        im.at(static_cast<int>(L.x_edges[0][i] + 3), static_cast<int>(L.y_edges[j + 1] + 3));
     for (int yy = static_cast<int>(L.y_edges[j + 1]) + 3; yy < static_cast<int>(L.y_edges[j]) - 3; ++yy)
-      for (int xx = static_cast<int>(L.x_edges[0][i]) + 3; xx < static_cast<int>(L.x_edges[0][i + 1]) - 3; ++xx) {
+      for (int xx = static_cast<int>(L.x_edges[0][i]) + 3; xx < static_cast<int>(L.x_edges[0][i + 1]) - 3;
+           ++xx) {
         const auto p = im.at(xx, yy);
         if (std::abs(p.r - ref.r) + std::abs(p.g - ref.g) + std::abs(p.b - ref.b) > 30) ++n;
       }
@@ -243,7 +251,8 @@ TEST_CASE("heatmap: bad specs are refused with a message, and nothing is written
   const auto dir = render_test::temp_dir("heatmap-bad");
   HeatmapSpec s = grid_spec(600, 400);
   s.x = {1, 3, 2, 4, 5};
-  CHECK_THROWS_WITH_AS(write_heatmap_png(s, (dir / "a.png").string()), doctest::Contains("strictly increasing"), BadArgument);
+  CHECK_THROWS_WITH_AS(write_heatmap_png(s, (dir / "a.png").string()),
+                       doctest::Contains("strictly increasing"), BadArgument);
   s = grid_spec(600, 400);
   s.x[0] = 0;
   CHECK_THROWS_AS(write_heatmap_png(s, (dir / "b.png").string()), BadArgument);

@@ -19,7 +19,9 @@ int count_colour(const Image& img, Rgba c, int tol) {
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) {
       const auto p = img.at(x, y);
-      if (std::abs(p.r - c.r * 255) <= tol && std::abs(p.g - c.g * 255) <= tol && std::abs(p.b - c.b * 255) <= tol) ++n;
+      if (std::abs(p.r - c.r * 255) <= tol && std::abs(p.g - c.g * 255) <= tol &&
+          std::abs(p.b - c.b * 255) <= tol)
+        ++n;
     }
   return n;
 }

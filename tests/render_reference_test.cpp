@@ -63,7 +63,8 @@ Snapshot reference_snapshot() {
   s.samples = 425;
   s.collisions = 5000;
   s.v_hist = Histogram(-0.04, 0.04, 40);
-  for (int b = 0; b < 40; ++b) s.v_hist.counts[static_cast<std::size_t>(b)] = 100 * std::exp(-std::pow((b - 19.5) / 7.0, 2));
+  for (int b = 0; b < 40; ++b)
+    s.v_hist.counts[static_cast<std::size_t>(b)] = 100 * std::exp(-std::pow((b - 19.5) / 7.0, 2));
   s.v_hist.total = 1000;
   return s;
 }
@@ -134,7 +135,10 @@ TEST_CASE("render: reference line plot (log axes, error bars, legend, steps)") {
   p.logy = true;
   p.width = 480;
   p.height = 320;
-  Series a{"VDRC 10⁻⁴ g", {2, 3, 5, 10, 20}, {0.5, 0.9, 1.8, 4.0, 9.0}, {0.05, 0.1, 0.2, 0.3, 1.0},
+  Series a{"VDRC 10⁻⁴ g",
+           {2, 3, 5, 10, 20},
+           {0.5, 0.9, 1.8, 4.0, 9.0},
+           {0.05, 0.1, 0.2, 0.3, 1.0},
            Series::Style::LineMarkers};
   Series b{"CRC", {2, 3, 5, 10, 20}, {0.3, 0.5, 0.9, 2.0, 4.2}, {}, Series::Style::Markers};
   Series c{"steps", {2, 4, 8, 16}, {0.2, 0.25, 0.4, 0.8}, {}, Series::Style::Steps};

@@ -6,4 +6,3 @@ extern "C" const char* __lsan_default_suppressions() {
   return "leak:libLLVM\nleak:libgallium\nleak:libOSMesa\nleak:libglapi\nleak:swrast_dri\nleak:libdrm\n"
          "leak:llvmpipe\nleak:lp_\nleak:libfreetype\n";
 }
-

@@ -165,7 +165,8 @@ TEST_CASE("weighted line and power-law fits") {
     double xm = 0, ym = 0;
     for (std::size_t i = 0; i < x.size(); ++i) xm += x[i] / 6, ym += y[i] / 6;
     double sxx = 0, sxy = 0;
-    for (std::size_t i = 0; i < x.size(); ++i) sxx += (x[i] - xm) * (x[i] - xm), sxy += (x[i] - xm) * (y[i] - ym);
+    for (std::size_t i = 0; i < x.size(); ++i)
+      sxx += (x[i] - xm) * (x[i] - xm), sxy += (x[i] - xm) * (y[i] - ym);
     const double slope = sxy / sxx, icpt = ym - slope * xm;
     double chi2 = 0;
     for (std::size_t i = 0; i < x.size(); ++i) chi2 += std::pow((y[i] - icpt - slope * x[i]) / 0.01, 2);

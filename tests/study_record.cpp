@@ -46,7 +46,9 @@ PointRecord sample_record() {
   return r;
 }
 
-bool same(double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; }
+bool same(double a, double b) {
+  return (std::isnan(a) && std::isnan(b)) || a == b;
+}
 
 void check_same(const PointRecord& a, const PointRecord& b) {
   CHECK(a.index == b.index);
@@ -108,8 +110,8 @@ TEST_CASE("PointRecord reads a record as run_sweep writes it, what is missing is
   CHECK(p.index == 3);
   CHECK(p.grid.at("n") == "10");
   CHECK(p.result.lambda.value == 1.5);
-  CHECK(std::isnan(p.result.lambda.err));   // null
-  CHECK(std::isnan(p.result.zbar.value));   // missing
+  CHECK(std::isnan(p.result.lambda.err));  // null
+  CHECK(std::isnan(p.result.zbar.value));  // missing
   CHECK(p.result.collisions == 12);
   REQUIRE(p.pdf_r.has_value());
   CHECK(*p.pdf_r == HistView::of(h));

@@ -1,17 +1,16 @@
 // Sweep machinery: lists and ranges, grids, shards, hashes, the resumable runner (with a fake runner),
 // tables; and the random law reproducing the PDF it draws from (a real run).
 #include <doctest/doctest.h>
-
 #include <unistd.h>
 
-#include <atomic>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <set>
 
-#include "microbed/options.hpp"
 #include "microbed/io.hpp"
+#include "microbed/options.hpp"
 #include "microbed/run.hpp"
 #include "microbed/sweep.hpp"
 
@@ -21,7 +20,8 @@ namespace fs = std::filesystem;
 
 namespace {
 fs::path temp_dir(const char* name) {
-  fs::path d = fs::temp_directory_path() / (std::string("microbed_study_") + name + "_" + std::to_string(::getpid()));
+  fs::path d =
+      fs::temp_directory_path() / (std::string("microbed_study_") + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -52,7 +52,8 @@ TEST_CASE("number lists: items, linear and log ranges") {
   CHECK(l[4] == 100);
   CHECK(parse_number_list("0.5,log:1:100:3").size() == 4);
   CHECK(parse_number_list("7:7:1") == std::vector<double>{7});
-  for (const char* bad : {"", "1,,2", "a", "1:2", "1:2:0", "log:0:10:3", "log:1:10", "1:2:3:4", "1:2:2.5", "nan"})
+  for (const char* bad :
+       {"", "1,,2", "a", "1:2", "1:2:0", "log:0:10:3", "log:1:10", "1:2:3:4", "1:2:2.5", "nan"})
     CHECK_THROWS_AS(parse_number_list(bad), cli::UsageError);
 }
 
@@ -73,7 +74,7 @@ TEST_CASE("grid expansion: order, coordinates, validation, hashes") {
   auto pts = expand_grid(base, axes);
   REQUIRE(pts.size() == 12);
   CHECK(pts[0].params.g_scale == 1);
-  CHECK(pts[1].params.seed == 2);        // last axis fastest
+  CHECK(pts[1].params.seed == 2);  // last axis fastest
   CHECK(pts[2].params.gamma == 5);
   CHECK(pts[11].params.g_scale == 1e-4);
   CHECK(pts[11].label() == "g-scale=0.0001 gamma=10 seed=2");
@@ -101,7 +102,8 @@ TEST_CASE("grid expansion: order, coordinates, validation, hashes") {
 
 TEST_CASE("shards are disjoint and cover the grid") {
   CHECK(parse_shard("2/3").k == 2);
-  for (const char* bad : {"0/3", "4/3", "3", "a/b", "1/0", "-1/2"}) CHECK_THROWS_AS(parse_shard(bad), cli::UsageError);
+  for (const char* bad : {"0/3", "4/3", "3", "a/b", "1/0", "-1/2"})
+    CHECK_THROWS_AS(parse_shard(bad), cli::UsageError);
   for (int m : {1, 2, 3, 7}) {
     std::vector<int> hits(50, 0);
     for (int k = 1; k <= m; ++k)

@@ -54,7 +54,8 @@ TEST_CASE("compare layout: full, compact, too small, panels inside the screen an
   for (int k = 2; k <= 4; ++k) {
     CAPTURE(k);
     CHECK(compare_layout(compare_full_rows(k) - 1, 200, k).compact);
-    for (auto [r, c] : std::vector<std::pair<int, int>>{{compare_full_rows(k), kCompareFullCols}, {45, 160}, {60, 240}}) {
+    for (auto [r, c] :
+         std::vector<std::pair<int, int>>{{compare_full_rows(k), kCompareFullCols}, {45, 160}, {60, 240}}) {
       const CompareLayout L = compare_layout(r, c, k);
       REQUIRE_FALSE(L.too_small);
       REQUIRE_FALSE(L.compact);
@@ -97,7 +98,8 @@ TEST_CASE("compare mode: the columns run in lock-step, keys apply to all, laws s
   REQUIRE(f0->cols.size() == 2);
   CHECK(f0->cols[0].label == "crc");
   CHECK(f0->cols[1].label == "vdrc");
-  REQUIRE(run_until(sim, [](const Frame& f) { return f.cols[0].snap.samples > 30 && f.cols[1].snap.samples > 30; }));
+  REQUIRE(run_until(
+      sim, [](const Frame& f) { return f.cols[0].snap.samples > 30 && f.cols[1].snap.samples > 30; }));
   // One cycle on, paused: every column's clock reads the same whole cycle.
   sim.post({Cmd::StepCycle});
   REQUIRE(run_until(sim, [](const Frame& f) { return f.paused; }));
@@ -225,7 +227,8 @@ TEST_CASE("random:auto waits for 1000 VDRC values of r, then draws from that PDF
   CHECK(f->cols[2].label == "random:auto");
   CHECK(f->cols[2].waiting);
   CHECK(f->cols[2].note.find("waiting for 1000 VDRC values of r") != std::string::npos);
-  REQUIRE(run_until(sim, [](const Frame& fr) { return !fr.cols[2].waiting && fr.cols[2].snap.samples > 10; }));
+  REQUIRE(
+      run_until(sim, [](const Frame& fr) { return !fr.cols[2].waiting && fr.cols[2].snap.samples > 10; }));
   f = sim.frame();
   CHECK(f->cols[2].snap.params.law == Law::Random);
   CHECK_FALSE(f->cols[2].snap.params.r_pdf_density.empty());

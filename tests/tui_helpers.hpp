@@ -20,7 +20,8 @@ template <class Pred>
 bool run_until(Simulator& sim, Pred done, double deadline_s = 60) {
   const auto t0 = std::chrono::steady_clock::now();
   while (!done(*sim.frame())) {
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > deadline_s) return false;
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > deadline_s)
+      return false;
     sim.run_for(0.02);
   }
   return true;

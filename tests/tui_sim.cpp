@@ -1,15 +1,14 @@
 // The dashboard's simulation runner, driven without its thread (run_for) and with it.
 #include <doctest/doctest.h>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
-#include <vector>
 #include <cmath>
 #include <filesystem>
-#include <thread>
-
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <thread>
+#include <vector>
 
 #include "microbed/compare.hpp"
 #include "microbed/engine.hpp"
@@ -28,7 +27,8 @@ template <class Pred>
 bool poll_until(const Simulator& sim, Pred done, double deadline_s = 60) {
   const auto t0 = std::chrono::steady_clock::now();
   while (!done(*sim.frame())) {
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > deadline_s) return false;
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > deadline_s)
+      return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   return true;
@@ -260,7 +260,8 @@ TEST_CASE("save: JSON and CSV of the current frame") {
   CHECK(xyz.rfind(std::to_string(n) + "\nLattice=", 0) == 0);
   const TraceSample& last = f->trace.back();
   CHECK(xyz.find(fmt::format("cycle={:.17g}", last.t_cycles)) != std::string::npos);
-  CHECK(xyz.find(fmt::format("Fe 0 0 {:.17g} 0 0 {:.17g} {}\n", last.z.back(), last.v.back(), n - 1)) != std::string::npos);
+  CHECK(xyz.find(fmt::format("Fe 0 0 {:.17g} 0 0 {:.17g} {}\n", last.z.back(), last.v.back(), n - 1)) !=
+        std::string::npos);
   CHECK(last.v.size() == n);
   CHECK(last.time_s == doctest::Approx(last.t_cycles * f->snap.params.period()).epsilon(1e-12));
   std::filesystem::remove_all(dir);

@@ -6,8 +6,8 @@
 #include <set>
 #include <string>
 
-#include "microbed/tui/grid.hpp"
 #include "microbed/tui/app.hpp"
+#include "microbed/tui/grid.hpp"
 #include "microbed/tui/layout.hpp"
 #include "microbed/tui/screen.hpp"
 #include "microbed/tui/widgets.hpp"
@@ -72,7 +72,7 @@ TEST_CASE("grid: UTF-8 cells, combining marks, clipping") {
   Grid g(2, 5);
   CHECK(g.put(0, 3, "Γ=10") == 2);  // clipped at the right edge
   CHECK(g.lines()[0] == "   Γ=");
-  CHECK(g.put(5, 0, "x") == 0);      // outside
+  CHECK(g.put(5, 0, "x") == 0);  // outside
   g.put(1, -1, "abc");
   CHECK(g.lines()[1] == "bc   ");
 }
@@ -153,8 +153,8 @@ TEST_CASE("space-time: newest sample at the right edge, plate and rods drawn") {
   CHECK(right_edge);
   const std::string at = a.text();
   CHECK(all_ascii(at));
-  CHECK(count(at, "~") > 0);   // the plate
-  CHECK(count(at, "o") > 0);   // rods
+  CHECK(count(at, "~") > 0);  // the plate
+  CHECK(count(at, "o") > 0);  // rods
   // Empty trace: an empty panel, no crash.
   for (const auto& line : draw_spacetime({}, hm, 5, 10, Style{}).lines()) CHECK(line == std::string(10, ' '));
 }
@@ -183,7 +183,8 @@ TEST_CASE("observables: labels with value and error, plot range") {
   CHECK(s.substr(0, s.find('\n')).find("lambda") != std::string::npos);
   CHECK(s.substr(0, s.find('\n')).find("tauD*f") != std::string::npos);
   // No samples yet.
-  CHECK(draw_series({}, Observable::Lambda, 6, 40, Style{false, false}).text().find("lambda = n/a") != std::string::npos);
+  CHECK(draw_series({}, Observable::Lambda, 6, 40, Style{false, false}).text().find("lambda = n/a") !=
+        std::string::npos);
 }
 
 TEST_CASE("series header: λ's and Z̄'s errors flagged while the batches are short against τ_D f") {
@@ -195,10 +196,13 @@ TEST_CASE("series header: λ's and Z̄'s errors flagged while the batches are sh
   }
   s.back().err_factor = 2.94;
   const Style st{false, false};
-  CHECK(draw_series(s, Observable::Lambda, 6, 60, st).lines()[0].find("lambda = 4.7 +- 0.05 (err x2.9?)") != std::string::npos);
+  CHECK(draw_series(s, Observable::Lambda, 6, 60, st).lines()[0].find("lambda = 4.7 +- 0.05 (err x2.9?)") !=
+        std::string::npos);
   CHECK(draw_series(s, Observable::Zbar, 6, 60, st).lines()[0].find("(err x2.9?)") != std::string::npos);
-  CHECK(draw_series(s, Observable::TauDf, 6, 60, st).lines()[0].find("err x") == std::string::npos);  // not τ_D f's
-  CHECK(draw_series(s, Observable::Lambda, 6, 60, Style{true, false}).text().find("(err ×2.9?)") != std::string::npos);
+  CHECK(draw_series(s, Observable::TauDf, 6, 60, st).lines()[0].find("err x") ==
+        std::string::npos);  // not τ_D f's
+  CHECK(draw_series(s, Observable::Lambda, 6, 60, Style{true, false}).text().find("(err ×2.9?)") !=
+        std::string::npos);
   s.back().err_factor = 1.2;  // below the warning threshold
   CHECK(draw_series(s, Observable::Lambda, 6, 60, st).lines()[0].find("err x") == std::string::npos);
 }
@@ -257,7 +261,8 @@ TEST_CASE("histogram: bars, the CRC mark, the range, no data") {
   CHECK(all_ascii(a));
   CHECK(count(a, "#") > 5);
   Histogram empty(0, 1, 10);
-  CHECK(draw_histogram(empty, 6, 30, Style{}, 0.5, NAN, NAN, "").text().find("(no data)") != std::string::npos);
+  CHECK(draw_histogram(empty, 6, 30, Style{}, 0.5, NAN, NAN, "").text().find("(no data)") !=
+        std::string::npos);
 }
 
 TEST_CASE("status line: every field, Unicode and ASCII") {
@@ -301,10 +306,13 @@ TEST_CASE("help lists every key the key map knows") {
   for (int ch : mapped) {
     CAPTURE(static_cast<char>(ch));
     const std::string one(1, static_cast<char>(ch));
-    const bool listed = keys.find(" " + one + " ") != std::string::npos || (ch == ' ' && keys.find("space") != std::string::npos) ||
-                        (ch == '=' && keys.find(" + ") != std::string::npos) || (ch == '_' && keys.find(" - ") != std::string::npos) ||
+    const bool listed = keys.find(" " + one + " ") != std::string::npos ||
+                        (ch == ' ' && keys.find("space") != std::string::npos) ||
+                        (ch == '=' && keys.find(" + ") != std::string::npos) ||
+                        (ch == '_' && keys.find(" - ") != std::string::npos) ||
                         (ch == 'Q' && keys.find(" q ") != std::string::npos) ||
-                        (ch == '.' && keys.find(" . c ") != std::string::npos) || (ch == 'c' && keys.find(" . c ") != std::string::npos);
+                        (ch == '.' && keys.find(" . c ") != std::string::npos) ||
+                        (ch == 'c' && keys.find(" . c ") != std::string::npos);
     CHECK(listed);
   }
   for (const auto& [k, what] : key_help()) CHECK(t.find(what) != std::string::npos);
@@ -350,8 +358,8 @@ TEST_CASE("whole screen: panels, status, message, help overlay, too small") {
     if (utf8) MESSAGE("\n" << t);
     CHECK(g.rows() == 40);
     CHECK(g.cols() == 120);
-    for (const char* title : {"column follow", "space-time", "observables since t=0.0 cyc (50 samples)", "PDF of v",
-                              "PDF of r"})
+    for (const char* title :
+         {"column follow", "space-time", "observables since t=0.0 cyc (50 samples)", "PDF of v", "PDF of r"})
       CHECK(t.find(title) != std::string::npos);
     CHECK(g.lines()[0].find(utf8 ? "Γ=12.50" : "G=12.50") != std::string::npos);
     CHECK(g.lines()[39].find("statistics restarted") != std::string::npos);
@@ -361,7 +369,8 @@ TEST_CASE("whole screen: panels, status, message, help overlay, too small") {
     if (!utf8) CHECK(all_ascii(t));
   }
   ss.key_ms = 12.4;
-  CHECK(compose_screen(f, 40, 120, ss, Style{true, true}).lines()[39].find("30 fps  key 12 ms") != std::string::npos);
+  CHECK(compose_screen(f, 40, 120, ss, Style{true, true}).lines()[39].find("30 fps  key 12 ms") !=
+        std::string::npos);
   ss.help = true;
   const std::string h = compose_screen(f, 40, 120, ss, Style{true, true}).text();
   CHECK(h.find("keys (any key closes)") != std::string::npos);

@@ -1,5 +1,8 @@
 // The loop that owns the terminal: ncurses setup and teardown, signal handling, input, and blitting
 // the composed screen. Everything drawn comes from compose_screen (screen.cpp), a pure function.
+#include "microbed/tui/app.hpp"
+
+#include <curses.h>
 #include <langinfo.h>
 #include <unistd.h>
 
@@ -13,11 +16,8 @@
 #include <future>
 #include <string>
 
-#include <curses.h>
-
-#include "microbed/stop_signals.hpp"
 #include "microbed/options.hpp"
-#include "microbed/tui/app.hpp"
+#include "microbed/stop_signals.hpp"
 #include "microbed/tui/record.hpp"
 #include "microbed/tui/save.hpp"
 #include "microbed/tui/screen.hpp"
@@ -81,7 +81,6 @@ struct Curses {
   Curses& operator=(const Curses&) = delete;
 };
 
-
 // w: the frame's data (single mode: one JSON + CSV pair; compare mode: one pair per law).
 void save_data(const Frame& f, const std::string& dir, const std::string& stem, ScreenState& ss) {
   try {
@@ -141,7 +140,8 @@ ColourMode start_colours(bool forced_off) {
   // The terminal's own background where it allows that, black otherwise.
   const short bg = use_default_colors() == OK ? -1 : COLOR_BLACK;
   const ColourMode mode = detect_colour_mode(true, COLORS, no_color, forced_off);
-  const short cols[] = {COLOR_RED, COLOR_GREEN, COLOR_YELLOW, COLOR_BLUE, COLOR_MAGENTA, COLOR_CYAN, COLOR_WHITE};
+  const short cols[] = {COLOR_RED,     COLOR_GREEN, COLOR_YELLOW, COLOR_BLUE,
+                        COLOR_MAGENTA, COLOR_CYAN,  COLOR_WHITE};
   if (mode != ColourMode::None)
     for (int k = 0; k < 7; ++k) init_pair(static_cast<short>(k + 1), cols[k], bg);
   return mode;
@@ -153,7 +153,8 @@ void blit(const Grid& g, const Style& st) {
     for (int x = 0; x < g.cols(); ++x) {
       const Cell& c = g.at(y, x);
       attr_t a = A_NORMAL;
-      if (st.colour && c.fg != Color::Default) a |= COLOR_PAIR(static_cast<int>(c.fg));  // pairs 1..7 = Red..White
+      if (st.colour && c.fg != Color::Default)
+        a |= COLOR_PAIR(static_cast<int>(c.fg));  // pairs 1..7 = Red..White
       if (c.bold) a |= A_BOLD;
       if (c.reverse) a |= A_REVERSE;
       attrset(a);
@@ -216,8 +217,11 @@ struct DashboardLoop {
     }
     const KeyResult k = map_key(ch);
     switch (k.action) {
-      case UiAction::Quit: return true;
-      case UiAction::Help: ss.help = true; break;
+      case UiAction::Quit:
+        return true;
+      case UiAction::Help:
+        ss.help = true;
+        break;
       case UiAction::CycleScale:
         ss.scale = ss.scale == HeightScale::Follow  ? HeightScale::Fixed
                    : ss.scale == HeightScale::Fixed ? HeightScale::Log
@@ -225,8 +229,12 @@ struct DashboardLoop {
         ss.message = std::string("column height scale: ") + height_scale_name(ss.scale);
         ss.message_is_error = false;
         break;
-      case UiAction::SaveData: save_data(*f, o.out_dir, save_stem(++save_k), ss); break;
-      case UiAction::SavePng: save_png(f); break;
+      case UiAction::SaveData:
+        save_data(*f, o.out_dir, save_stem(++save_k), ss);
+        break;
+      case UiAction::SavePng:
+        save_png(f);
+        break;
       case UiAction::Command:
         // Key latency: from here until a frame carrying the command's message is drawn.
         key_t0 = Clock::now();
@@ -234,7 +242,8 @@ struct DashboardLoop {
         key_pending = true;
         sim.post(k.cmd);
         break;
-      case UiAction::None: break;
+      case UiAction::None:
+        break;
     }
     return false;
   }
@@ -242,7 +251,8 @@ struct DashboardLoop {
   // True when a PNG job finished (its message then shows at once).
   bool png_done() {
 #ifdef MICROBED_TUI_HAVE_RENDER
-    if (!png_job.valid() || png_job.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
+    if (!png_job.valid() || png_job.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+      return false;
     try {
       ss.message = "saved " + png_job.get();
       ss.message_is_error = false;
@@ -317,7 +327,7 @@ int run_dashboard(const Params& p, const DashboardOptions& o) {
   so.compare = o.compare;
   so.record_every = o.record_every;
   so.sink = make_png_sink(o.out_dir);  // null without the renderer: R then says so
-  Simulator sim(p, so);  // throws on bad parameters, before the terminal is touched
+  Simulator sim(p, so);                // throws on bad parameters, before the terminal is touched
 
   install_crash_signals();
   StopSignals::clear();

@@ -10,15 +10,24 @@ std::uint32_t decode(std::string_view s, size_t& i) {
   const auto c = static_cast<unsigned char>(s[i]);
   int len = 1;
   std::uint32_t cp = c;
-  if (c >= 0xF0) { len = 4; cp = c & 0x07; }
-  else if (c >= 0xE0) { len = 3; cp = c & 0x0F; }
-  else if (c >= 0xC0) { len = 2; cp = c & 0x1F; }
+  if (c >= 0xF0) {
+    len = 4;
+    cp = c & 0x07;
+  } else if (c >= 0xE0) {
+    len = 3;
+    cp = c & 0x0F;
+  } else if (c >= 0xC0) {
+    len = 2;
+    cp = c & 0x1F;
+  }
   if (i + static_cast<size_t>(len) > s.size()) len = 1;
   for (int k = 1; k < len; ++k) cp = (cp << 6) | (static_cast<unsigned char>(s[i + k]) & 0x3F);
   i += static_cast<size_t>(len);
   return len == 1 ? c : cp;
 }
-bool combining(std::uint32_t cp) { return cp >= 0x300 && cp <= 0x36F; }
+bool combining(std::uint32_t cp) {
+  return cp >= 0x300 && cp <= 0x36F;
+}
 }  // namespace
 
 std::vector<std::string> utf8_cells(std::string_view s) {
@@ -28,13 +37,17 @@ std::vector<std::string> utf8_cells(std::string_view s) {
     const size_t start = i;
     const std::uint32_t cp = decode(s, i);
     std::string_view piece = s.substr(start, i - start);
-    if (combining(cp) && !out.empty()) out.back().append(piece);
-    else out.emplace_back(piece);
+    if (combining(cp) && !out.empty())
+      out.back().append(piece);
+    else
+      out.emplace_back(piece);
   }
   return out;
 }
 
-int display_width(std::string_view s) { return static_cast<int>(utf8_cells(s).size()); }
+int display_width(std::string_view s) {
+  return static_cast<int>(utf8_cells(s).size());
+}
 
 int Grid::put(int y, int x, std::string_view s, Color fg, bool bold) {
   if (y < 0 || y >= rows_) return 0;
@@ -113,9 +126,13 @@ void draw_box(Grid& g, int y, int x, int h, int w, std::string_view title, bool 
 }
 
 DotCanvas::DotCanvas(int rows, int cols, bool braille)
-    : rows_(std::max(rows, 0)), cols_(std::max(cols, 0)), braille_(braille),
-      bits_(static_cast<size_t>(rows_ * cols_), 0), color_(bits_.size(), Color::Default),
-      prio_(bits_.size(), -1), ascii_(bits_.size(), ' ') {}
+    : rows_(std::max(rows, 0)),
+      cols_(std::max(cols, 0)),
+      braille_(braille),
+      bits_(static_cast<size_t>(rows_ * cols_), 0),
+      color_(bits_.size(), Color::Default),
+      prio_(bits_.size(), -1),
+      ascii_(bits_.size(), ' ') {}
 
 void DotCanvas::dot(int px, int py, Color fg, int prio, char ascii) {
   if (px < 0 || py < 0 || px >= width_px() || py >= height_px()) return;

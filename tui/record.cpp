@@ -8,10 +8,9 @@
 #include <deque>
 #include <filesystem>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "microbed/io.hpp"
 #include "microbed/run.hpp"
@@ -29,7 +28,8 @@ std::string next_recording_name(const std::string& dir) {
   if (fs::is_directory(dir, ec))
     for (const auto& e : fs::directory_iterator(dir, ec)) {
       const std::string n = e.path().filename().string();
-      if (n.size() >= 7 && n.rfind("rec-", 0) == 0 && std::all_of(n.begin() + 4, n.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      if (n.size() >= 7 && n.rfind("rec-", 0) == 0 &&
+          std::all_of(n.begin() + 4, n.end(), [](char c) { return c >= '0' && c <= '9'; }))
         best = std::max(best, std::stoi(n.substr(4)));
     }
   char buf[32];
@@ -59,7 +59,8 @@ class PngSink : public FrameSink {
   std::string begin(double every_cycles) override {
     if (worker_.joinable()) {
       std::unique_lock lk(mu_);
-      if (!finished_) throw std::runtime_error("the previous recording is still being finished; try again in a moment");
+      if (!finished_)
+        throw std::runtime_error("the previous recording is still being finished; try again in a moment");
       lk.unlock();
       worker_.join();
     }
@@ -121,16 +122,19 @@ class PngSink : public FrameSink {
         std::snprintf(name, sizeof name, "frame_%06llu.png", static_cast<unsigned long long>(f.index));
         const fs::path path = dir_ / name;
         render::FrameOptions fo;
-        nlohmann::json fr = {{"file", name}, {"t_cycles", f.snaps.front().t_cycles}, {"time_s", f.snaps.front().time_s}};
+        nlohmann::json fr = {
+            {"file", name}, {"t_cycles", f.snaps.front().t_cycles}, {"time_s", f.snaps.front().time_s}};
         if (f.labels.empty()) {
           render::write_column_png(f.snaps.front(), path.string(), fo);
-          if (f.snaps.front().samples > 0 && std::isfinite(f.snaps.front().lambda)) fr["lambda"] = f.snaps.front().lambda;
+          if (f.snaps.front().samples > 0 && std::isfinite(f.snaps.front().lambda))
+            fr["lambda"] = f.snaps.front().lambda;
         } else {
           fo.width = 960 * static_cast<int>(f.snaps.size());
           render::write_compare_png(f.snaps, f.labels, path.string(), fo);
           nlohmann::json lam = nlohmann::json::object();
           for (std::size_t i = 0; i < f.snaps.size(); ++i)
-            if (f.snaps[i].samples > 0 && std::isfinite(f.snaps[i].lambda)) lam[f.labels[i]] = f.snaps[i].lambda;
+            if (f.snaps[i].samples > 0 && std::isfinite(f.snaps[i].lambda))
+              lam[f.labels[i]] = f.snaps[i].lambda;
           fr["lambda"] = lam;
         }
         labels = f.labels;
@@ -186,11 +190,15 @@ class PngSink : public FrameSink {
 
 }  // namespace
 
-std::unique_ptr<FrameSink> make_png_sink(const std::string& out_dir) { return std::make_unique<PngSink>(out_dir); }
+std::unique_ptr<FrameSink> make_png_sink(const std::string& out_dir) {
+  return std::make_unique<PngSink>(out_dir);
+}
 
 #else
 
-std::unique_ptr<FrameSink> make_png_sink(const std::string&) { return nullptr; }
+std::unique_ptr<FrameSink> make_png_sink(const std::string&) {
+  return nullptr;
+}
 
 #endif
 

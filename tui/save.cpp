@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
-
 #include <nlohmann/json.hpp>
 
 #include "microbed/export.hpp"
@@ -13,7 +12,9 @@
 namespace microbed::tui {
 
 namespace {
-nlohmann::json num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+nlohmann::json num(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
 nlohmann::json hist_json(const Histogram& h) {
   nlohmann::json j;
   j["lo"] = h.lo;
@@ -38,27 +39,40 @@ std::string frame_json(const Frame& f) {
   const Snapshot& s = f.snap;
   const Params& p = s.params;
   nlohmann::json j;
-  j["params"] = {{"n", p.n},         {"law", std::string(law_name(p.law))},
-                 {"r_c", p.r_c},     {"eps", p.eps},
-                 {"v_c", p.v_c},     {"gamma", p.gamma},
-                 {"g_scale", p.g_scale}, {"a0_d", p.a0},
-                 {"tc_s", p.tc_s()},     {"seed", p.seed},
+  j["params"] = {{"n", p.n},
+                 {"law", std::string(law_name(p.law))},
+                 {"r_c", p.r_c},
+                 {"eps", p.eps},
+                 {"v_c", p.v_c},
+                 {"gamma", p.gamma},
+                 {"g_scale", p.g_scale},
+                 {"a0_d", p.a0},
+                 {"tc_s", p.tc_s()},
+                 {"seed", p.seed},
                  {"samples_per_cycle", p.samples_per_cycle}};
   if (p.law == Law::Random) j["params"]["r_pdf"] = {{"edges", p.r_pdf_edges}, {"density", p.r_pdf_density}};
   j["t_cycles"] = s.t_cycles;
   j["stats_since_cycles"] = f.stats_since_cycles;
   j["samples"] = s.samples;
-  j["observables"] = {{"lambda", num(s.lambda)}, {"lambda_err", num(s.lambda_err)},
-                      {"zbar", num(s.zbar)},     {"zbar_err", num(s.zbar_err)},
-                      {"tau_d_f", num(s.tau_d_f)},
-                      {"tau_d_f_err", num(f.series.empty() ? NAN : f.series.back().tau_d_f_err)},
-                      {"tau_d_f_err_from_energy", num(f.series.empty() ? NAN : f.series.back().tau_d_f_err_energy)},
-                      {"error_correlation_factor", num(f.series.empty() ? NAN : f.series.back().err_factor)},
-                      {"mean_energy", num(s.mean_energy)},
-                      {"p_diss", num(f.p_diss)}};
-  j["counters"] = {{"collisions", s.collisions}, {"tc_elastic", s.tc_elastic},
-                   {"tc_fraction", f.tc_fraction}, {"collisions_per_s", s.collisions_per_s}};
-  j["state"] = {{"z_m", s.z}, {"v_m_s", s.v}, {"plate_z_m", s.plate_z}, {"plate_v_m_s", s.plate_v},
+  j["observables"] = {
+      {"lambda", num(s.lambda)},
+      {"lambda_err", num(s.lambda_err)},
+      {"zbar", num(s.zbar)},
+      {"zbar_err", num(s.zbar_err)},
+      {"tau_d_f", num(s.tau_d_f)},
+      {"tau_d_f_err", num(f.series.empty() ? NAN : f.series.back().tau_d_f_err)},
+      {"tau_d_f_err_from_energy", num(f.series.empty() ? NAN : f.series.back().tau_d_f_err_energy)},
+      {"error_correlation_factor", num(f.series.empty() ? NAN : f.series.back().err_factor)},
+      {"mean_energy", num(s.mean_energy)},
+      {"p_diss", num(f.p_diss)}};
+  j["counters"] = {{"collisions", s.collisions},
+                   {"tc_elastic", s.tc_elastic},
+                   {"tc_fraction", f.tc_fraction},
+                   {"collisions_per_s", s.collisions_per_s}};
+  j["state"] = {{"z_m", s.z},
+                {"v_m_s", s.v},
+                {"plate_z_m", s.plate_z},
+                {"plate_v_m_s", s.plate_v},
                 {"n_resting", s.n_resting}};
   j["pdf_v"] = hist_json(s.v_hist);
   j["pdf_r"] = hist_json(s.r_hist);

@@ -80,7 +80,9 @@ Simulator::Simulator(const Params& p, const SimOptions& o) : opt_(o) {
   publish(now);
 }
 
-Simulator::~Simulator() { stop(); }
+Simulator::~Simulator() {
+  stop();
+}
 
 void Simulator::start() {
   if (thread_.joinable()) return;
@@ -217,7 +219,8 @@ void Simulator::change(std::vector<Params> np, const std::string& what, bool res
     reset_stats(what);
   } catch (const std::exception& ex) {
     // Only a column after the first can fail here (all were validated): say so, the rest are changed.
-    say("rejected (" + what + "): " + ex.what() + (done > 0 ? " (for " + cols_[done].entry.name() + ")" : ""));
+    say("rejected (" + what + "): " + ex.what() +
+        (done > 0 ? " (for " + cols_[done].entry.name() + ")" : ""));
   }
 }
 
@@ -260,15 +263,17 @@ void Simulator::random_auto() {
       c.samples_since_reset = 0;
       c.s->on_sample = [this, &c](const Session&) { record_sample(c); };
       c.rate_coll = c.s->total_collisions();
-      std::snprintf(buf, sizeof buf, "random:auto started at t=%.1f cyc: r drawn from the VDRC column's PDF (%llu values)", t,
+      std::snprintf(buf, sizeof buf,
+                    "random:auto started at t=%.1f cyc: r drawn from the VDRC column's PDF (%llu values)", t,
                     static_cast<unsigned long long>(h.total));
     } else {
       c.s->reconfigure(p, false);
       c.series.clear();
       c.series_stride = 1;
       c.samples_since_reset = 0;
-      std::snprintf(buf, sizeof buf, "random:auto re-drawn at t=%.1f cyc from %llu VDRC values of r; its statistics restart", t,
-                    static_cast<unsigned long long>(h.total));
+      std::snprintf(buf, sizeof buf,
+                    "random:auto re-drawn at t=%.1f cyc from %llu VDRC values of r; its statistics restart",
+                    t, static_cast<unsigned long long>(h.total));
     }
     c.pdf_from = h.total;
     say(buf);
@@ -321,7 +326,8 @@ void Simulator::step_event() {
   run_until_ = -1;
   if (!error_.empty()) return;
   try {
-    Col& sel = cols_[static_cast<std::size_t>(selected_)].s ? cols_[static_cast<std::size_t>(selected_)] : cols_.front();
+    Col& sel = cols_[static_cast<std::size_t>(selected_)].s ? cols_[static_cast<std::size_t>(selected_)]
+                                                            : cols_.front();
     sel.s->step_event();
     if (compare()) advance_all(sel.s->engine().time_cycles());
   } catch (const std::exception& ex) {
@@ -337,7 +343,8 @@ void Simulator::set_speed(double speed) {
   anchor_sim_ = clock().engine().time_cycles();
   anchor_wall_ = Clock::now();
   lagging_ = false;
-  say(speed_ > 0 ? "speed -> " + fmt_num(speed_) + " cycles per second" : std::string("speed -> as fast as possible"));
+  say(speed_ > 0 ? "speed -> " + fmt_num(speed_) + " cycles per second"
+                 : std::string("speed -> as fast as possible"));
 }
 
 void Simulator::select(int dir) {
@@ -347,8 +354,8 @@ void Simulator::select(int dir) {
   }
   const int k = static_cast<int>(cols_.size());
   selected_ = ((selected_ + dir) % k + k) % k;
-  say("selected column " + std::to_string(selected_ + 1) + ": " + cols_[static_cast<std::size_t>(selected_)].entry.name() +
-      " (l/L change its law)");
+  say("selected column " + std::to_string(selected_ + 1) + ": " +
+      cols_[static_cast<std::size_t>(selected_)].entry.name() + " (l/L change its law)");
 }
 
 // ε (r_c for crc) by `delta`; in compare mode every column's r_c and ε together.
@@ -485,7 +492,8 @@ void Simulator::apply(const Command& c) {
     case Cmd::NewSeed: {
       const std::uint64_t seed = p.seed * 6364136223846793005ULL + 1442695040888963407ULL;
       each([&](Params& q) { q.seed = seed; });
-      change(ps, "new seed " + std::to_string(seed % 100000) + "…: fresh column" + (compare() ? "s" : ""), true);
+      change(ps, "new seed " + std::to_string(seed % 100000) + "…: fresh column" + (compare() ? "s" : ""),
+             true);
       break;
     }
     case Cmd::Select:
@@ -511,7 +519,8 @@ ColumnFrame Simulator::column_frame(const Col& c) const {
     std::uint64_t have = 0;
     for (const Col& o : cols_)
       if (o.s && o.entry.law == Law::Vdrc) have = o.s->measurement().r_all.total;
-    cf.note = "waiting for " + std::to_string(kRandomAutoMin) + " VDRC values of r (" + std::to_string(have) + " so far)";
+    cf.note = "waiting for " + std::to_string(kRandomAutoMin) + " VDRC values of r (" + std::to_string(have) +
+              " so far)";
   }
   if (c.entry.random_auto && c.s) cf.note = "P(r) from " + std::to_string(c.pdf_from) + " VDRC values of r";
   cf.trace.assign(c.trace.begin(), c.trace.end());
@@ -536,7 +545,8 @@ void Simulator::publish(Clock::time_point now) {
     rate_cycles_ = t;
     rate_wall_ = now;
   }
-  const Col& sel = cols_[static_cast<std::size_t>(selected_)].s ? cols_[static_cast<std::size_t>(selected_)] : cols_.front();
+  const Col& sel = cols_[static_cast<std::size_t>(selected_)].s ? cols_[static_cast<std::size_t>(selected_)]
+                                                                : cols_.front();
   f->snap = sel.s->snapshot();
   f->snap.collisions_per_s = idle ? 0.0 : sel.coll_per_s;
   f->trace.assign(sel.trace.begin(), sel.trace.end());
@@ -588,8 +598,10 @@ bool Simulator::iterate(Clock::time_point now) {
   const bool running = error_.empty() && (!paused_ || run_until_ >= 0);
   if (running) {
     double target = std::numeric_limits<double>::infinity();
-    if (run_until_ >= 0) target = run_until_;
-    else if (speed_ > 0) target = anchor_sim_ + speed_ * std::chrono::duration<double>(now - anchor_wall_).count();
+    if (run_until_ >= 0)
+      target = run_until_;
+    else if (speed_ > 0)
+      target = anchor_sim_ + speed_ * std::chrono::duration<double>(now - anchor_wall_).count();
     const auto budget_end = now + kChunkBudget;
     const Engine& e = clock().engine();
     try {
@@ -607,8 +619,10 @@ bool Simulator::iterate(Clock::time_point now) {
         const auto c0 = Clock::now();
         if (next >= e.time_cycles()) advance_all(next);
         const double used = std::chrono::duration<double>(Clock::now() - c0).count();
-        if (used < 0.3e-3) chunk_ = std::min(chunk_ * 2, compare() ? 1e3 : 1.0);
-        else if (used > 1.5e-3) chunk_ = std::max(chunk_ * 0.5, 1e-9);
+        if (used < 0.3e-3)
+          chunk_ = std::min(chunk_ * 2, compare() ? 1e3 : 1.0);
+        else if (used > 1.5e-3)
+          chunk_ = std::max(chunk_ * 0.5, 1e-9);
       }
       if (record_due()) take_record_frame();
     } catch (const std::exception& ex) {
@@ -649,7 +663,8 @@ void Simulator::loop() {
     const bool running = error_.empty() && (!paused_ || run_until_ >= 0);
     bool idle = !running;
     if (running && speed_ > 0 && run_until_ < 0) {
-      const double target = anchor_sim_ + speed_ * std::chrono::duration<double>(Clock::now() - anchor_wall_).count();
+      const double target =
+          anchor_sim_ + speed_ * std::chrono::duration<double>(Clock::now() - anchor_wall_).count();
       idle = clock().engine().time_cycles() >= target;
     }
     if (idle) {
@@ -668,7 +683,8 @@ void Simulator::loop() {
 }
 
 void Simulator::run_for(double wall_s) {
-  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(wall_s));
+  const auto end =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(wall_s));
   do {
     if (!iterate(Clock::now())) break;
   } while (Clock::now() < end);

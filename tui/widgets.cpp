@@ -1,11 +1,11 @@
 #include "microbed/tui/widgets.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "microbed/run.hpp"
 
@@ -22,9 +22,12 @@ std::string pad_right(std::string s, int w) {
 
 const char* height_scale_name(HeightScale s) {
   switch (s) {
-    case HeightScale::Follow: return "follow";
-    case HeightScale::Fixed: return "fixed";
-    case HeightScale::Log: return "log";
+    case HeightScale::Follow:
+      return "follow";
+    case HeightScale::Fixed:
+      return "fixed";
+    case HeightScale::Log:
+      return "log";
   }
   return "?";
 }
@@ -33,8 +36,10 @@ std::string fmt_num(double x, int sig) {
   if (!std::isfinite(x)) return "n/a";
   char buf[48];
   const double ax = std::fabs(x);
-  if (ax != 0 && (ax < 1e-3 || ax >= 1e5)) std::snprintf(buf, sizeof buf, "%.*e", std::max(sig - 1, 0), x);
-  else std::snprintf(buf, sizeof buf, "%.*g", sig, x);
+  if (ax != 0 && (ax < 1e-3 || ax >= 1e5))
+    std::snprintf(buf, sizeof buf, "%.*e", std::max(sig - 1, 0), x);
+  else
+    std::snprintf(buf, sizeof buf, "%.*g", sig, x);
   return buf;
 }
 
@@ -42,10 +47,14 @@ std::string fmt_count(double x) {
   if (!std::isfinite(x)) return "n/a";
   char buf[32];
   const double ax = std::fabs(x);
-  if (ax >= 1e9) std::snprintf(buf, sizeof buf, "%.2fG", x / 1e9);
-  else if (ax >= 1e6) std::snprintf(buf, sizeof buf, "%.2fM", x / 1e6);
-  else if (ax >= 1e4) std::snprintf(buf, sizeof buf, "%.1fk", x / 1e3);
-  else std::snprintf(buf, sizeof buf, "%.0f", x);
+  if (ax >= 1e9)
+    std::snprintf(buf, sizeof buf, "%.2fG", x / 1e9);
+  else if (ax >= 1e6)
+    std::snprintf(buf, sizeof buf, "%.2fM", x / 1e6);
+  else if (ax >= 1e4)
+    std::snprintf(buf, sizeof buf, "%.1fk", x / 1e3);
+  else
+    std::snprintf(buf, sizeof buf, "%.0f", x);
   return buf;
 }
 
@@ -111,8 +120,10 @@ Grid draw_column(const Snapshot& s, const HeightMap& hm, int h, int w, const Sty
       double zd = hm.inverse(f) / kD;
       if (std::fabs(zd) < 0.5) zd = 0;  // no "-0"
       char buf[16];
-      if (std::fabs(zd) >= 1000) std::snprintf(buf, sizeof buf, "%4.0fk", zd / 1000);
-      else std::snprintf(buf, sizeof buf, "%5.0f", zd);
+      if (std::fabs(zd) >= 1000)
+        std::snprintf(buf, sizeof buf, "%4.0fk", zd / 1000);
+      else
+        std::snprintf(buf, sizeof buf, "%5.0f", zd);
       g.put(r, 0, buf, Color::Default);
       g.set(r, 5, st.utf8 ? "┤" : "+");
     }
@@ -144,13 +155,16 @@ Grid draw_column(const Snapshot& s, const HeightMap& hm, int h, int w, const Sty
     const double vm = vsum[static_cast<size_t>(r)] / n;
     // Colour by the sign of the velocity, white when nearly at rest relative to the scale A0·(1/s).
     Color c = Color::White;
-    if (vm > vscale) c = Color::Red;
-    else if (vm < -vscale) c = Color::Blue;
+    if (vm > vscale)
+      c = Color::Red;
+    else if (vm < -vscale)
+      c = Color::Blue;
     for (int k = 0; k < rod_w; ++k) g.set(r, rx + k, st.utf8 ? "█" : "#", c, true);
     if (n > 1) {
       std::string num = n > 99 ? "99+" : std::to_string(n);
       g.put(r, rx + (rod_w - display_width(num)) / 2, num, Color::Default, true);
-      for (int k = 0; k < display_width(num); ++k) g.at(r, rx + (rod_w - display_width(num)) / 2 + k).reverse = true;
+      for (int k = 0; k < display_width(num); ++k)
+        g.at(r, rx + (rod_w - display_width(num)) / 2 + k).reverse = true;
     }
   }
   if (above) {
@@ -164,8 +178,8 @@ Grid draw_column(const Snapshot& s, const HeightMap& hm, int h, int w, const Sty
 // ---------------------------------------------------------------------------------------------
 // Space-time
 
-Grid draw_spacetime(const std::vector<TraceSample>& trace, const HeightMap& hm, int h, int w,
-                    const Style& st, Color rods) {
+Grid draw_spacetime(const std::vector<TraceSample>& trace, const HeightMap& hm, int h, int w, const Style& st,
+                    Color rods) {
   DotCanvas cv(std::max(h, 0), std::max(w, 0), st.utf8);
   const int W = cv.width_px(), H = cv.height_px();
   if (W <= 0 || H <= 0) return cv.grid();
@@ -200,7 +214,9 @@ std::string observable_name(Observable which, bool utf8) {
 
 namespace {
 Color colour_of(Observable which) {
-  return which == Observable::Lambda ? Color::Green : which == Observable::Zbar ? Color::Cyan : Color::Magenta;
+  return which == Observable::Lambda ? Color::Green
+         : which == Observable::Zbar ? Color::Cyan
+                                     : Color::Magenta;
 }
 }  // namespace
 
@@ -258,7 +274,8 @@ Grid draw_series_plot(const std::vector<SeriesLine>& lines, Observable which, in
       if (lpx >= 0 && px > lpx) {  // join with a straight segment
         for (int x = lpx; x <= px; ++x) {
           const double a = double(x - lpx) / (px - lpx);
-          cv.dot(x, static_cast<int>(std::lround(lpy + a * (py - lpy))), lines[i].colour, static_cast<int>(i), '*');
+          cv.dot(x, static_cast<int>(std::lround(lpy + a * (py - lpy))), lines[i].colour, static_cast<int>(i),
+                 '*');
         }
       } else {
         cv.dot(px, py, lines[i].colour, static_cast<int>(i), '*');
@@ -284,7 +301,8 @@ Grid draw_series(const std::vector<SeriesPoint>& series, Observable which, int h
   if (std::isfinite(err)) head += (st.utf8 ? " ± " : " +- ") + fmt_num(err, 2);
   // λ's and Z̄'s error bars while the batches are not much longer than τ_D f: probably this many times too
   // small (docs/TUI.md).
-  if (which != Observable::TauDf && std::isfinite(err) && !series.empty() && series.back().err_factor >= kErrorCorrelationWarn)
+  if (which != Observable::TauDf && std::isfinite(err) && !series.empty() &&
+      series.back().err_factor >= kErrorCorrelationWarn)
     head += fmt::format(" (err {}{:.1f}?)", st.utf8 ? "×" : "x", series.back().err_factor);
   g.put(0, 0, head, colour_of(which), true);
   if (h < 3) return g;
@@ -294,7 +312,8 @@ Grid draw_series(const std::vector<SeriesPoint>& series, Observable which, int h
       t0 = std::min(t0, p.t_cycles);
       t1 = std::max(t1, p.t_cycles);
     }
-  if (which == Observable::Lambda && t1 > t0) {  // the time span of the plots, right-aligned on the first header
+  if (which == Observable::Lambda &&
+      t1 > t0) {  // the time span of the plots, right-aligned on the first header
     char span[64];
     std::snprintf(span, sizeof span, "t = %.1f .. %.1f cyc", t0, t1);
     const int x = w - display_width(span);
@@ -349,7 +368,8 @@ void v_view_range(const Histogram& hgm, double& lo, double& hi) {
       last = b;
     }
   if (first < 0 || !(hgm.hi > hgm.lo)) return;
-  const double a = std::max(std::fabs(hgm.lo + first * hgm.width()), std::fabs(hgm.lo + (last + 1) * hgm.width()));
+  const double a =
+      std::max(std::fabs(hgm.lo + first * hgm.width()), std::fabs(hgm.lo + (last + 1) * hgm.width()));
   const double step = (hgm.hi - hgm.lo) / 20;
   const double m = std::max(step, std::ceil(a / step - 1e-9) * step);
   lo = std::max(hgm.lo, -m);
@@ -445,9 +465,12 @@ std::string status_text(const Frame& f, bool utf8) {
   std::string s = "N=" + std::to_string(p.n);
   s += sep;
   s += std::string(law_name(p.law));
-  if (p.law == Law::Crc) std::snprintf(buf, sizeof buf, " r_c=%.3f", p.r_c);
-  else if (p.law == Law::Random) std::snprintf(buf, sizeof buf, " (P(r) %zu bins)", p.r_pdf_density.size());
-  else std::snprintf(buf, sizeof buf, utf8 ? " ε=%.3f" : " eps=%.3f", p.eps);
+  if (p.law == Law::Crc)
+    std::snprintf(buf, sizeof buf, " r_c=%.3f", p.r_c);
+  else if (p.law == Law::Random)
+    std::snprintf(buf, sizeof buf, " (P(r) %zu bins)", p.r_pdf_density.size());
+  else
+    std::snprintf(buf, sizeof buf, utf8 ? " ε=%.3f" : " eps=%.3f", p.eps);
   s += buf;
   s += sep;
   std::snprintf(buf, sizeof buf, utf8 ? "Γ=%.2f" : "G=%.2f", p.gamma);
@@ -470,14 +493,17 @@ std::string status_text(const Frame& f, bool utf8) {
 
 std::string status_state(const Frame& f, bool utf8) {
   std::string s;
-  if (!f.error.empty()) s += "ERROR";
-  else if (f.paused) s += "PAUSED";
+  if (!f.error.empty())
+    s += "ERROR";
+  else if (f.paused)
+    s += "PAUSED";
   else {
     s += "RUNNING ";
     s += f.speed > 0 ? fmt_num(f.speed) + " cyc/s" : std::string("max");
     if (f.lagging) s += " (lag)";
   }
-  if (f.recording) s += std::string(utf8 ? " │ ● REC " : " | * REC ") + std::to_string(f.rec_frames) + " frames";
+  if (f.recording)
+    s += std::string(utf8 ? " │ ● REC " : " | * REC ") + std::to_string(f.rec_frames) + " frames";
   return s;
 }
 
@@ -539,8 +565,8 @@ Grid draw_too_small(int rows, int cols, int need_rows, int need_cols, bool utf8)
   const int y0 = std::max(0, (rows - n) / 2);
   for (int k = 0; k < n; ++k) {
     const int len = display_width(lines[static_cast<size_t>(k)]);
-    g.put(y0 + k, std::max(0, (cols - len) / 2), lines[static_cast<size_t>(k)], k == 0 ? Color::Red : Color::Default,
-          k == 0);
+    g.put(y0 + k, std::max(0, (cols - len) / 2), lines[static_cast<size_t>(k)],
+          k == 0 ? Color::Red : Color::Default, k == 0);
   }
   return g;
 }

@@ -61,12 +61,18 @@ int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
     try {
-      if (a == "--frames") frames = std::stoi(v);
-      else if (a == "--size") parse_size(v, w, h);
-      else if (a == "--out") out = v;
-      else if (a == "--threads") threads = static_cast<unsigned>(std::stoi(v));
-      else if (a == "--samples") samples = std::stoi(v);
-      else if (a == "--level") level = std::stoi(v);
+      if (a == "--frames")
+        frames = std::stoi(v);
+      else if (a == "--size")
+        parse_size(v, w, h);
+      else if (a == "--out")
+        out = v;
+      else if (a == "--threads")
+        threads = static_cast<unsigned>(std::stoi(v));
+      else if (a == "--samples")
+        samples = std::stoi(v);
+      else if (a == "--level")
+        level = std::stoi(v);
       else {
         std::fprintf(stderr, "microbed_render_bench: unknown option %s\n", a.c_str());
         return 2;
@@ -104,9 +110,10 @@ int main(int argc, char** argv) {
       std::size_t sz = 0;
       for (int i = 0; i < k; ++i) sz = encode_png(img, frame_chunks(s0, fo), PngOptions{level, true}).size();
       const double enc_cpu = (tcpu() - a) / k;
-      std::printf("pieces (CPU of the calling thread): draw+read-out %.1f ms (llvmpipe's own threads not counted), "
-                  "PNG encode %.1f ms (%zu kB)\n",
-                  1e3 * draw_cpu, 1e3 * enc_cpu, sz / 1024);
+      std::printf(
+          "pieces (CPU of the calling thread): draw+read-out %.1f ms (llvmpipe's own threads not counted), "
+          "PNG encode %.1f ms (%zu kB)\n",
+          1e3 * draw_cpu, 1e3 * enc_cpu, sz / 1024);
     }
     using clk = std::chrono::steady_clock;
     double draw_s = 0;
@@ -140,10 +147,13 @@ int main(int argc, char** argv) {
     }
     std::printf("render bench: %d frames %dx%d (MSAA %d, zlib %d), %s on %s\n", frames, w, h, samples, level,
                 r.context().version().c_str(), r.context().renderer().c_str());
-    std::printf("  end to end %.2f frames/s (%.3f s); drawing+read-out %.1f ms/frame; PNG %.0f kB/frame; out %s\n",
-                frames / total, total, 1e3 * draw_s / frames, png_bytes / 1024.0 / frames, out.c_str());
-    std::printf("  CPU %.1f ms/frame (all threads): %.0f frames per CPU-second (at most %.0f frames/s on 2 free cores)\n",
-                1e3 * cpu / frames, frames / cpu, 2 * frames / cpu);
+    std::printf(
+        "  end to end %.2f frames/s (%.3f s); drawing+read-out %.1f ms/frame; PNG %.0f kB/frame; out %s\n",
+        frames / total, total, 1e3 * draw_s / frames, png_bytes / 1024.0 / frames, out.c_str());
+    std::printf(
+        "  CPU %.1f ms/frame (all threads): %.0f frames per CPU-second (at most %.0f frames/s on 2 free "
+        "cores)\n",
+        1e3 * cpu / frames, frames / cpu, 2 * frames / cpu);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "microbed_render_bench: %s\n", e.what());
     return 2;

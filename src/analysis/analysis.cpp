@@ -3,14 +3,13 @@
 
 #include <fftw3.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <mutex>
 #include <numeric>
 #include <stdexcept>
-
-#include <Eigen/Dense>
 
 namespace microbed::analysis {
 namespace {
@@ -25,7 +24,8 @@ class RealFft {
  public:
   explicit RealFft(std::size_t len) : len_(len) {
     buf_ = static_cast<double*>(fftw_malloc(sizeof(double) * 2 * (len / 2 + 1)));
-    if (!buf_) throw std::runtime_error("analysis: out of memory for an FFT of length " + std::to_string(len));
+    if (!buf_)
+      throw std::runtime_error("analysis: out of memory for an FFT of length " + std::to_string(len));
     std::lock_guard<std::mutex> lock(plan_mutex());
     auto* c = reinterpret_cast<fftw_complex*>(buf_);
     fwd_ = fftw_plan_dft_r2c_1d(static_cast<int>(len), buf_, c, FFTW_ESTIMATE);
@@ -111,8 +111,7 @@ Autocorrelation autocorrelation(const std::vector<double>& x, std::size_t max_la
   }
   fft.inverse();  // unnormalised: sum_n δx_n δx_{n+k} · len
   const double c0 = re[0] / static_cast<double>(n);
-  for (std::size_t k = 0; k <= max_lag; ++k)
-    out.c[k] = (re[k] / static_cast<double>(n - k)) / c0;
+  for (std::size_t k = 0; k <= max_lag; ++k) out.c[k] = (re[k] / static_cast<double>(n - k)) / c0;
   return out;
 }
 
@@ -131,7 +130,8 @@ Spectrum power_spectrum(const std::vector<double>& x, std::size_t segment) {
   std::vector<double> acc(nf, 0.0);
   std::vector<double> w(seg, 1.0);
   if (welch)
-    for (std::size_t i = 0; i < seg; ++i) w[i] = 0.5 - 0.5 * std::cos(2 * M_PI * static_cast<double>(i) / static_cast<double>(seg));
+    for (std::size_t i = 0; i < seg; ++i)
+      w[i] = 0.5 - 0.5 * std::cos(2 * M_PI * static_cast<double>(i) / static_cast<double>(seg));
   double w2 = 0;
   for (double v : w) w2 += v * v;
   const std::size_t step = welch ? std::max<std::size_t>(1, seg / 2) : n;
@@ -245,10 +245,13 @@ Spectrum log_binned(const Spectrum& s, int bins) {
 Expectation integrate_against_pdf(const Table1D& f, const std::vector<double>& edges,
                                   const std::vector<double>& density, double tail_from) {
   const std::size_t m = f.x.size();
-  if (m == 0 || f.y.size() != m) throw std::invalid_argument("integrate_against_pdf: empty or mismatched table");
+  if (m == 0 || f.y.size() != m)
+    throw std::invalid_argument("integrate_against_pdf: empty or mismatched table");
   for (std::size_t j = 1; j < m; ++j)
-    if (!(f.x[j] > f.x[j - 1])) throw std::invalid_argument("integrate_against_pdf: nodes must increase strictly");
-  if (edges.size() != density.size() + 1) throw std::invalid_argument("integrate_against_pdf: need k+1 edges for k densities");
+    if (!(f.x[j] > f.x[j - 1]))
+      throw std::invalid_argument("integrate_against_pdf: nodes must increase strictly");
+  if (edges.size() != density.size() + 1)
+    throw std::invalid_argument("integrate_against_pdf: need k+1 edges for k densities");
   Expectation e;
   e.weights.assign(m, 0.0);
   e.tail_from = (tail_from >= 0 && std::isfinite(tail_from)) ? tail_from : (m >= 2 ? f.x[m - 2] : f.x[0]);
@@ -318,10 +321,12 @@ Table1D coarsened(const Table1D& f) {
 }
 
 // ---------------------------------------------------------------------------------------------
-LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& yerr) {
+LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y,
+                   const std::vector<double>& yerr) {
   LinearFit fit;
   const std::size_t n = std::min(x.size(), y.size());
-  const bool weighted = yerr.size() == n && std::all_of(yerr.begin(), yerr.end(), [](double e) { return e > 0; });
+  const bool weighted =
+      yerr.size() == n && std::all_of(yerr.begin(), yerr.end(), [](double e) { return e > 0; });
   if (n < 2) return fit;
   Eigen::MatrixXd a(n, 2);
   Eigen::VectorXd b(n);
@@ -347,7 +352,8 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y, c
   return fit;
 }
 
-LinearFit fit_power_law(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& yerr) {
+LinearFit fit_power_law(const std::vector<double>& x, const std::vector<double>& y,
+                        const std::vector<double>& yerr) {
   std::vector<double> lx, ly, le;
   const bool has_err = yerr.size() == y.size();
   for (std::size_t i = 0; i < std::min(x.size(), y.size()); ++i) {

@@ -14,9 +14,9 @@
 #include <thread>
 
 #include "microbed/analysis.hpp"
-#include "microbed/options.hpp"
 #include "microbed/io.hpp"
 #include "microbed/map.hpp"
+#include "microbed/options.hpp"
 #include "microbed/study.hpp"
 #include "microbed/sweep.hpp"
 
@@ -705,86 +705,85 @@ struct Fig7Point {
 Fig7Point fig7_point(Study& st, int n, double gm, Csv& crc_table, std::vector<const PointRecord*>& used) {
   const Config& c = st.c;
   Fig7Point p;
-    // CRC table at this Γ (mean over seeds at each node).
-    std::vector<std::vector<double>> per_seed_exp(3), per_seed_rand(3);
-    double tail_mass = 0, tail_share = 0, above = 0, below = 0, refine = 0, prop_err = 0;
-    int npdf = 0;
-    an::Table1D tab[3];
-    for (double r : c.crc_grid) {
-      auto v = st.seeds_of(Law::Crc, n, c.g_micro, gm, r);
-      used.insert(used.end(), v.begin(), v.end());
-      Stat st[3];
-      for (int k = 0; k < 3; ++k) st[k] = over(v, kFig7Obs[k]);
-      const Stat tcf = over(v, &Observables::tc_elastic_fraction);
-      crc_table.rows.push_back({std::to_string(n), cell(gm), cell(r), cell(st[0].mean), cell(st[0].err),
-                                cell(st[1].mean), cell(st[1].err), cell(st[2].mean), cell(st[2].err),
-                                cell(tcf.mean), std::to_string(v.size())});
-      for (int k = 0; k < 3; ++k)
-        if (std::isfinite(st[k].mean)) {
-          tab[k].x.push_back(r);
-          tab[k].y.push_back(st[k].mean);
-          tab[k].yerr.push_back(std::isfinite(st[k].err) ? st[k].err : 0.0);
-        }
-    }
-    // Per seed: λ_exp from that seed's VDRC PDF and that seed's CRC runs; λ_rand from that
-    // seed's random run.
-    std::vector<const PointRecord*> sims;
-    for (auto s : c.seeds) {
-      const Params vp = point(c, Law::Vdrc, n, c.g_micro, gm, s);
-      const PointRecord* vd = st.get(vp);
-      if (!vd) continue;
-      sims.push_back(vd);
-      const HistView h = vd->pdf_r.value_or(HistView{});
-      std::vector<double> edges, dens = h.density;
-      for (int b = 0; b <= h.bins; ++b) edges.push_back(h.edge(b));
-      for (int k = 0; k < 3; ++k) {
-        an::Table1D ts;
-        for (double r : c.crc_grid) {
-          const PointRecord* cr = st.get(point(c, Law::Crc, n, c.g_micro, gm, s, r));
-          const double y = cr ? (cr->result.*kFig7Obs[k]).value : NAN;
-          if (std::isfinite(y)) ts.x.push_back(r), ts.y.push_back(y);
-        }
-        if (ts.x.size() >= 2 && h.total > 0)
-          per_seed_exp[k].push_back(an::integrate_against_pdf(ts, edges, dens, 0.99).value);
+  // CRC table at this Γ (mean over seeds at each node).
+  std::vector<std::vector<double>> per_seed_exp(3), per_seed_rand(3);
+  double tail_mass = 0, tail_share = 0, above = 0, below = 0, refine = 0, prop_err = 0;
+  int npdf = 0;
+  an::Table1D tab[3];
+  for (double r : c.crc_grid) {
+    auto v = st.seeds_of(Law::Crc, n, c.g_micro, gm, r);
+    used.insert(used.end(), v.begin(), v.end());
+    Stat st[3];
+    for (int k = 0; k < 3; ++k) st[k] = over(v, kFig7Obs[k]);
+    const Stat tcf = over(v, &Observables::tc_elastic_fraction);
+    crc_table.rows.push_back({std::to_string(n), cell(gm), cell(r), cell(st[0].mean), cell(st[0].err),
+                              cell(st[1].mean), cell(st[1].err), cell(st[2].mean), cell(st[2].err),
+                              cell(tcf.mean), std::to_string(v.size())});
+    for (int k = 0; k < 3; ++k)
+      if (std::isfinite(st[k].mean)) {
+        tab[k].x.push_back(r);
+        tab[k].y.push_back(st[k].mean);
+        tab[k].yerr.push_back(std::isfinite(st[k].err) ? st[k].err : 0.0);
       }
-      if (auto rp = random_from(vd, vp))
-        if (const PointRecord* rr = st.get(*rp)) {
-          used.push_back(rr);
-          for (int k = 0; k < 3; ++k) per_seed_rand[k].push_back((rr->result.*kFig7Obs[k]).value);
-        }
-      // Diagnostics of the seed-averaged λ_exp: tail, grid coverage, refinement, propagated error.
-      if (tab[0].x.size() >= 3 && h.total > 0) {
-        const auto e = an::integrate_against_pdf(tab[0], edges, dens, 0.99);
-        const auto ec = an::integrate_against_pdf(an::coarsened(tab[0]), edges, dens, 0.99);
-        tail_mass += e.tail_mass;
-        tail_share += e.value != 0 ? e.tail_contribution / e.value : 0;
-        above += e.above_mass;
-        below += e.below_mass;
-        refine += e.value - ec.value;
-        prop_err += e.error;
-        ++npdf;
-      }
-    }
-    used.insert(used.end(), sims.begin(), sims.end());
-    if (npdf)
-      tail_mass /= npdf, tail_share /= npdf, above /= npdf, below /= npdf, refine /= npdf,
-          prop_err /= npdf;
-    std::vector<std::string>& row = p.row;
-    row = {std::to_string(n), cell(gm)};
+  }
+  // Per seed: λ_exp from that seed's VDRC PDF and that seed's CRC runs; λ_rand from that
+  // seed's random run.
+  std::vector<const PointRecord*> sims;
+  for (auto s : c.seeds) {
+    const Params vp = point(c, Law::Vdrc, n, c.g_micro, gm, s);
+    const PointRecord* vd = st.get(vp);
+    if (!vd) continue;
+    sims.push_back(vd);
+    const HistView h = vd->pdf_r.value_or(HistView{});
+    std::vector<double> edges, dens = h.density;
+    for (int b = 0; b <= h.bins; ++b) edges.push_back(h.edge(b));
     for (int k = 0; k < 3; ++k) {
-      const Stat sim = over(sims, kFig7Obs[k]);
-      const Stat ex = over_values(per_seed_exp[k]);
-      const Stat ra = over_values(per_seed_rand[k]);
-      for (const Stat* st : {&sim, &ex, &ra}) row.push_back(cell(st->mean)), row.push_back(cell(st->err));
-      p.y[k][0] = sim.mean, p.e[k][0] = sim.err;
-      p.y[k][1] = ex.mean, p.e[k][1] = ex.err;
-      p.y[k][2] = ra.mean, p.e[k][2] = ra.err;
+      an::Table1D ts;
+      for (double r : c.crc_grid) {
+        const PointRecord* cr = st.get(point(c, Law::Crc, n, c.g_micro, gm, s, r));
+        const double y = cr ? (cr->result.*kFig7Obs[k]).value : NAN;
+        if (std::isfinite(y)) ts.x.push_back(r), ts.y.push_back(y);
+      }
+      if (ts.x.size() >= 2 && h.total > 0)
+        per_seed_exp[k].push_back(an::integrate_against_pdf(ts, edges, dens, 0.99).value);
     }
-    const Stat tcf = over(sims, &Observables::tc_elastic_fraction),
-               ctf = over(sims, &Observables::contact_time_fraction);
-    for (double x : {tail_mass, tail_share, above, below, refine, prop_err, tcf.mean, ctf.mean})
-      row.push_back(cell(npdf || std::isfinite(x) ? x : NAN));
-    row.push_back(std::to_string(sims.size()));
+    if (auto rp = random_from(vd, vp))
+      if (const PointRecord* rr = st.get(*rp)) {
+        used.push_back(rr);
+        for (int k = 0; k < 3; ++k) per_seed_rand[k].push_back((rr->result.*kFig7Obs[k]).value);
+      }
+    // Diagnostics of the seed-averaged λ_exp: tail, grid coverage, refinement, propagated error.
+    if (tab[0].x.size() >= 3 && h.total > 0) {
+      const auto e = an::integrate_against_pdf(tab[0], edges, dens, 0.99);
+      const auto ec = an::integrate_against_pdf(an::coarsened(tab[0]), edges, dens, 0.99);
+      tail_mass += e.tail_mass;
+      tail_share += e.value != 0 ? e.tail_contribution / e.value : 0;
+      above += e.above_mass;
+      below += e.below_mass;
+      refine += e.value - ec.value;
+      prop_err += e.error;
+      ++npdf;
+    }
+  }
+  used.insert(used.end(), sims.begin(), sims.end());
+  if (npdf)
+    tail_mass /= npdf, tail_share /= npdf, above /= npdf, below /= npdf, refine /= npdf, prop_err /= npdf;
+  std::vector<std::string>& row = p.row;
+  row = {std::to_string(n), cell(gm)};
+  for (int k = 0; k < 3; ++k) {
+    const Stat sim = over(sims, kFig7Obs[k]);
+    const Stat ex = over_values(per_seed_exp[k]);
+    const Stat ra = over_values(per_seed_rand[k]);
+    for (const Stat* st : {&sim, &ex, &ra}) row.push_back(cell(st->mean)), row.push_back(cell(st->err));
+    p.y[k][0] = sim.mean, p.e[k][0] = sim.err;
+    p.y[k][1] = ex.mean, p.e[k][1] = ex.err;
+    p.y[k][2] = ra.mean, p.e[k][2] = ra.err;
+  }
+  const Stat tcf = over(sims, &Observables::tc_elastic_fraction),
+             ctf = over(sims, &Observables::contact_time_fraction);
+  for (double x : {tail_mass, tail_share, above, below, refine, prop_err, tcf.mean, ctf.mean})
+    row.push_back(cell(npdf || std::isfinite(x) ? x : NAN));
+  row.push_back(std::to_string(sims.size()));
   return p;
 }
 
@@ -795,8 +794,8 @@ json fig7_plots(int n, const std::vector<double>& gx, const std::vector<double> 
   rn["gamma"] = gx;
   for (int k = 0; k < 3; ++k) {
     PlotDesc pd;
-    pd.title = fmt::format("Fig. 7: {}_sim, {}_exp, {}_rand against Γ, N = {}, 1e-4 g", kFig7Keys[k], kFig7Keys[k],
-                           kFig7Keys[k], n);
+    pd.title = fmt::format("Fig. 7: {}_sim, {}_exp, {}_rand against Γ, N = {}, 1e-4 g", kFig7Keys[k],
+                           kFig7Keys[k], kFig7Keys[k], n);
     pd.xlabel = "Γ";
     pd.ylabel = kFig7Keys[k];
     pd.logx = true;
@@ -831,8 +830,9 @@ void fig7(Study& st) {
     }
     res[fmt::format("n{}", n)] = fig7_plots(n, gx, ys, es, pl);
   }
-  st.o.figure("fig7_sim_exp_rand", "λ_sim, λ_exp (eq. 2), λ_rand (and Z̄, τ_D f) against Γ at 1e-4 g, N = 10 and 30",
-              "claim 5", {{"data.csv", t}, {"crc_table.csv", crc_table}}, pl,
+  st.o.figure("fig7_sim_exp_rand",
+              "λ_sim, λ_exp (eq. 2), λ_rand (and Z̄, τ_D f) against Γ at 1e-4 g, N = 10 and 30", "claim 5",
+              {{"data.csv", t}, {"crc_table.csv", crc_table}}, pl,
               params_to_json(point(c, Law::Vdrc, N, c.g_micro, 10, 1)), hashes_of(used), wall_of(used), res);
 }
 
@@ -894,8 +894,8 @@ void fig8(Study& st) {
         spec.rows.push_back({name, cell(f[i]), cell(1 / f[i]), cell(p[i])});
       int rank = 0;
       for (const SpectrumPeak& pk : s.peaks)
-        peaks.rows.push_back({name, std::to_string(++rank), cell(pk.period_collisions), cell(pk.period_cycles),
-                              cell(pk.freq), cell(pk.prominence)});
+        peaks.rows.push_back({name, std::to_string(++rank), cell(pk.period_collisions),
+                              cell(pk.period_cycles), cell(pk.freq), cell(pk.prominence)});
       pl[0].series.push_back(series(name, f, p, {}, "line"));
       std::vector<double> lags;
       const std::size_t shown = std::min<std::size_t>(a.size(), 400);

@@ -1,6 +1,8 @@
 // `microbed map`: the (Γ, g) phase map on the sweep machinery. See map.hpp and docs/STUDY.md.
 #include "microbed/map.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,8 +11,6 @@
 #include <set>
 #include <sstream>
 #include <thread>
-
-#include <fmt/format.h>
 
 #include "microbed/analysis.hpp"
 #include "microbed/io.hpp"
@@ -21,7 +21,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
 
 std::string join(const std::vector<std::string>& v, const char* sep = ",") {
   std::string s;
@@ -50,10 +49,11 @@ std::vector<double> grid_list(const char* opt, const std::string& spec,
   }
   for (std::size_t i = 0; i < v.size(); ++i) {
     const std::string why = ok(v[i]);
-    if (!why.empty()) throw cli::UsageError(fmt::format("{} '{}': {} (got {})", opt, spec, why, format_number(v[i])));
+    if (!why.empty())
+      throw cli::UsageError(fmt::format("{} '{}': {} (got {})", opt, spec, why, format_number(v[i])));
     if (i > 0 && !(v[i] > v[i - 1]))
-      throw cli::UsageError(fmt::format("{} '{}': values must be strictly increasing ({} after {})", opt, spec,
-                                        format_number(v[i]), format_number(v[i - 1])));
+      throw cli::UsageError(fmt::format("{} '{}': values must be strictly increasing ({} after {})", opt,
+                                        spec, format_number(v[i]), format_number(v[i - 1])));
   }
   return v;
 }
@@ -90,8 +90,9 @@ double mean_over(const std::vector<const PointRecord*>& recs, double Observables
   return v.empty() ? NAN : analysis::mean_err(v).mean;
 }
 
-std::string cell(double x) { return std::isfinite(x) ? format_number(x) : ""; }
-
+std::string cell(double x) {
+  return std::isfinite(x) ? format_number(x) : "";
+}
 
 }  // namespace
 
@@ -111,8 +112,11 @@ MapGrid MapGrid::from_json(const json& j) {
 MapPlan plan_map(const MapArgs& a0) {
   MapArgs a = a0;
   // The grid options replace the run options of the same quantity.
-  const std::pair<const char*, const char*> replaced[] = {
-      {"gamma", "--gammas"}, {"g-scale", "--g-scales"}, {"law", "--laws"}, {"n", "--ns"}, {"seed", "--seeds"}};
+  const std::pair<const char*, const char*> replaced[] = {{"gamma", "--gammas"},
+                                                          {"g-scale", "--g-scales"},
+                                                          {"law", "--laws"},
+                                                          {"n", "--ns"},
+                                                          {"seed", "--seeds"}};
   for (const auto& [run_opt, grid_opt] : replaced)
     if (a.run.given.count(run_opt))
       throw cli::UsageError(fmt::format("--{} '{}': map's {} is a grid: use {} LIST instead", run_opt,
@@ -131,7 +135,8 @@ MapPlan plan_map(const MapArgs& a0) {
   }
   if (!a.laws_given) a.laws = "crc,vdrc";
   if (!a.ns_given) a.ns = "10";
-  if (a.laws.empty()) throw cli::UsageError("--laws '': empty list of laws; allowed: crc, vdrc, bizon, mcnamara-falcon");
+  if (a.laws.empty())
+    throw cli::UsageError("--laws '': empty list of laws; allowed: crc, vdrc, bizon, mcnamara-falcon");
   if (a.seeds < 1) throw cli::UsageError(fmt::format("--seeds {}: must be an integer in 1..1000", a.seeds));
 
   MapGrid& g = plan.grid;
@@ -145,9 +150,10 @@ MapPlan plan_map(const MapArgs& a0) {
   for (const std::string& s : split(a.laws, ',')) {
     const auto law = parse_law(s);
     if (!law || *law == Law::Random)
-      throw cli::UsageError(fmt::format("--laws '{}': '{}' is not a law of the map; allowed: crc, vdrc, bizon, "
-                                        "mcnamara-falcon",
-                                        a.laws, s));
+      throw cli::UsageError(
+          fmt::format("--laws '{}': '{}' is not a law of the map; allowed: crc, vdrc, bizon, "
+                      "mcnamara-falcon",
+                      a.laws, s));
     if (std::find(g.laws.begin(), g.laws.end(), s) != g.laws.end())
       throw cli::UsageError(fmt::format("--laws '{}': '{}' is given twice", a.laws, s));
     g.laws.push_back(s);
@@ -169,10 +175,11 @@ MapPlan plan_map(const MapArgs& a0) {
   for (int n : g.ns) ns.push_back(std::to_string(n));
   std::vector<std::string> seeds;
   for (auto s : g.seeds) seeds.push_back(std::to_string(s));
-  plan.grid_args = {"--laws", join(g.laws), "--ns", join(ns), "--gammas", join(gam),
-                    "--g-scales", join(gs), "--seeds", std::to_string(g.seeds.size())};
+  plan.grid_args = {"--laws",  join(g.laws), "--ns",   join(ns),  "--gammas",
+                    join(gam), "--g-scales", join(gs), "--seeds", std::to_string(g.seeds.size())};
   // Grid order: law, n, gamma, g-scale, seed (seed fastest, so a cell's seeds are neighbours).
-  const std::vector<GridAxis> axes{{"law", g.laws}, {"n", ns}, {"gamma", gam}, {"g-scale", gs}, {"seed", seeds}};
+  const std::vector<GridAxis> axes{
+      {"law", g.laws}, {"n", ns}, {"gamma", gam}, {"g-scale", gs}, {"seed", seeds}};
   plan.points = expand_grid(plan.base, axes);
   for (auto& p : plan.points) {
     p.tag = MapPlan::kTag;
@@ -192,7 +199,8 @@ std::vector<std::string> MapPlan::shard_command(const Shard& s, const std::strin
   std::vector<std::string> c{"map"};
   c.insert(c.end(), grid_args.begin(), grid_args.end());
   c.insert(c.end(), fixed_args.begin(), fixed_args.end());
-  c.insert(c.end(), {"--shard", fmt::format("{}/{}", s.k, s.m), "--jobs", std::to_string(jobs), "--out", dir});
+  c.insert(c.end(),
+           {"--shard", fmt::format("{}/{}", s.k, s.m), "--jobs", std::to_string(jobs), "--out", dir});
   return c;
 }
 
@@ -205,9 +213,11 @@ json map_point(const SweepPoint& pt, const RunOptions& opt) {
 // ---------------------------------------------------------------------------------------------
 std::string classify_regime(const RegimeInput& in) {
   if (in.tc_elastic_fraction > kGuardCollisionShare ||
-      (std::isfinite(in.guard_dissipation_fraction) && in.guard_dissipation_fraction > kGuardDissipationShare))
+      (std::isfinite(in.guard_dissipation_fraction) &&
+       in.guard_dissipation_fraction > kGuardDissipationShare))
     return "guard-set";
-  if (in.contact_time_fraction > kLockedContactShare || (std::isfinite(in.lambda) && in.lambda < kLockedLambda))
+  if (in.contact_time_fraction > kLockedContactShare ||
+      (std::isfinite(in.lambda) && in.lambda < kLockedLambda))
     return "locked";
   if (!std::isfinite(in.lambda) || in.lambda < kCondensedLambda) return "condensed";
   return "fluidised";
@@ -312,8 +322,9 @@ json heatmap_to_json(const HeatmapDesc& d) {
   j["y"] = d.y;
   j["logx"] = d.logx;
   j["logy"] = d.logy;
-  j["scale"] = d.scale == HeatmapDesc::Scale::Sequential ? "sequential"
-               : d.scale == HeatmapDesc::Scale::Diverging ? "diverging" : "categorical";
+  j["scale"] = d.scale == HeatmapDesc::Scale::Sequential  ? "sequential"
+               : d.scale == HeatmapDesc::Scale::Diverging ? "diverging"
+                                                          : "categorical";
   j["log_z"] = d.log_z;
   j["centre"] = d.centre;
   j["contours"] = d.contours;
@@ -334,9 +345,9 @@ namespace {
 constexpr double kFlagRelErr = 0.05;
 
 struct FieldDef {
-  const char* key;      // file stem and CSV column
-  const char* symbol;   // for titles
-  const char* zlabel;   // colour bar title with units
+  const char* key;     // file stem and CSV column
+  const char* symbol;  // for titles
+  const char* zlabel;  // colour bar title with units
   bool log_z;
 };
 const FieldDef kFields[] = {
@@ -351,8 +362,9 @@ double field(const MapRow& r, const std::string& k, bool err) {
   return err ? r.tau_d_f_err : r.tau_d_f;
 }
 
-bool above_flag(double v, double e) { return std::isfinite(v) && std::isfinite(e) && std::fabs(e) > kFlagRelErr * std::fabs(v); }
-
+bool above_flag(double v, double e) {
+  return std::isfinite(v) && std::isfinite(e) && std::fabs(e) > kFlagRelErr * std::fabs(v);
+}
 
 // The paper's claims checked over the plane: in the fluidised state λ converges to a constant and
 // τ_D f ∝ Γ (per law, N, g: power-law exponents of λ and τ_D f against Γ over the fluidised rows with
@@ -401,7 +413,10 @@ json map_claims(const MapGrid& grid, const std::vector<MapRow>& rows) {
         if (q > 1.1) parted.push_back(gm);
       }
       if (std::isfinite(best))
-        part.push_back({{"n", n}, {"g_scale", g}, {"max_ratio_fluidised", best}, {"max_ratio_gamma", best_gamma},
+        part.push_back({{"n", n},
+                        {"g_scale", g},
+                        {"max_ratio_fluidised", best},
+                        {"max_ratio_gamma", best_gamma},
                         {"gammas_ratio_above_1.1", parted}});
     }
   out["vdrc_over_crc"] = part;
@@ -411,8 +426,8 @@ json map_claims(const MapGrid& grid, const std::vector<MapRow>& rows) {
 }  // namespace
 
 MapOutcome write_map_folder(const fs::path& dir, const MapGrid& grid, const json& base_params,
-                            const std::vector<json>& records, const std::string& command, const HeatmapHook& heatmap,
-                            const json& extra) {
+                            const std::vector<json>& records, const std::string& command,
+                            const HeatmapHook& heatmap, const json& extra) {
   io::ensure_writable_dir(dir);
   MapOutcome out;
   const std::vector<MapRow> rows = map_rows(grid, records);
@@ -541,9 +556,10 @@ MapOutcome write_map_folder(const fs::path& dir, const MapGrid& grid, const json
   m["regime_counts"] = regimes;
   m["results"] = map_claims(grid, rows);
   m["regime_rules"] = {
-      {"guard-set", fmt::format("tc_elastic_fraction > {} or guard_dissipation_fraction > {}", kGuardCollisionShare,
-                                kGuardDissipationShare)},
-      {"locked", fmt::format("else contact_time_fraction > {} or lambda < {}", kLockedContactShare, kLockedLambda)},
+      {"guard-set", fmt::format("tc_elastic_fraction > {} or guard_dissipation_fraction > {}",
+                                kGuardCollisionShare, kGuardDissipationShare)},
+      {"locked",
+       fmt::format("else contact_time_fraction > {} or lambda < {}", kLockedContactShare, kLockedLambda)},
       {"condensed", fmt::format("else lambda < {}", kCondensedLambda)},
       {"fluidised", "otherwise"}};
   m["hatched"] = fmt::format("relative error above {} (ratio: the two λ errors in quadrature)", kFlagRelErr);
@@ -579,10 +595,12 @@ CollectedMap collect_map_folders(const std::vector<std::string>& dirs, const cha
       c.total = m.value("total_points", std::size_t{0});
     } else if (m["grid"] != c.plan["grid"] || m.value("base_hash", "") != c.plan.value("base_hash", "") ||
                m.value("total_points", std::size_t{0}) != c.total) {
-      throw cli::UsageError(fmt::format("{}: a different map than {} (grid or fixed options differ)", d, dirs[0]));
+      throw cli::UsageError(
+          fmt::format("{}: a different map than {} (grid or fixed options differ)", d, dirs[0]));
     }
     if (!shards.insert(m.value("shard", "")).second)
-      std::fprintf(stderr, "microbed %s: note: shard %s given twice\n", command, m.value("shard", "").c_str());
+      std::fprintf(stderr, "microbed %s: note: shard %s given twice\n", command,
+                   m.value("shard", "").c_str());
     std::map<std::string, json> recs;
     for (auto& r : read_point_records(d)) {
       // The key first: json's operator= takes its argument by value, and C++17 evaluates the right side
@@ -629,13 +647,15 @@ SweepOutcome run_map_figure(const fs::path& dir, const fs::path& cache, bool qui
   cmd.insert(cmd.end(), plan.grid_args.begin(), plan.grid_args.end());
   cmd.insert(cmd.end(), plan.fixed_args.begin(), plan.fixed_args.end());
   cmd.insert(cmd.end(), {"--out", dir.string()});
-  const json extra = {{"figure", "fig9_map"},
-                      {"title", "Beyond the paper: the (Γ, g) phase map of λ, Z̄, τ_D f and the regime, CRC and VDRC"},
-                      {"quick", quick},
-                      {"points", res.records.size()},
-                      {"total_points", plan.points.size()},
-                      {"note", "made by `microbed figures`; `command` is the equivalent map command"}};
-  const MapOutcome mo = write_map_folder(dir, plan.grid, params_to_json(plan.base), res.records, join(cmd, " "), heatmap, extra);
+  const json extra = {
+      {"figure", "fig9_map"},
+      {"title", "Beyond the paper: the (Γ, g) phase map of λ, Z̄, τ_D f and the regime, CRC and VDRC"},
+      {"quick", quick},
+      {"points", res.records.size()},
+      {"total_points", plan.points.size()},
+      {"note", "made by `microbed figures`; `command` is the equivalent map command"}};
+  const MapOutcome mo = write_map_folder(dir, plan.grid, params_to_json(plan.base), res.records,
+                                         join(cmd, " "), heatmap, extra);
   const json m = json::parse(io::read_file(dir / "manifest.json"));
   results = {{"regime_counts", m["regime_counts"]}, {"results", m["results"]}, {"pngs", mo.pngs}};
   for (const auto& f : mo.png_failures) res.errors.push_back("fig9_map PNG " + f);

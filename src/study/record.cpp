@@ -38,7 +38,9 @@ std::vector<double> numbers(const json& j, const char* k) {
   return v;
 }
 // NaN and infinities as null, as RunResult::to_json writes them.
-json finite(double x) { return std::isfinite(x) ? json(x) : json(); }
+json finite(double x) {
+  return std::isfinite(x) ? json(x) : json();
+}
 
 }  // namespace
 
@@ -93,7 +95,9 @@ json HistView::to_json() const {
   return j;
 }
 
-HistView hist_view(const json& h) { return HistView::from_json(h); }
+HistView hist_view(const json& h) {
+  return HistView::from_json(h);
+}
 
 // ---------------------------------------------------------------------------------------------
 Observables Observables::from_json(const json& r) {

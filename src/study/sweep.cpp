@@ -1,6 +1,7 @@
 // Sweeps: grid expansion, hashing, sharding, the parallel resumable runner, tables. See sweep.hpp.
 #include "microbed/sweep.hpp"
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -16,10 +17,8 @@
 #include <sstream>
 #include <thread>
 
-#include <fmt/format.h>
-
-#include "microbed/options.hpp"
 #include "microbed/io.hpp"
+#include "microbed/options.hpp"
 #include "microbed/stop_signals.hpp"
 
 namespace microbed::study {
@@ -88,7 +87,9 @@ std::string fmt_rate(double r) {
 
 // A PDF as stored in a record (HistView::to_json: only the non-empty range of bins; PDFs of r with fine
 // bins over [0,1] are mostly empty).
-json hist_json(const Histogram& h) { return HistView::of(h).to_json(); }
+json hist_json(const Histogram& h) {
+  return HistView::of(h).to_json();
+}
 
 std::string point_file_name(const SweepPoint& pt, bool index_in_name) {
   return index_in_name ? fmt::format("p{:06}-{}.json", pt.index, pt.hash) : pt.hash + ".json";
@@ -97,9 +98,12 @@ std::string point_file_name(const SweepPoint& pt, bool index_in_name) {
 void flatten_into(const json& j, const std::string& prefix, json& out) {
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
-    if (it->is_object()) flatten_into(*it, key, out);
-    else if (it->is_array()) out[key] = it->dump();
-    else out[key] = *it;
+    if (it->is_object())
+      flatten_into(*it, key, out);
+    else if (it->is_array())
+      out[key] = it->dump();
+    else
+      out[key] = *it;
   }
 }
 
@@ -137,8 +141,7 @@ std::vector<double> parse_number_list(const std::string& spec) {
       const int n = count_of(item, parts[2]);
       if (log && !(a > 0 && b > 0))
         throw cli::UsageError(fmt::format("'{}': a log range needs start > 0 and stop > 0", item));
-      if (n == 1 && a != b)
-        throw cli::UsageError(fmt::format("'{}': count 1 needs start = stop", item));
+      if (n == 1 && a != b) throw cli::UsageError(fmt::format("'{}': count 1 needs start = stop", item));
       for (int i = 0; i < n; ++i) {
         const double t = n == 1 ? 0.0 : static_cast<double>(i) / (n - 1);
         double x = log ? std::exp(std::log(a) + t * (std::log(b) - std::log(a))) : a + t * (b - a);
@@ -148,8 +151,8 @@ std::vector<double> parse_number_list(const std::string& spec) {
         out.push_back(x);
       }
     } else {
-      throw cli::UsageError(fmt::format(
-          "'{}': an item must be a number, start:stop:count or log:start:stop:count", item));
+      throw cli::UsageError(
+          fmt::format("'{}': an item must be a number, start:stop:count or log:start:stop:count", item));
     }
   }
   return out;
@@ -177,7 +180,8 @@ static std::vector<std::string> parse_axis_values_impl(const std::string& name, 
     }
     for (const auto& s : split(spec, ',')) {
       if (!parse_law(s))
-        throw cli::UsageError(fmt::format("--law '{}': allowed: crc, vdrc, bizon, mcnamara-falcon, random, all", s));
+        throw cli::UsageError(
+            fmt::format("--law '{}': allowed: crc, vdrc, bizon, mcnamara-falcon, random, all", s));
       out.push_back(s);
     }
     return out;
@@ -188,7 +192,8 @@ static std::vector<std::string> parse_axis_values_impl(const std::string& name, 
   if (kind == cli::OptionKind::Integer) {
     for (double x : parse_number_list(spec)) {
       if (x != std::floor(x) || x < 0 || x > 1.8e19)
-        throw cli::UsageError(fmt::format("--{} '{}': {} is not a non-negative integer", name, spec, format_number(x)));
+        throw cli::UsageError(
+            fmt::format("--{} '{}': {} is not a non-negative integer", name, spec, format_number(x)));
       out.push_back(fmt::format("{:.0f}", x));
     }
     return out;
@@ -272,24 +277,28 @@ std::vector<SweepPoint> expand_grid(const Params& base, const std::vector<GridAx
 void report_missing_points(const char* command, const std::vector<std::size_t>& missing, std::size_t total,
                            const std::set<std::string>& shard_labels) {
   std::string list;
-  for (std::size_t k = 0; k < std::min<std::size_t>(missing.size(), 20); ++k) list += " " + std::to_string(missing[k]);
-  std::fprintf(stderr, "microbed %s: %zu of %zu points missing:%s%s\n", command, missing.size(), total, list.c_str(),
-               missing.size() > 20 ? " ..." : "");
+  for (std::size_t k = 0; k < std::min<std::size_t>(missing.size(), 20); ++k)
+    list += " " + std::to_string(missing[k]);
+  std::fprintf(stderr, "microbed %s: %zu of %zu points missing:%s%s\n", command, missing.size(), total,
+               list.c_str(), missing.size() > 20 ? " ..." : "");
   std::set<int> ms;
-  for (const auto& s : shard_labels) ms.insert(s.find('/') == std::string::npos ? 0 : std::atoi(s.c_str() + s.find('/') + 1));
+  for (const auto& s : shard_labels)
+    ms.insert(s.find('/') == std::string::npos ? 0 : std::atoi(s.c_str() + s.find('/') + 1));
   if (ms.size() != 1 || *ms.begin() <= 1) return;
   const int m = *ms.begin();
   std::set<std::size_t> ks;
   for (std::size_t i : missing) ks.insert(i % static_cast<std::size_t>(m) + 1);
   std::string kl;
   for (std::size_t k : ks) kl += fmt::format("{}{}/{}", kl.empty() ? "" : ", ", k, m);
-  std::fprintf(stderr, "microbed %s: the missing points are in shard%s %s\n", command, ks.size() == 1 ? "" : "s",
-               kl.c_str());
+  std::fprintf(stderr, "microbed %s: the missing points are in shard%s %s\n", command,
+               ks.size() == 1 ? "" : "s", kl.c_str());
 }
 
 Shard parse_shard(const std::string& s) {
   const auto slash = s.find('/');
-  auto bad = [&] { return cli::UsageError(fmt::format("--shard '{}': must be K/M with integers 1 <= K <= M", s)); };
+  auto bad = [&] {
+    return cli::UsageError(fmt::format("--shard '{}': must be K/M with integers 1 <= K <= M", s));
+  };
   if (slash == std::string::npos) throw bad();
   char* e1 = nullptr;
   char* e2 = nullptr;
@@ -342,7 +351,9 @@ int doublings_between(const HistView& v, const HistView& to) {
   return k;
 }
 
-json run_point(const SweepPoint& pt, const RunOptions& opt) { return point_record(pt, run_protocol(pt.params, opt)); }
+json run_point(const SweepPoint& pt, const RunOptions& opt) {
+  return point_record(pt, run_protocol(pt.params, opt));
+}
 
 namespace {
 
@@ -354,7 +365,8 @@ void write_point_dir(const fs::path& dir, const json& rec) {
     std::string s = fmt::format("{0}_lo,{0}_hi,density\n", var);
     const HistView v = hist_view(h);
     for (int b = 0; b < v.bins; ++b)
-      s += fmt::format("{},{},{}\n", format_number(v.edge(b)), format_number(v.edge(b + 1)), format_number(v.density[b]));
+      s += fmt::format("{},{},{}\n", format_number(v.edge(b)), format_number(v.edge(b + 1)),
+                       format_number(v.density[b]));
     return s;
   };
   io::write_atomic(dir / "r_pdf.csv", hist_csv(rec["pdf"]["r"], "r"));
@@ -401,7 +413,7 @@ struct SweepRun {
   std::vector<std::size_t> todo;
   std::atomic<std::size_t> next{0}, done{0};
   std::atomic<std::uint64_t> collisions{0};
-  std::mutex mu;  // guards records, out.errors, progress output
+  std::mutex mu;                          // guards records, out.errors, progress output
   std::vector<std::atomic<double>> frac;  // each worker's progress through its point, -1 when idle
 
   double elapsed() const { return std::chrono::duration<double>(SweepClock::now() - t0).count(); }
@@ -423,8 +435,8 @@ struct SweepRun {
     const double f = points.empty() ? 1.0 : (static_cast<double>(out.reused) + eq) / points.size();
     const int fill = std::clamp(static_cast<int>(f * width + 0.5), 0, width);
     std::fprintf(stderr, "\r%s [%s%s] %zu/%zu points  %s coll/s  %s left   ", opt.label.c_str(),
-                 std::string(fill, '#').c_str(), std::string(width - fill, '.').c_str(), all_done, points.size(),
-                 fmt_rate(rate).c_str(), final_line ? "0s" : fmt_duration(eta).c_str());
+                 std::string(fill, '#').c_str(), std::string(width - fill, '.').c_str(), all_done,
+                 points.size(), fmt_rate(rate).c_str(), final_line ? "0s" : fmt_duration(eta).c_str());
     if (final_line) std::fputc('\n', stderr);
     std::fflush(stderr);
   }
@@ -435,8 +447,9 @@ struct SweepRun {
     const double el = elapsed();
     const double eta = el * static_cast<double>(todo.size() - d) / static_cast<double>(d);
     std::fprintf(stderr, "%s: %zu/%zu done  point %zu (%s)  %.1f s  %s coll/s  %s left\n", opt.label.c_str(),
-                 d + out.reused, points.size(), pt.index, pt.label().c_str(), rec["result"].value("wall_s", 0.0),
-                 fmt_rate(el > 0 ? collisions.load() / el : 0).c_str(), fmt_duration(eta).c_str());
+                 d + out.reused, points.size(), pt.index, pt.label().c_str(),
+                 rec["result"].value("wall_s", 0.0), fmt_rate(el > 0 ? collisions.load() / el : 0).c_str(),
+                 fmt_duration(eta).c_str());
     for (const auto& wmsg : rec["result"].value("warnings", json::array()))
       std::fprintf(stderr, "%s:   warning at point %zu: %s\n", opt.label.c_str(), pt.index,
                    wmsg.get<std::string>().c_str());
@@ -484,8 +497,8 @@ struct SweepRun {
         std::lock_guard<std::mutex> lock(mu);
         out.errors.push_back(fmt::format("point {} ({}): {}", pt.index, pt.label(), e.what()));
         if (!opt.quiet)
-          std::fprintf(stderr, "%s%s: point %zu (%s) failed: %s\n", tty ? "\n" : "", opt.label.c_str(), pt.index,
-                       pt.label().c_str(), e.what());
+          std::fprintf(stderr, "%s%s: point %zu (%s) failed: %s\n", tty ? "\n" : "", opt.label.c_str(),
+                       pt.index, pt.label().c_str(), e.what());
       }
     }
   }
@@ -502,7 +515,8 @@ struct SweepRun {
             std::lock_guard<std::mutex> lock(mu);
             status(false);
           }
-          for (int t = 0; t < 5 && !finished.load(); ++t) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+          for (int t = 0; t < 5 && !finished.load(); ++t)
+            std::this_thread::sleep_for(std::chrono::milliseconds(100));
         }
       });
     for (int w = 0; w < jobs; ++w) threads.emplace_back([this, w] { work(w); });
@@ -518,19 +532,28 @@ struct SweepRun {
 SweepOutcome run_sweep(const std::vector<SweepPoint>& points, const SweepOptions& opt) {
   SweepOutcome out;
   std::vector<json> records(points.size());
-  SweepRun run{points, opt, opt.runner ? opt.runner : PointRunner(run_point), opt.out / "points", !opt.out.empty(),
-               !opt.quiet && ::isatty(STDERR_FILENO), SweepClock::now(), out, records};
+  SweepRun run{points,
+               opt,
+               opt.runner ? opt.runner : PointRunner(run_point),
+               opt.out / "points",
+               !opt.out.empty(),
+               !opt.quiet && ::isatty(STDERR_FILENO),
+               SweepClock::now(),
+               out,
+               records};
   if (run.on_disk) io::ensure_writable_dir(run.pdir);
 
   // 1. Finished points are reused.
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (run.on_disk) records[i] = cached_record(run.pdir, points[i], opt.index_in_name);
-    if (!records[i].is_null()) ++out.reused;
-    else run.todo.push_back(i);
+    if (!records[i].is_null())
+      ++out.reused;
+    else
+      run.todo.push_back(i);
   }
   if (!opt.quiet && out.reused > 0)
-    std::fprintf(stderr, "%s: %zu of %zu points already finished in %s, %zu to run\n", opt.label.c_str(), out.reused,
-                 points.size(), opt.out.c_str(), run.todo.size());
+    std::fprintf(stderr, "%s: %zu of %zu points already finished in %s, %zu to run\n", opt.label.c_str(),
+                 out.reused, points.size(), opt.out.c_str(), run.todo.size());
 
   // 2. Workers; SIGINT/SIGTERM finish the running points' files and stop.
   int jobs = opt.jobs > 0 ? opt.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -545,8 +568,9 @@ SweepOutcome run_sweep(const std::vector<SweepPoint>& points, const SweepOptions
 
   for (auto& r : records)
     if (!r.is_null()) out.records.push_back(std::move(r));
-  std::sort(out.records.begin(), out.records.end(),
-            [](const json& a, const json& b) { return a["index"].get<std::size_t>() < b["index"].get<std::size_t>(); });
+  std::sort(out.records.begin(), out.records.end(), [](const json& a, const json& b) {
+    return a["index"].get<std::size_t>() < b["index"].get<std::size_t>();
+  });
   out.computed = run.done.load();
   out.collisions = run.collisions.load();
   out.wall_s = run.elapsed();
@@ -596,7 +620,8 @@ std::vector<json> read_point_records(const fs::path& dir) {
   std::vector<json> out;
   const fs::path pdir = dir / "points";
   std::error_code ec;
-  if (!fs::is_directory(pdir, ec)) throw std::runtime_error(fmt::format("{}: no points/ folder (not a sweep folder?)", dir.string()));
+  if (!fs::is_directory(pdir, ec))
+    throw std::runtime_error(fmt::format("{}: no points/ folder (not a sweep folder?)", dir.string()));
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(pdir, ec))
     if (e.path().extension() == ".json" && e.path().filename().string()[0] != '.') files.push_back(e.path());

@@ -25,7 +25,9 @@ using namespace microbed::tui;
 using clk = std::chrono::steady_clock;
 
 namespace {
-double secs(clk::time_point a, clk::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+double secs(clk::time_point a, clk::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
 
 // Collisions per wall second of each column over `wall_s`, after a 0.5 s start; and the UI's frame time.
 struct Rates {
@@ -66,7 +68,8 @@ Rates measure(Simulator& sim, double wall_s) {
 
 int main(int argc, char** argv) {
   const double wall = argc > 1 ? std::max(1.0, std::atof(argv[1])) : 4.0;
-  const std::string out = argc > 2 ? argv[2] : (std::filesystem::temp_directory_path() / "microbed-bench-compare").string();
+  const std::string out =
+      argc > 2 ? argv[2] : (std::filesystem::temp_directory_path() / "microbed-bench-compare").string();
   Params p = scenario::paper_default();  // N = 10, Γ = 10, 10⁻⁴ g
   const std::vector<Law> laws = {Law::Crc, Law::Vdrc, Law::Bizon, Law::McNamaraFalcon};
   std::vector<double> alone;
@@ -90,10 +93,12 @@ int main(int argc, char** argv) {
     const Rates r = measure(sim, wall);
     sim.stop();
     for (std::size_t i = 0; i < 2; ++i)
-      std::printf("compare crc,vdrc: %-5s %10.0f collisions/s = %.2f of alone\n", i ? "vdrc" : "crc", r.coll_per_s[i],
-                  r.coll_per_s[i] / alone[i]);
-    std::printf("compare crc,vdrc: UI frame (compose 160x45) median %.2f ms -> %.0f fps possible, the dashboard draws every 25 ms\n",
-                r.ui_ms, 1000.0 / (25.0 + r.ui_ms));
+      std::printf("compare crc,vdrc: %-5s %10.0f collisions/s = %.2f of alone\n", i ? "vdrc" : "crc",
+                  r.coll_per_s[i], r.coll_per_s[i] / alone[i]);
+    std::printf(
+        "compare crc,vdrc: UI frame (compose 160x45) median %.2f ms -> %.0f fps possible, the dashboard "
+        "draws every 25 ms\n",
+        r.ui_ms, 1000.0 / (25.0 + r.ui_ms));
   }
   {
     std::filesystem::create_directories(out);
@@ -126,9 +131,11 @@ int main(int argc, char** argv) {
     sim.stop();
     std::sort(lat.begin(), lat.end());
     std::sort(ui.begin(), ui.end());
-    std::printf("compare 4 laws, recording: command latency median %.1f ms, worst %.1f ms (%zu commands); UI frame median %.2f ms; %llu frames recorded into %s\n",
-                lat[lat.size() / 2], lat.back(), lat.size(), ui[ui.size() / 2], static_cast<unsigned long long>(frames),
-                out.c_str());
+    std::printf(
+        "compare 4 laws, recording: command latency median %.1f ms, worst %.1f ms (%zu commands); UI frame "
+        "median %.2f ms; %llu frames recorded into %s\n",
+        lat[lat.size() / 2], lat.back(), lat.size(), ui[ui.size() / 2],
+        static_cast<unsigned long long>(frames), out.c_str());
   }
   return 0;
 }

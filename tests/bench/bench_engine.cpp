@@ -21,10 +21,11 @@ int main(int argc, char** argv) {
   e.reset_counters();
   e.advance_collisions(n);
   const auto& c = e.counters();
-  std::printf("N %d Γ %g %s: collisions %llu (pair %llu plate %llu stack %llu), search steps %llu, t = %.3f cycles\n",
-              p.n, p.gamma, std::string(law_name(p.law)).c_str(), static_cast<unsigned long long>(c.collisions),
-              static_cast<unsigned long long>(c.pair), static_cast<unsigned long long>(c.plate),
-              static_cast<unsigned long long>(c.stack), static_cast<unsigned long long>(c.search_steps),
-              e.time_cycles());
+  std::printf(
+      "N %d Γ %g %s: collisions %llu (pair %llu plate %llu stack %llu), search steps %llu, t = %.3f cycles\n",
+      p.n, p.gamma, std::string(law_name(p.law)).c_str(), static_cast<unsigned long long>(c.collisions),
+      static_cast<unsigned long long>(c.pair), static_cast<unsigned long long>(c.plate),
+      static_cast<unsigned long long>(c.stack), static_cast<unsigned long long>(c.search_steps),
+      e.time_cycles());
   return 0;
 }

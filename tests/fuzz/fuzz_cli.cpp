@@ -33,9 +33,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (std::size_t i = 1; i < words.size(); ++i) {
     const std::string& w = words[i];
     const bool file_opt = w == "--config" || w == "--r-pdf";
-    if (file_opt && i + 1 < words.size()) words[++i] = scratch;
-    else if (w.rfind("--config=", 0) == 0) words[i] = "--config=" + scratch;
-    else if (w.rfind("--r-pdf=", 0) == 0) words[i] = "--r-pdf=" + scratch;
+    if (file_opt && i + 1 < words.size())
+      words[++i] = scratch;
+    else if (w.rfind("--config=", 0) == 0)
+      words[i] = "--config=" + scratch;
+    else if (w.rfind("--r-pdf=", 0) == 0)
+      words[i] = "--r-pdf=" + scratch;
   }
   std::vector<char*> argv;
   for (auto& w : words) argv.push_back(w.data());

@@ -5,8 +5,8 @@
 #include <stdexcept>
 
 #include "fuzz_common.hpp"
-#include "microbed/options.hpp"
 #include "microbed/laws.hpp"
+#include "microbed/options.hpp"
 
 using namespace microbed;
 
@@ -28,11 +28,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (double u : us) {
     const double r = law.pdf().sample(u);
     if (!std::isfinite(r) || r < 0 || r > 1)
-      fuzz::finding("law random drew r outside [0,1]", "u = " + std::to_string(u) + " r = " + std::to_string(r));
+      fuzz::finding("law random drew r outside [0,1]",
+                    "u = " + std::to_string(u) + " r = " + std::to_string(r));
   }
   for (int k = 0; k < 64; ++k) {
     const double r = law(0.1, rng);
-    if (!std::isfinite(r) || r < 0 || r > 1) fuzz::finding("law random drew r outside [0,1]", std::to_string(r));
+    if (!std::isfinite(r) || r < 0 || r > 1)
+      fuzz::finding("law random drew r outside [0,1]", std::to_string(r));
   }
   return 0;
 }

@@ -7,8 +7,8 @@
 #include <stdexcept>
 
 #include "fuzz_common.hpp"
-#include "microbed/options.hpp"
 #include "microbed/engine.hpp"
+#include "microbed/options.hpp"
 
 using namespace microbed;
 

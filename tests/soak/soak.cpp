@@ -12,9 +12,9 @@
 //
 // usage: microbed_soak [--events TOTAL] [--threads K] [--point-wall S] [--quick] [--verbose] [--out FILE]
 #include <atomic>
-#include <csignal>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -32,7 +32,9 @@ namespace {
 
 // SIGINT/SIGTERM: finish (cut short) the points in progress, then print the summary of what was done.
 volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
+void on_signal(int) {
+  g_stop = 1;
+}
 
 struct Point {
   Params p;
@@ -58,7 +60,8 @@ std::vector<Point> make_grid(bool quick) {
   const std::vector<double> gammas = quick ? std::vector<double>{0.5, 1.5, 10, 100}
                                            : std::vector<double>{0.5, 0.99, 1.01, 1.5, 3, 10, 30, 100};
   const std::vector<double> gs = {1, 1e-2, 1e-3, 1e-4};
-  const std::vector<int> ns = quick ? std::vector<int>{1, 10, 100} : std::vector<int>{1, 2, 10, 30, 100, 1000};
+  const std::vector<int> ns =
+      quick ? std::vector<int>{1, 10, 100} : std::vector<int>{1, 2, 10, 30, 100, 1000};
   std::vector<Point> out;
   std::uint64_t seed = 1;
   for (int n : ns)
@@ -153,14 +156,22 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--events") total = std::atof(next());
-    else if (a == "--threads") threads = std::atoi(next());
-    else if (a == "--point-wall") point_wall = std::atof(next());
-    else if (a == "--quick") quick = true;
-    else if (a == "--verbose") verbose = true;
-    else if (a == "--out") out_path = next();
+    if (a == "--events")
+      total = std::atof(next());
+    else if (a == "--threads")
+      threads = std::atoi(next());
+    else if (a == "--point-wall")
+      point_wall = std::atof(next());
+    else if (a == "--quick")
+      quick = true;
+    else if (a == "--verbose")
+      verbose = true;
+    else if (a == "--out")
+      out_path = next();
     else {
-      std::fprintf(stderr, "usage: microbed_soak [--events TOTAL] [--threads K] [--point-wall S] [--quick] [--verbose] [--out FILE]\n");
+      std::fprintf(stderr,
+                   "usage: microbed_soak [--events TOTAL] [--threads K] [--point-wall S] [--quick] "
+                   "[--verbose] [--out FILE]\n");
       return 2;
     }
   }
@@ -191,12 +202,14 @@ int main(int argc, char** argv) {
       const size_t f = ++finished;
       std::lock_guard<std::mutex> lock(mu);
       if (res[k].violation)
-        std::fprintf(stderr, "VIOLATION at point %zu (%s) after %llu events: %s\n", k, describe(grid[k].p).c_str(),
-                     static_cast<unsigned long long>(res[k].events), res[k].what.c_str());
+        std::fprintf(stderr, "VIOLATION at point %zu (%s) after %llu events: %s\n", k,
+                     describe(grid[k].p).c_str(), static_cast<unsigned long long>(res[k].events),
+                     res[k].what.c_str());
       if (verbose)
         std::fprintf(stderr, "point %zu: %llu events, worst ledger %.3e, %.1f s%s%s: %s\n", k,
                      static_cast<unsigned long long>(res[k].events), res[k].worst_ledger, res[k].wall,
-                     res[k].stalled ? ", quiescent" : "", res[k].capped ? ", capped" : "", describe(grid[k].p).c_str());
+                     res[k].stalled ? ", quiescent" : "", res[k].capped ? ", capped" : "",
+                     describe(grid[k].p).c_str());
       if (f % 25 == 0 || f == grid.size()) {
         const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::fprintf(stderr, "microbed_soak: %zu/%zu points, %.0f s\n", f, grid.size(), w);
@@ -242,9 +255,10 @@ int main(int argc, char** argv) {
   add("points run:           %zu of %zu%s\n", started, grid.size(),
       g_stop ? " (stopped by a signal: the points in progress were cut short and count as capped)" : "");
   add("violations:           %d\n", violations);
-  add("worst ledger error:   %.3e (relative) at point %zu: %s\n", worst, worst_k, describe(grid[worst_k].p).c_str());
-  add("points stopped early: %d quiescent (nothing left to happen), %d at the wall cap of %g s\n", stalled, capped,
-      point_wall);
+  add("worst ledger error:   %.3e (relative) at point %zu: %s\n", worst, worst_k,
+      describe(grid[worst_k].p).c_str());
+  add("points stopped early: %d quiescent (nothing left to happen), %d at the wall cap of %g s\n", stalled,
+      capped, point_wall);
   add("wall time:            %.0f s on %d threads (%.3g validated events/s per thread)\n", wall, threads,
       events / wall / threads);
   for (size_t k = 0; k < res.size(); ++k)

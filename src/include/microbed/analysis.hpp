@@ -21,10 +21,10 @@ namespace microbed::analysis {
 // ---------------------------------------------------------------------------------------------
 // Sequences
 struct Autocorrelation {
-  std::vector<double> c;   // C(0..max_lag); all zero when the variance is zero
+  std::vector<double> c;  // C(0..max_lag); all zero when the variance is zero
   double mean = 0, variance = 0;
   std::size_t n = 0;
-  bool constant = false;   // variance zero (e.g. a CRC sequence without TC-elastic collisions)
+  bool constant = false;  // variance zero (e.g. a CRC sequence without TC-elastic collisions)
 };
 // Autocorrelation of x up to max_lag (clamped to n−1), via one zero-padded real FFT of length
 // >= n + max_lag (so no circular wrap-around).
@@ -51,7 +51,7 @@ struct Peak {
   double period_collisions = 0;  // 1 / freq
   double period_cycles = 0;      // period_collisions / collisions_per_cycle (0 if unknown)
   double power = 0;
-  double prominence = 0;         // power / median power of the spectrum (white noise: ~1)
+  double prominence = 0;  // power / median power of the spectrum (white noise: ~1)
 };
 // The `count` highest local maxima of the spectrum with freq >= min_freq, strongest first. Peaks
 // closer than `min_separation` bins to a stronger one are skipped (they are the same peak).
@@ -68,15 +68,15 @@ struct Table1D {
   std::vector<double> x, y, yerr;  // nodes (strictly increasing), values, errors (may be empty)
 };
 struct Expectation {
-  double value = 0, error = 0;     // ∫ f(r) P(r) dr (f linearly interpolated), error from yerr
-  double mass = 0;                 // ∫ P dr over the PDF (1 for a normalised PDF)
-  double below_mass = 0;           // P mass below the first node (f clamped to its first value)
-  double above_mass = 0;           // P mass above the last node (f clamped to its last value)
-  double above_contribution = 0;   // the part of `value` from r above the last node
-  double tail_from = 0;            // threshold r_t of the reported tail
-  double tail_mass = 0;            // P mass at r >= r_t
-  double tail_contribution = 0;    // the part of `value` from r >= r_t
-  std::vector<double> weights;     // value = Σ weights[j] · y[j]
+  double value = 0, error = 0;    // ∫ f(r) P(r) dr (f linearly interpolated), error from yerr
+  double mass = 0;                // ∫ P dr over the PDF (1 for a normalised PDF)
+  double below_mass = 0;          // P mass below the first node (f clamped to its first value)
+  double above_mass = 0;          // P mass above the last node (f clamped to its last value)
+  double above_contribution = 0;  // the part of `value` from r above the last node
+  double tail_from = 0;           // threshold r_t of the reported tail
+  double tail_mass = 0;           // P mass at r >= r_t
+  double tail_contribution = 0;   // the part of `value` from r >= r_t
+  std::vector<double> weights;    // value = Σ weights[j] · y[j]
 };
 // Exact integral of the piecewise-linear interpolant of f against the piecewise-constant PDF given
 // by bin edges (k+1) and densities (k). Outside [x.front(), x.back()] f is held constant, and what

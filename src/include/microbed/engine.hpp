@@ -3,8 +3,8 @@
 //
 // State is kept lazily: each free rod stores a reference (z, v, t) and is evaluated at any time by
 // free flight; a collision touches only the rods involved and re-predicts at most four event slots
-// (O(log N) each in the block-minimum scheduler of long columns). Rods resting on the plate (the "resting stack",
-// rods 0..n_rest-1) ride the plate rigidly: see docs/MODEL.md and docs/PHYSICS.md §4.
+// (O(log N) each in the block-minimum scheduler of long columns). Rods resting on the plate (the "resting
+// stack", rods 0..n_rest-1) ride the plate rigidly: see docs/MODEL.md and docs/PHYSICS.md §4.
 //
 // Time is stored relative to an epoch that is a whole number of plate cycles; the epoch is moved
 // forward every kRebaseCycles cycles, so the plate phase ωt is never evaluated at a huge argument.
@@ -25,24 +25,24 @@ namespace microbed {
 
 enum class EventKind : std::uint8_t {
   None,
-  Pair,       // rod-rod collision between two free rods
-  Plate,      // rod 0 hits the plate
-  Stack,      // a free rod lands on the top of the resting stack (rod-rod, the stack rides the plate)
-  Release,    // the resting stack leaves the plate (sin ωt = 1/Γ, rising)
-  Search,     // a refinement step of the plate root search (no collision)
+  Pair,     // rod-rod collision between two free rods
+  Plate,    // rod 0 hits the plate
+  Stack,    // a free rod lands on the top of the resting stack (rod-rod, the stack rides the plate)
+  Release,  // the resting stack leaves the plate (sin ωt = 1/Γ, rising)
+  Search,   // a refinement step of the plate root search (no collision)
 };
 
 // One collision as observers see it.
 struct Collision {
-  EventKind kind;     // Pair, Plate or Stack
-  int i;              // lower rod (Pair, Stack: the rod below is i-1 for Stack), rod index
-  double t_cycles;    // time in plate cycles since the start
-  double v_rel;       // |relative normal speed| at impact, m/s
-  double r;           // restitution applied (1 if TC-elastic); 0 for a landing that came to rest
-  bool tc_elastic;    // the TC guard made it elastic
-  bool rested;        // it ended in resting contact or a sticky merge (r is then the effective 0)
-  double v_below;     // just before the impact: velocity of the lower body (plate, resting stack or rod i), m/s
-  double v_above;     // and of the upper rod (i + 1 for Pair, i for Plate and Stack), m/s
+  EventKind kind;   // Pair, Plate or Stack
+  int i;            // lower rod (Pair, Stack: the rod below is i-1 for Stack), rod index
+  double t_cycles;  // time in plate cycles since the start
+  double v_rel;     // |relative normal speed| at impact, m/s
+  double r;         // restitution applied (1 if TC-elastic); 0 for a landing that came to rest
+  bool tc_elastic;  // the TC guard made it elastic
+  bool rested;      // it ended in resting contact or a sticky merge (r is then the effective 0)
+  double v_below;   // just before the impact: velocity of the lower body (plate, resting stack or rod i), m/s
+  double v_above;   // and of the upper rod (i + 1 for Pair, i for Plate and Stack), m/s
 };
 
 class CollisionObserver {
@@ -52,28 +52,28 @@ class CollisionObserver {
 };
 
 struct Counters {
-  std::uint64_t events = 0;          // every processed event, search steps included
-  std::uint64_t collisions = 0;      // pair + plate + stack
-  std::uint64_t pair = 0;            // free rod-rod
-  std::uint64_t plate = 0;           // rod-plate
-  std::uint64_t stack = 0;           // rod on the resting stack (counted as rod-rod)
-  std::uint64_t tc_elastic = 0;      // collisions the TC guard made elastic
-  std::uint64_t resting = 0;         // landings that ended in resting contact
-  std::uint64_t sticky = 0;          // free pairs merged in lasting contact
-  std::uint64_t releases = 0;        // release events of the resting stack
-  std::uint64_t search_steps = 0;    // conservative-advancement steps of the plate search
-  std::uint64_t lookahead = 0;       // pair events that found the next event ahead (long columns only)
-  double w_plate_net = 0;            // net work of the plate (incl. on resting rods), J/kg
-  double d_pair = 0;                 // dissipated in rod-rod collisions (free pairs), J/kg
-  double d_plate = 0;                // dissipated against the plate and the resting stack, J/kg
+  std::uint64_t events = 0;        // every processed event, search steps included
+  std::uint64_t collisions = 0;    // pair + plate + stack
+  std::uint64_t pair = 0;          // free rod-rod
+  std::uint64_t plate = 0;         // rod-plate
+  std::uint64_t stack = 0;         // rod on the resting stack (counted as rod-rod)
+  std::uint64_t tc_elastic = 0;    // collisions the TC guard made elastic
+  std::uint64_t resting = 0;       // landings that ended in resting contact
+  std::uint64_t sticky = 0;        // free pairs merged in lasting contact
+  std::uint64_t releases = 0;      // release events of the resting stack
+  std::uint64_t search_steps = 0;  // conservative-advancement steps of the plate search
+  std::uint64_t lookahead = 0;     // pair events that found the next event ahead (long columns only)
+  double w_plate_net = 0;          // net work of the plate (incl. on resting rods), J/kg
+  double d_pair = 0;               // dissipated in rod-rod collisions (free pairs), J/kg
+  double d_plate = 0;              // dissipated against the plate and the resting stack, J/kg
   // The parts of d_pair + d_plate that went through the contact model's own paths, J/kg:
-  double d_merge = 0;                // merges of free bodies into clusters (part of d_pair)
-  double d_rest = 0;                 // landings that ended in rest (part of d_plate)
-  double d_stack = 0;                // bounces on the resting stack (part of d_plate)
-  double rest_time_rods = 0;         // ∫ n_rest dt, rod·s (committed part)
-  double lasting_time_s = 0;         // time with contact model lasting engaged (the windows it was on in), s
-  std::uint64_t lasting_on = 0;      // times contact model lasting switched on
-  std::uint64_t lasting_off = 0;     // ... and off
+  double d_merge = 0;             // merges of free bodies into clusters (part of d_pair)
+  double d_rest = 0;              // landings that ended in rest (part of d_plate)
+  double d_stack = 0;             // bounces on the resting stack (part of d_plate)
+  double rest_time_rods = 0;      // ∫ n_rest dt, rod·s (committed part)
+  double lasting_time_s = 0;      // time with contact model lasting engaged (the windows it was on in), s
+  std::uint64_t lasting_on = 0;   // times contact model lasting switched on
+  std::uint64_t lasting_off = 0;  // ... and off
 };
 
 class ValidationError : public std::runtime_error {
@@ -122,16 +122,16 @@ class Engine {
   // Process events until `count` more collisions have happened.
   void advance_collisions(std::uint64_t count);
 
-  double time_cycles() const;            // current time, plate cycles since the start
-  double time_s() const;                 // current time, s
+  double time_cycles() const;  // current time, plate cycles since the start
+  double time_s() const;       // current time, s
   std::int64_t epoch_cycles() const { return epoch_; }
   int n() const { return p_.n; }
   int n_resting() const { return n_rest_; }
   // Positions (m) and velocities (m/s) of every rod at the current time.
   void state(std::vector<double>& z, std::vector<double>& v) const;
-  double plate_z() const;                // m
-  double plate_v() const;                // m/s
-  double plate_phase() const;            // ωt mod 2π, rad
+  double plate_z() const;      // m
+  double plate_v() const;      // m/s
+  double plate_phase() const;  // ωt mod 2π, rad
   // Total energy per unit mass, Σ v²/2 + g z_i*, at the current time (J/kg).
   double energy() const;
   // Net plate work including the work done so far on the rods resting now (J/kg).
@@ -164,8 +164,12 @@ class Engine {
   // call on (events counted from 1, search steps included). Fault::None disarms.
   void inject_fault(Fault f, std::uint64_t at);
   // The event (counted as above) the fault was injected at, 0 while it has not fired; its time in cycles.
-  std::uint64_t fault_fired_event() const { return fault_.fired; }
-  double fault_fired_cycles() const { return fault_.fired_cycles; }
+  std::uint64_t fault_fired_event() const {
+    return fault_.fired;
+  }
+  double fault_fired_cycles() const {
+    return fault_.fired_cycles;
+  }
   static Fault parse_fault(const std::string& name);  // missed-root, swapped-order, ledger, below-plate
 #endif
 
@@ -175,12 +179,13 @@ class Engine {
   struct Rod {
     double z = 0, v = 0, t = 0;  // reference state: position (m), velocity (m/s) at time t (s since epoch)
     double t_last = -std::numeric_limits<double>::infinity();  // time of its last collision (TC guard)
-    std::uint8_t same = 0;  // collisions of the rod at the instant t_last
+    std::uint8_t same = 0;                                     // collisions of the rod at the instant t_last
     // Time spanned by the rod's current chain of collisions each within t_c of its previous one, in units of
-    // t_c (0 after a collision that was not within t_c): contact model lasting's measure of a lasting contact.
+    // t_c (0 after a collision that was not within t_c): contact model lasting's measure of a lasting
+    // contact.
     float span = 0;
     std::uint8_t chain = 0;  // collisions in that chain (saturating at 255)
-    std::uint8_t bond = 0;  // rods k and k+1 move as one rigid cluster (stored on rod k)
+    std::uint8_t bond = 0;   // rods k and k+1 move as one rigid cluster (stored on rod k)
   };
   // Slots of the scheduler: 0 = base event of the lowest free rod (plate or stack top),
   // 1 = release of the resting stack, 2 + k = pair (k, k+1).
@@ -194,7 +199,9 @@ class Engine {
     const double dt = t - r.t;
     return r.z + dt * (r.v - 0.5 * g_ * dt);
   }
-  double vfree(int i, double t) const { return rods_[i].v - g_ * (t - rods_[i].t); }
+  double vfree(int i, double t) const {
+    return rods_[i].v - g_ * (t - rods_[i].t);
+  }
   void set_free(int i, double t, double z, double v) {
     Rod& r = rods_[i];
     r.z = z;
@@ -214,7 +221,7 @@ class Engine {
   double plate_z_at(double t) const;
   double plate_v_at(double t) const;
   double plate_a_at(double t) const;
-  double pair_time(int k) const;       // predicted time of pair (k, k+1), or +inf
+  double pair_time(int k) const;  // predicted time of pair (k, k+1), or +inf
   // The same for two free, unbonded rods at time t (no branch on the data: the sign of the closing
   // speed is a coin toss), and from the rods' positions and velocities at t.
   double pair_time_free(int k, double t) const {
@@ -235,10 +242,12 @@ class Engine {
   struct BaseProbe {
     double zb, vb, V, F, dF, ddF;  // rod position, velocity, base velocity; gap and its derivatives
     double sphi, cphi;             // sin and cos of the plate phase (set by the probes that evaluate it)
-    double next;                // when no collision is due: lower bound of the next root
+    double next;                   // when no collision is due: lower bound of the next root
   };
   // Height of rod b (the lowest free rod, at zb) above the highest point its base ever reaches.
-  double ceiling_height(int b, double zb) const { return zb - (0.5 * kD + b * kD) - a0_; }
+  double ceiling_height(int b, double zb) const {
+    return zb - (0.5 * kD + b * kD) - a0_;
+  }
   bool base_probe(double t, BaseProbe* pr) const;
   bool base_decide(double t, double H, BaseProbe* pr) const;
   double safe_step(double F, double dF) const;
@@ -246,8 +255,8 @@ class Engine {
   EventKind do_base(double t);
   void do_pair(int k, double t);
   void do_release(double t);
-  int cluster_bottom(int i) const;   // lowest rod of the free body containing rod i
-  int cluster_top(int i) const;      // highest rod of the free body containing rod i
+  int cluster_bottom(int i) const;          // lowest rod of the free body containing rod i
+  int cluster_top(int i) const;             // highest rod of the free body containing rod i
   void dissolve(int lo, int hi, double t);  // break the bodies in [lo, hi] into free rods
   void rebase();
   void resize_scheduler();  // one slot per event of the current N (all kNever)
@@ -256,8 +265,8 @@ class Engine {
   }
   void shift_epoch(std::int64_t cycles);  // move the time origin forward by whole cycles
   enum class Guard : std::uint8_t { None, Instant, Lasting };
-  Guard guard(int i, double t) const;     // the TC guard's test for rod i at time t
-  void touch(int i, double t);            // record a collision of rod i at time t
+  Guard guard(int i, double t) const;  // the TC guard's test for rod i at time t
+  void touch(int i, double t);         // record a collision of rod i at time t
   double restitution(double v_rel, double t, int a, int b, bool& tc, bool& lasting);
   double rod_energy(int i, double t) const;
   void validate_after(double t) const;
@@ -265,37 +274,38 @@ class Engine {
   Params p_;
   double g_, a0_, omega_, period_, aw_, aw2_, m_bound_, vc_, tc_, v_rest_;
   double release_phase_, landing_phase_;  // asin(1/Γ) and π - asin(1/Γ) (Γ > 1), rad
-  double k3_;  // A0ω³/6: bound of the plate's Taylor remainder after the s² term, per s³
+  double k3_;             // A0ω³/6: bound of the plate's Taylor remainder after the s² term, per s³
   double inv_omega_ = 0;  // 1/ω (0 for a still plate)
   Contact contact_ = Contact::Lasting;
-  float lasting_span_ = 8;   // contact model lasting: the span (units of t_c) that makes a contact lasting
-  double inv_tc_ = 0;        // 1/t_c (0 without a guard)
-  int lasting_count_ = 32;   // contact model lasting: the chain length (collisions) that makes a contact lasting
+  float lasting_span_ = 8;  // contact model lasting: the span (units of t_c) that makes a contact lasting
+  double inv_tc_ = 0;       // 1/t_c (0 without a guard)
+  int lasting_count_ =
+      32;  // contact model lasting: the chain length (collisions) that makes a contact lasting
   // Contact model lasting engages only while the column collides faster than pure TC can get through: the
   // rate over the last window of at least one cycle, in collisions per rod per cycle, above lasting_rate_
   // switches it on (as soon as the open window holds lasting_rate_ collisions per rod), below
   // lasting_off_rate_ off (checked on flagged collisions only, the only ones it acts on).
   double lasting_rate_ = 3e5, lasting_off_rate_ = 30;
   bool lasting_on_ = false;
-  double win_t0_ = 0;             // start of the rate window, s since epoch
-  std::uint64_t win_c0_ = 0;      // collisions at its start
-  int low_windows_ = 0;           // consecutive windows below the off rate with no rod resting
+  double win_t0_ = 0;         // start of the rate window, s since epoch
+  std::uint64_t win_c0_ = 0;  // collisions at its start
+  int low_windows_ = 0;       // consecutive windows below the off rate with no rod resting
   static constexpr int kLastingOffWindows = 3;
   void lasting_window(double t);  // close the window if a cycle has passed; switch lasting on or off
-  bool rest_tc_ = true;      // resting rule tc (else: only the round-off floor)
-  bool fast_trig_ = true;    // fastmath::sincos for the plate (else libm)
+  bool rest_tc_ = true;           // resting rule tc (else: only the round-off floor)
+  bool fast_trig_ = true;         // fastmath::sincos for the plate (else libm)
   RestitutionLaw law_;
   Rng rng_;
   std::vector<Rod, BigAllocator<Rod>> rods_;
-  std::vector<double> e_join_;        // energy of each resting rod when it came to rest
+  std::vector<double> e_join_;  // energy of each resting rod when it came to rest
   int n_rest_ = 0;
-  double rest_since_ = 0;             // when n_rest_ last changed (s since epoch)
+  double rest_since_ = 0;  // when n_rest_ last changed (s since epoch)
   Scheduler sched_;
-  std::int64_t epoch_ = 0;            // whole cycles before the time origin of the stored times
-  double now_ = 0;                    // s since epoch
+  std::int64_t epoch_ = 0;  // whole cycles before the time origin of the stored times
+  double now_ = 0;          // s since epoch
   std::uint32_t search_steps_since_hit_ = 0;
   Counters c_;
-  double e_start_ = 0;                // energy when the counters were last reset
+  double e_start_ = 0;  // energy when the counters were last reset
   mutable double worst_ledger_ = 0;
   mutable double last_event_t_ = 0;
   // advance_to_cycles' target (s since epoch) while it steps: the base search's fused steps never go past
@@ -314,17 +324,17 @@ class Engine {
     std::uint64_t at = 0, seen = 0, fired = 0;
     double fired_cycles = 0;
   } fault_;
-  void fault_from_env();                    // MICROBED_FAULT=KIND@EVENT arms a fault (run --validate)
+  void fault_from_env();                      // MICROBED_FAULT=KIND@EVENT arms a fault (run --validate)
   bool fault_skip_event(int slot, double t);  // before an event: true if the fault replaces it
-  void fault_after_event();                 // after an event, before the validating mode looks
+  void fault_after_event();                   // after an event, before the validating mode looks
 #endif
 };
 
 // Scenario builders shared by tests, benchmarks, the TUI and the renderer.
 namespace scenario {
-Params paper_default();                                  // N=10, VDRC, ε=0.92, Γ=10, 1e-4 g, A0=d
+Params paper_default();  // N=10, VDRC, ε=0.92, Γ=10, 1e-4 g, A0=d
 Params single_rod(Law law, double r, double gamma, double g_scale = 1.0);
-Params hard_regime();                                    // N=50, Γ=1.5, 1e-4 g, VDRC
+Params hard_regime();  // N=50, Γ=1.5, 1e-4 g, VDRC
 }  // namespace scenario
 
 }  // namespace microbed

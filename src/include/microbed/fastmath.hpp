@@ -21,8 +21,8 @@
 namespace microbed::fastmath {
 
 struct Root5Tables {
-  // For m in [m_k, m_k + 1/256), m_k = 1 + k/256: m^(1/5) = sum_j c[k][j] h^j, h = m - m_k (exact), the Taylor
-  // coefficients c_j = binom(1/5, j) m_k^(1/5 - j) to j = 5. pow2e[e + 1023] = 2^(e/5) (e unbiased).
+  // For m in [m_k, m_k + 1/256), m_k = 1 + k/256: m^(1/5) = sum_j c[k][j] h^j, h = m - m_k (exact), the
+  // Taylor coefficients c_j = binom(1/5, j) m_k^(1/5 - j) to j = 5. pow2e[e + 1023] = 2^(e/5) (e unbiased).
   alignas(64) double c[256][8];  // one cache line per entry (6 used)
   double pow2e[2048];
   Root5Tables() {
@@ -39,11 +39,13 @@ struct Root5Tables {
 };
 // Built once at start-up (namespace scope: no guard on the hot path).
 inline const Root5Tables kRoot5Tables{};
-inline const Root5Tables& root5_tables() { return kRoot5Tables; }
+inline const Root5Tables& root5_tables() {
+  return kRoot5Tables;
+}
 
 // x^(1/5) times a scale that depends on the binary exponent only: P(h) · w[e], e the biased exponent of x.
-// With w = pow2e this is x^(1/5); a caller folds a constant factor c into w (w[e] = c · 2^((e-1023)/5)) to get
-// c · x^(1/5) for one rounding less and no multiplication on the path. x must be in [2^-1000, 2^1000].
+// With w = pow2e this is x^(1/5); a caller folds a constant factor c into w (w[e] = c · 2^((e-1023)/5)) to
+// get c · x^(1/5) for one rounding less and no multiplication on the path. x must be in [2^-1000, 2^1000].
 inline double root5_scaled(double x, const double* w) {
   const Root5Tables& T = kRoot5Tables;
   std::uint64_t bits;
@@ -107,8 +109,8 @@ inline SinCos sincos(double x) {
   // Quadrant q = k mod 4 -> (sin, cos) = q 0: (s, c); 1: (c, -s); 2: (-s, -c); 3: (-c, s). Selected by
   // bit masks: the quadrant is unpredictable, a branch on it would mispredict half the time.
   const std::uint64_t q = qbits & 3u;
-  const std::uint64_t swap = 0 - (q & 1u);           // all ones for odd quadrants
-  const std::uint64_t neg_s = (q & 2u) << 62;        // sign of sin: quadrants 2, 3
+  const std::uint64_t swap = 0 - (q & 1u);            // all ones for odd quadrants
+  const std::uint64_t neg_s = (q & 2u) << 62;         // sign of sin: quadrants 2, 3
   const std::uint64_t neg_c = ((q + 1u) & 2u) << 62;  // sign of cos: quadrants 1, 2
   std::uint64_t sb, cb;
   std::memcpy(&sb, &sr, sizeof sb);

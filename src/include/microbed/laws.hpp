@@ -51,7 +51,8 @@ class RestitutionLaw {
   // r for an impact at relative speed v (m/s); rng is used by the random law only.
   double operator()(double v, Rng& rng) const {
     switch (kind_) {
-      case Kind::Crc: return rc_;
+      case Kind::Crc:
+        return rc_;
       case Kind::Vdrc:
         // 1 - (1-ε)(v/vc)^(1/5), the constant (1-ε) vc^(-1/5) folded into the root's exponent table (w5_):
         // no multiplication before or after the root on the collision's path.
@@ -66,10 +67,13 @@ class RestitutionLaw {
       case Kind::McNamaraFalcon:
         return v < vc_ ? 1.0 - one_m_eps_ * fastmath::root5(v * inv_vc_)
                        : eps_ / std::sqrt(std::sqrt(v * inv_vc_));
-      case Kind::Random: return pdf_.sample(rng.uniform());
+      case Kind::Random:
+        return pdf_.sample(rng.uniform());
       // --fast-math off: the definitions through libm's pow.
-      case Kind::VdrcLibm: return v < vc_ ? 1.0 - one_m_eps_ * std::pow(v * inv_vc_, 0.2) : eps_;
-      case Kind::BizonLibm: return v < vc_ ? 1.0 - one_m_eps_ * std::pow(v * inv_vc_, 0.75) : eps_;
+      case Kind::VdrcLibm:
+        return v < vc_ ? 1.0 - one_m_eps_ * std::pow(v * inv_vc_, 0.2) : eps_;
+      case Kind::BizonLibm:
+        return v < vc_ ? 1.0 - one_m_eps_ * std::pow(v * inv_vc_, 0.75) : eps_;
       case Kind::McNamaraFalconLibm:
         return v < vc_ ? 1.0 - one_m_eps_ * std::pow(v * inv_vc_, 0.2) : eps_ * std::pow(v * inv_vc_, -0.25);
     }

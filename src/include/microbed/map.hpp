@@ -14,10 +14,9 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "microbed/options.hpp"
 #include "microbed/params.hpp"
@@ -29,10 +28,10 @@ namespace microbed::study {
 // The plan: options -> grid -> points. One function builds the points and the per-point / per-shard
 // commands, so that every front end (the command itself, figures, a batch-script generator) agrees.
 struct MapArgs {
-  cli::RunArgs run;                  // the fixed run options (grid quantities refused, see plan_map)
+  cli::RunArgs run;                        // the fixed run options (grid quantities refused, see plan_map)
   std::string gammas, g_scales, laws, ns;  // lists as in sweep (used when given)
   bool gammas_given = false, g_scales_given = false, laws_given = false, ns_given = false;
-  int seeds = 4;                     // seeds 1..seeds
+  int seeds = 4;  // seeds 1..seeds
   bool seeds_given = false;
   bool quick = false;
 };
@@ -43,7 +42,7 @@ inline constexpr const char* kQuickGammas = "2,5,10,30";
 inline constexpr const char* kQuickGScales = "1e-4,1e-2,1";
 
 struct MapGrid {
-  std::vector<std::string> laws;     // law names, grid order
+  std::vector<std::string> laws;  // law names, grid order
   std::vector<int> ns;
   std::vector<double> gammas, g_scales;  // strictly increasing
   std::vector<std::uint64_t> seeds;      // 1..K
@@ -53,8 +52,8 @@ struct MapGrid {
 
 struct MapPlan {
   MapGrid grid;
-  Params base;                       // fixed parameters (grid quantities at their defaults)
-  std::vector<SweepPoint> points;    // the whole grid: law, n, gamma, g-scale, seed (seed fastest)
+  Params base;                          // fixed parameters (grid quantities at their defaults)
+  std::vector<SweepPoint> points;       // the whole grid: law, n, gamma, g-scale, seed (seed fastest)
   std::vector<std::string> fixed_args;  // the fixed run options as given, e.g. {"--cycles", "500"}
   std::vector<std::string> grid_args;   // map options that rebuild this grid: {"--gammas", "...", ...}
   bool quick = false;
@@ -76,10 +75,21 @@ nlohmann::json map_point(const SweepPoint& pt, const RunOptions& opt);
 
 // ---------------------------------------------------------------------------------------------
 // The table.
-inline constexpr const char* kMapColumns[] = {
-    "law",    "n",        "gamma",   "g_scale",  "lambda",
-    "lambda_err", "zbar", "zbar_err", "tau_d_f", "tau_d_f_err",
-    "tc_elastic_fraction", "contact_time_fraction", "guard_dissipation_fraction", "regime", "seeds"};
+inline constexpr const char* kMapColumns[] = {"law",
+                                              "n",
+                                              "gamma",
+                                              "g_scale",
+                                              "lambda",
+                                              "lambda_err",
+                                              "zbar",
+                                              "zbar_err",
+                                              "tau_d_f",
+                                              "tau_d_f_err",
+                                              "tc_elastic_fraction",
+                                              "contact_time_fraction",
+                                              "guard_dissipation_fraction",
+                                              "regime",
+                                              "seeds"};
 
 struct MapRow {
   std::string law;
@@ -97,8 +107,7 @@ struct MapRow {
 //   condensed  λ < 1 (the column's expansion is less than A0Γ: a dense cluster under a thin gas)
 //   fluidised  otherwise
 struct RegimeInput {
-  double lambda = NAN, tc_elastic_fraction = 0, contact_time_fraction = 0,
-         guard_dissipation_fraction = NAN;
+  double lambda = NAN, tc_elastic_fraction = 0, contact_time_fraction = 0, guard_dissipation_fraction = NAN;
 };
 inline constexpr double kGuardCollisionShare = 0.2, kGuardDissipationShare = 0.5, kLockedContactShare = 0.5,
                         kLockedLambda = 0.05, kCondensedLambda = 1.0;
@@ -122,25 +131,26 @@ std::string map_csv(const std::vector<MapRow>& rows);
 // the heat-map plotter the executable passes in (Plotters below; app/include/microbed/app/plotters.hpp).
 struct HeatmapPanel {
   std::string title;
-  std::vector<double> z;                      // z[j * x.size() + i] (row j = y[j]); NaN = no data
-  std::vector<unsigned char> flagged;         // same layout (or empty); 1 = hatched (e.g. error > 5 %)
+  std::vector<double> z;               // z[j * x.size() + i] (row j = y[j]); NaN = no data
+  std::vector<unsigned char> flagged;  // same layout (or empty); 1 = hatched (e.g. error > 5 %)
 };
 struct HeatmapDesc {
   std::string title, xlabel, ylabel, zlabel;  // zlabel: the colour bar's title, with units
   std::vector<double> x, y;                   // cell centres (increasing)
   bool logx = true, logy = true;
-  std::vector<HeatmapPanel> panels;           // side by side, one colour scale
-  std::string flag_label;                     // legend text of the hatching
+  std::vector<HeatmapPanel> panels;  // side by side, one colour scale
+  std::string flag_label;            // legend text of the hatching
   enum class Scale { Sequential, Diverging, Categorical } scale = Scale::Sequential;
-  bool log_z = false;                         // sequential on a log colour scale
-  double centre = 1;                          // diverging: the value at the map's centre (log scale)
-  std::vector<double> contours;               // contour levels (marching squares)
-  std::vector<std::string> categories;        // categorical: z holds indices into this
-  std::map<std::string, std::string> text;    // PNG text chunks
+  bool log_z = false;                       // sequential on a log colour scale
+  double centre = 1;                        // diverging: the value at the map's centre (log scale)
+  std::vector<double> contours;             // contour levels (marching squares)
+  std::vector<std::string> categories;      // categorical: z holds indices into this
+  std::map<std::string, std::string> text;  // PNG text chunks
 };
 using HeatmapHook = std::function<void(const HeatmapDesc&, const std::string& png_path)>;
-// How `figures` and `map` write PNGs: given by the executable (app/include/microbed/app/plotters.hpp, with the renderer), empty
-// without one (then only the CSVs and the plot descriptions are written). The core never draws itself.
+// How `figures` and `map` write PNGs: given by the executable (app/include/microbed/app/plotters.hpp, with
+// the renderer), empty without one (then only the CSVs and the plot descriptions are written). The core never
+// draws itself.
 struct Plotters {
   PlotHook plot;
   HeatmapHook heatmap;
@@ -155,9 +165,10 @@ struct MapOutcome {
 };
 // Writes DIR/map.csv, the PNGs (through `heatmap`, when set) and DIR/manifest.json (`command`, the grid,
 // the rows' summary, the PNGs). `extra` is merged into the manifest.
-MapOutcome write_map_folder(const std::filesystem::path& dir, const MapGrid& grid, const nlohmann::json& base_params,
-                            const std::vector<nlohmann::json>& records, const std::string& command,
-                            const HeatmapHook& heatmap, const nlohmann::json& extra = nlohmann::json::object());
+MapOutcome write_map_folder(const std::filesystem::path& dir, const MapGrid& grid,
+                            const nlohmann::json& base_params, const std::vector<nlohmann::json>& records,
+                            const std::string& command, const HeatmapHook& heatmap,
+                            const nlohmann::json& extra = nlohmann::json::object());
 
 // True when DIR holds a map.json (a map folder or shard folder).
 bool is_map_folder(const std::filesystem::path& dir);
@@ -167,8 +178,8 @@ bool is_map_folder(const std::filesystem::path& dir);
 struct CollectedMap {
   MapGrid grid;
   nlohmann::json base_params;
-  nlohmann::json plan;                       // map.json of the first folder
-  std::vector<nlohmann::json> records;       // by index
+  nlohmann::json plan;                  // map.json of the first folder
+  std::vector<nlohmann::json> records;  // by index
   std::size_t total = 0, missing = 0;
 };
 CollectedMap collect_map_folders(const std::vector<std::string>& dirs, const char* command);
@@ -178,6 +189,5 @@ CollectedMap collect_map_folders(const std::vector<std::string>& dirs, const cha
 // key numbers (regime counts and map_claims) for summary.json.
 SweepOutcome run_map_figure(const std::filesystem::path& dir, const std::filesystem::path& cache, bool quick,
                             int jobs, bool quiet, const HeatmapHook& heatmap, nlohmann::json& results);
-
 
 }  // namespace microbed::study

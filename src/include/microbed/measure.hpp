@@ -121,7 +121,8 @@ class Measurement : public CollisionObserver {
   // ⟨E⟩'s relative error alone (P_diss taken as exact; NaN when ⟨E⟩ = 0), and the relative error reported
   // for τ_D f: tau_rel_err(), or ⟨E⟩'s alone while there are too few batches for the paired estimate.
   double energy_rel_err() const {
-    return mean_energy() != 0 ? energy_err() / std::fabs(mean_energy()) : std::numeric_limits<double>::quiet_NaN();
+    return mean_energy() != 0 ? energy_err() / std::fabs(mean_energy())
+                              : std::numeric_limits<double>::quiet_NaN();
   }
   double tau_rel_err_or_energy() const {
     const double rel = tau_rel_err();
@@ -135,8 +136,9 @@ class Measurement : public CollisionObserver {
     return static_cast<double>(energy_.batch_size()) / std::max(p_.samples_per_cycle, 1);
   }
   double error_correlation_factor(double tau_d_f) const {
-    return std::isfinite(tau_d_f) && energy_.batches().size() >= 2 ? correlation_error_factor(batch_cycles(), tau_d_f)
-                                                                    : 1.0;
+    return std::isfinite(tau_d_f) && energy_.batches().size() >= 2
+               ? correlation_error_factor(batch_cycles(), tau_d_f)
+               : 1.0;
   }
   // Fraction of the velocity samples outside the PDF's range (the extremes seen are v_min, v_max, m/s).
   double v_out_of_range_fraction() const;
@@ -147,9 +149,9 @@ class Measurement : public CollisionObserver {
   void load_state(ckpt::Reader& r);
 
   Histogram r_all, r_pair, r_plate, v_hist;
-  std::vector<double> r_sequence;   // r in collision order (when kept)
+  std::vector<double> r_sequence;  // r in collision order (when kept)
   bool r_sequence_truncated = false;
-  std::vector<SampleRow> series;    // one row per sample (when kept)
+  std::vector<SampleRow> series;  // one row per sample (when kept)
   std::uint64_t n_coll = 0, n_pair = 0, n_plate = 0, n_tc = 0, n_rest = 0;
   double sum_r = 0, sum_r_pair = 0, sum_r_plate = 0;
   BatchMean lambda_, zbar_, zcm_, energy_;
@@ -162,7 +164,7 @@ class Measurement : public CollisionObserver {
   Params p_;
   bool keep_sequence_, keep_series_;
   std::vector<double> z_, v_;
-  bool have_prev_ = false;       // a previous sample exists (for the dissipation of the interval)
+  bool have_prev_ = false;          // a previous sample exists (for the dissipation of the interval)
   double prev_d_ = 0, prev_t_ = 0;  // engine's cumulative dissipation (J/kg) and time (s) at it
 };
 

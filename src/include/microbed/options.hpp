@@ -7,13 +7,12 @@
 //
 // Errors: a bad value throws UsageError with one line naming the value and what is allowed; the
 // command's main prints "microbed <command>: <message>" on stderr and exits with status 2.
-#include <span>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
-
-#include <nlohmann/json.hpp>
 
 #include "microbed/params.hpp"
 

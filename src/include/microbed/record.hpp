@@ -15,11 +15,10 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "microbed/measure.hpp"
 
@@ -35,9 +34,9 @@ struct HistView {
   std::vector<double> density;  // all bins, unit area over [lo, hi] (counting out-of-range values)
   double width() const { return bins ? (hi - lo) / bins : 0; }
   double edge(int b) const { return lo + b * width(); }
-  static HistView of(const Histogram& h);            // the densities of h
+  static HistView of(const Histogram& h);  // the densities of h
   static HistView from_json(const nlohmann::json& j);
-  nlohmann::json to_json() const;                   // the stored form above (empty bins trimmed)
+  nlohmann::json to_json() const;  // the stored form above (empty bins trimmed)
   bool operator==(const HistView&) const = default;
 };
 // Same as HistView::from_json (the historical name).

@@ -2,11 +2,10 @@
 // The measurement protocol (docs/PHYSICS.md, "Protocol") for one parameter point, and its result.
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "microbed/engine.hpp"
 #include "microbed/measure.hpp"
@@ -29,16 +28,17 @@ struct RunResult {
   double guard_dissipation_fraction = 0, d_merge = 0, d_rest = 0, d_stack = 0;
   // Share of the measurement during which contact model lasting was engaged (0: pure TC throughout).
   double lasting_engaged_fraction = 0;
-  std::uint64_t lasting_switched_on = 0, lasting_switched_off = 0;  // times it switched on / off (measurement)
+  std::uint64_t lasting_switched_on = 0,
+                lasting_switched_off = 0;  // times it switched on / off (measurement)
   double sim_time_s = 0, wall_s = 0, collisions_per_s = 0;
   double worst_ledger_error = 0;
   // Length of the batches behind the error bars (cycles), and the factor by which those error bars are
   // estimated to be too small if the column's state stays correlated over τ_D f (correlation_error_factor).
   double batch_cycles = 0, error_correlation_factor = 1;
-  std::vector<std::string> warnings;  // e.g. the guard or the contact model dominates
+  std::vector<std::string> warnings;         // e.g. the guard or the contact model dominates
   std::shared_ptr<Measurement> measurement;  // histograms, r sequence, time series
-  bool stopped = false;                // RunOptions::stop ended the run early (not a complete result)
-  nlohmann::json to_json() const;      // every field of `run --json`, with `params`
+  bool stopped = false;                      // RunOptions::stop ended the run early (not a complete result)
+  nlohmann::json to_json() const;            // every field of `run --json`, with `params`
 };
 
 // Progress callback: fraction done in [0,1] and a short phase label ("warmup", "measure").

@@ -127,8 +127,10 @@ class Scheduler {
     // The cached minimum of the rest (both structures): exact unless the minimum itself grew.
     if (dirty_) return;
     if (slot == rest_idx_) {
-      if (t <= old) rest_min_ = t;  // still the minimum (and still the lowest slot holding it)
-      else dirty_ = true;
+      if (t <= old)
+        rest_min_ = t;  // still the minimum (and still the lowest slot holding it)
+      else
+        dirty_ = true;
     } else if (t < rest_min_ || (t == rest_min_ && slot < rest_idx_)) {
       rest_min_ = t;
       rest_idx_ = slot;
@@ -208,7 +210,8 @@ class Scheduler {
     const __m128d mm = _mm_set1_pd(m);
     std::uint64_t mask = 0;
     for (int k = 0; k < B / 2; ++k)
-      mask |= static_cast<std::uint64_t>(_mm_movemask_pd(_mm_cmpeq_pd(_mm_load_pd(b + 2 * k), mm))) << (2 * k);
+      mask |= static_cast<std::uint64_t>(_mm_movemask_pd(_mm_cmpeq_pd(_mm_load_pd(b + 2 * k), mm)))
+              << (2 * k);
     return __builtin_ctzll(mask);
 #else
     std::uint64_t mask = 0;
@@ -337,8 +340,8 @@ class Scheduler {
   int n_ = 1;
   bool linear_ = true;
   std::vector<double> time_;  // linear: key of every slot; tree: slot 0 only
-  // Tree: level l has levels_[l] entries from store_[lv_[l]] (one allocation, level 0 at offset 0); level 0 holds the keys of
-  // slots 1.. at positions 0.., padded with kNever.
+  // Tree: level l has levels_[l] entries from store_[lv_[l]] (one allocation, level 0 at offset 0); level 0
+  // holds the keys of slots 1.. at positions 0.., padded with kNever.
   std::vector<double, BigAllocator<double>> store_;
   std::vector<std::size_t> levels_;
   std::vector<std::uint8_t, BigAllocator<std::uint8_t>> arg1_;  // tree: position of each block's minimum

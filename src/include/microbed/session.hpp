@@ -136,8 +136,8 @@ class Session {
   std::shared_ptr<Measurement> m_;
   std::uint64_t warm_target_ = 0, warm_done_ = 0;
   bool measuring_ = false;
-  double t0_ = 0;          // cycles: start of the sample grid
-  std::uint64_t k_ = 0;    // grid index of the next sample, at t0_ + k_/samples_per_cycle
+  double t0_ = 0;        // cycles: start of the sample grid
+  std::uint64_t k_ = 0;  // grid index of the next sample, at t0_ + k_/samples_per_cycle
   double stats_t0_s_ = 0, stats_t0_cycles_ = 0;
   std::uint64_t coll_base_ = 0;
   // Rate meter (wall clock), updated by snapshot() over >= 0.5 s.

@@ -4,8 +4,8 @@
 // finishes what is atomic (a sweep point, a frame, a file), and returns 128 + the signal from main.
 // On destruction the previous handlers come back. Objects may nest (a sweep inside `figures`): they
 // share the one flag. The handler does not restart interrupted system calls (getch() returns at once).
-#include <initializer_list>
 #include <csignal>
+#include <initializer_list>
 #include <vector>
 
 namespace microbed {

@@ -15,12 +15,11 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "microbed/params.hpp"
 #include "microbed/record.hpp"
@@ -47,11 +46,11 @@ struct GridAxis {
   std::vector<std::string> values;  // option texts
 };
 struct SweepPoint {
-  std::size_t index = 0;  // position in the full grid (last axis fastest)
+  std::size_t index = 0;                                    // position in the full grid (last axis fastest)
   std::vector<std::pair<std::string, std::string>> coords;  // (option, value) of each axis
   Params params;
-  std::string tag;        // runner flavour, part of the hash (e.g. "spectrum")
-  std::string hash;       // 16 hex digits, see point_hash
+  std::string tag;            // runner flavour, part of the hash (e.g. "spectrum")
+  std::string hash;           // 16 hex digits, see point_hash
   std::string label() const;  // "gamma=5 g-scale=1e-4"
 };
 // Every combination of the axes applied (cli::apply_option) over `base`, each validated. Throws
@@ -94,21 +93,21 @@ nlohmann::json run_point(const SweepPoint& pt, const RunOptions& opt);
 nlohmann::json point_record(const SweepPoint& pt, const RunResult& r);
 
 struct SweepOptions {
-  int jobs = 0;                      // worker threads; 0 = all cores
-  std::filesystem::path out;         // sweep folder; empty = keep nothing on disk
-  bool point_dirs = false;           // also DIR/point-<index>/ with result.json and PDFs
-  bool index_in_name = true;         // file name p<index>-<hash>.json (false: <hash>.json, a cache)
-  bool quiet = false;                // no progress output
-  std::string label = "sweep";       // progress prefix
-  PointRunner runner;                // empty = run_point
+  int jobs = 0;                 // worker threads; 0 = all cores
+  std::filesystem::path out;    // sweep folder; empty = keep nothing on disk
+  bool point_dirs = false;      // also DIR/point-<index>/ with result.json and PDFs
+  bool index_in_name = true;    // file name p<index>-<hash>.json (false: <hash>.json, a cache)
+  bool quiet = false;           // no progress output
+  std::string label = "sweep";  // progress prefix
+  PointRunner runner;           // empty = run_point
 };
 struct SweepOutcome {
-  std::vector<nlohmann::json> records;   // finished points (reused + computed), by index
+  std::vector<nlohmann::json> records;  // finished points (reused + computed), by index
   std::size_t computed = 0, reused = 0;
-  std::vector<std::string> errors;       // one per failed point ("point 3 (gamma=5): ...")
-  bool interrupted = false;              // stopped by SIGINT/SIGTERM
+  std::vector<std::string> errors;  // one per failed point ("point 3 (gamma=5): ...")
+  bool interrupted = false;         // stopped by SIGINT/SIGTERM
   double wall_s = 0;
-  std::uint64_t collisions = 0;          // collisions computed in this call (warm-up included)
+  std::uint64_t collisions = 0;  // collisions computed in this call (warm-up included)
 };
 // Run the points (skipping those already finished in opt.out) on opt.jobs threads. Progress on
 // stderr: a bar when stderr is a terminal, a plain line per finished point otherwise. On SIGINT or

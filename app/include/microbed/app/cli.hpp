@@ -4,11 +4,10 @@
 //
 // Errors: a bad value throws UsageError with one line naming the value and what is allowed; the
 // command's main prints "microbed <command>: <message>" on stderr and exits with status 2.
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <optional>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "microbed/options.hpp"
 

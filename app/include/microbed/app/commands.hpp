@@ -1,11 +1,10 @@
 #pragma once
 // Every command of the executable (app/): each parses its own options and returns the exit status.
 // argv[0] is the command's name. The work itself is the core's, the renderer's and the dashboard's.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "microbed/run.hpp"
 
@@ -17,10 +16,10 @@ Progress stderr_progress(const std::string& label);
 void print_summary(std::FILE* out, const RunResult& r);
 
 namespace study {
-struct Plotters;  // map.hpp
-struct MapArgs;   // map.hpp
-int sweep_main(int argc, char** argv);  // `microbed sweep` (sweep_cmd.cpp)
-int merge_main(int argc, char** argv);  // `microbed merge` (sweep_cmd.cpp)
+struct Plotters;                                                    // map.hpp
+struct MapArgs;                                                     // map.hpp
+int sweep_main(int argc, char** argv);                              // `microbed sweep` (sweep_cmd.cpp)
+int merge_main(int argc, char** argv);                              // `microbed merge` (sweep_cmd.cpp)
 int figures_main(int argc, char** argv, const Plotters& plotters);  // `microbed figures` (figures_cmd.cpp)
 int map_main(int argc, char** argv, const Plotters& plotters);      // `microbed map` (map_cmd.cpp)
 // `microbed merge` of map shard folders into one CSV table (the unsharded map.csv) (map_cmd.cpp).

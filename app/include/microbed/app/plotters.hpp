@@ -58,7 +58,9 @@ inline render::HeatmapSpec to_heatmap_spec(const HeatmapDesc& d) {
 inline Plotters render_plotters() {
   Plotters p;
   p.plot = [](const PlotDesc& d, const std::string& png) { render::write_plot_png(to_plot_spec(d), png); };
-  p.heatmap = [](const HeatmapDesc& d, const std::string& png) { render::write_heatmap_png(to_heatmap_spec(d), png); };
+  p.heatmap = [](const HeatmapDesc& d, const std::string& png) {
+    render::write_heatmap_png(to_heatmap_spec(d), png);
+  };
   return p;
 }
 

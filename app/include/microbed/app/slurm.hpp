@@ -11,24 +11,23 @@
 //   FILE          the array script: task K of M runs `<command> ... --shard K/M --out OUT/shard-K`
 //   FILE.merge    the merge step: the job's merge steps over the shard folders that exist
 //   OUT/slurm/logs/   the jobs' stdout+stderr (%x-%A_%a.out, %x-%j.out)
+#include <CLI/CLI.hpp>
 #include <cstddef>
 #include <filesystem>
 #include <set>
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 namespace microbed::study {
 
 struct SlurmArgs {
-  std::string script;                // --slurm-script FILE
-  int tasks = 0;                     // --slurm-tasks M (0 = min(points, 64))
+  std::string script;  // --slurm-script FILE
+  int tasks = 0;       // --slurm-tasks M (0 = min(points, 64))
   bool tasks_given = false;
-  std::vector<std::string> opts;     // --slurm-opt K=V (each becomes #SBATCH --K=V)
-  bool submit = false;               // --slurm-submit
-  bool wait = false;                 // --wait (with --slurm-submit)
-  bool allow_partial = false;        // --allow-partial: the merge step writes what there is
+  std::vector<std::string> opts;  // --slurm-opt K=V (each becomes #SBATCH --K=V)
+  bool submit = false;            // --slurm-submit
+  bool wait = false;              // --wait (with --slurm-submit)
+  bool allow_partial = false;     // --allow-partial: the merge step writes what there is
   bool active() const { return !script.empty() || submit; }
 };
 // Adds --slurm-script, --slurm-tasks, --slurm-opt, --slurm-submit, --wait, --allow-partial.
@@ -46,18 +45,18 @@ void check_slurm_args(const SlurmArgs& sa);
 std::vector<std::string> given_words(const CLI::App& app, const std::set<std::string>& drop);
 
 struct SlurmJob {
-  std::string command;                  // "sweep": jobs are named microbed-<command>, microbed-<command>-merge
-  std::filesystem::path exe;            // the microbed binary (empty: this process's, /proc/self/exe)
+  std::string command;        // "sweep": jobs are named microbed-<command>, microbed-<command>-merge
+  std::filesystem::path exe;  // the microbed binary (empty: this process's, /proc/self/exe)
   std::vector<std::string> task_words;  // words after the binary for one task, without the shard, out and
                                         // jobs options: e.g. {"sweep", "--gamma=1,2", "--seed=1:4:4"}
   std::string shard_option = "--shard", out_option = "--out", jobs_option = "--jobs";
   // The merge step: commands of words after the binary, run in order while they succeed. The word
   // "{shards}" expands to the shard folders that exist (one word each).
   std::vector<std::vector<std::string>> merge_steps;
-  std::filesystem::path out;            // --out of the command (required)
-  std::size_t points = 0;               // points in the whole grid
-  int jobs = 0;                         // --jobs of the command: threads per task = --cpus-per-task (0: 1)
-  std::string table;                    // the merge step's main output, named in messages (e.g. OUT/results.csv)
+  std::filesystem::path out;  // --out of the command (required)
+  std::size_t points = 0;     // points in the whole grid
+  int jobs = 0;               // --jobs of the command: threads per task = --cpus-per-task (0: 1)
+  std::string table;          // the merge step's main output, named in messages (e.g. OUT/results.csv)
   std::string started_marker = "sweep.json";  // a file a task writes into its folder first: the merge step
                                               // merges the folders that have it, and names the tasks that
                                               // never started
@@ -69,7 +68,7 @@ struct SlurmPlan {
   std::filesystem::path out, script, merge_script, logs;
   std::vector<std::pair<std::string, std::string>> sbatch;        // array script #SBATCH options
   std::vector<std::pair<std::string, std::string>> merge_sbatch;  // merge script #SBATCH options
-  std::string array_text, merge_text;                               // the two scripts
+  std::string array_text, merge_text;                             // the two scripts
 };
 SlurmPlan plan_slurm(const SlurmJob& job, const SlurmArgs& sa);
 // The SlurmJob of a command sharded with --shard K/M --out DIR --jobs N: tasks run `command` with the

@@ -20,7 +20,9 @@ struct Rgba {
   float r = 0, g = 0, b = 0, a = 1;
   constexpr Rgba with_alpha(float na) const { return {r, g, b, na}; }
 };
-constexpr Rgba rgb8(int r, int g, int b, float a = 1) { return {r / 255.f, g / 255.f, b / 255.f, a}; }
+constexpr Rgba rgb8(int r, int g, int b, float a = 1) {
+  return {r / 255.f, g / 255.f, b / 255.f, a};
+}
 
 enum class HAlign { Left, Center, Right };
 enum class VAlign { Baseline, Top, Middle, Bottom };
@@ -35,9 +37,9 @@ class Font {
   Font& operator=(const Font&) = delete;
 
   struct Glyph {
-    float u0, v0, u1, v1;   // atlas texel rectangle
-    int w, h, left, top;    // bitmap size and bearing (pixels)
-    float advance;          // pixels
+    float u0, v0, u1, v1;  // atlas texel rectangle
+    int w, h, left, top;   // bitmap size and bearing (pixels)
+    float advance;         // pixels
   };
   // The glyph for a code point at a pixel size (rasterised on first use). A glyph that only advances
   // (space) has an empty bitmap (w = h = 0); unknown code points fall back to '?'.
@@ -48,7 +50,7 @@ class Font {
   const std::string& path() const { return path_; }
 
   static constexpr int kAtlas = 2048;
-  std::vector<std::uint8_t> atlas;  // kAtlas * kAtlas coverage
+  std::vector<std::uint8_t> atlas;      // kAtlas * kAtlas coverage
   int dirty_y0 = kAtlas, dirty_y1 = 0;  // rows changed since the last upload
   std::uint64_t generation = 0;         // bumped when the atlas is cleared (glyph cache invalid)
 
@@ -105,7 +107,8 @@ class Canvas {
     float x, y, u, v, r, g, b, a, mode;  // mode: the Prim as a float vertex attribute
     Prim prim() const { return static_cast<Prim>(static_cast<int>(mode)); }
   };
-  void quad(float x0, float y0, float x1, float y1, float u0, float v0, float u1, float v1, Rgba c, Prim prim);
+  void quad(float x0, float y0, float x1, float y1, float u0, float v0, float u1, float v1, Rgba c,
+            Prim prim);
   void push(float x, float y, float u, float v, Rgba c, Prim prim) {
     verts_.push_back({x, y, u, v, c.r, c.g, c.b, c.a, static_cast<float>(static_cast<int>(prim))});
   }

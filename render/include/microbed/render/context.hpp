@@ -26,37 +26,65 @@ class BadArgument : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-#define MICROBED_GL_FUNCS(X)                                                                   \
-  X(PFNGLGETSTRINGPROC, GetString) X(PFNGLGETINTEGERVPROC, GetIntegerv)                       \
-  X(PFNGLGETERRORPROC, GetError) X(PFNGLVIEWPORTPROC, Viewport)                               \
-  X(PFNGLCLEARCOLORPROC, ClearColor) X(PFNGLCLEARPROC, Clear) X(PFNGLENABLEPROC, Enable)      \
-  X(PFNGLDISABLEPROC, Disable) X(PFNGLBLENDFUNCSEPARATEPROC, BlendFuncSeparate)               \
-  X(PFNGLFINISHPROC, Finish) X(PFNGLREADPIXELSPROC, ReadPixels)                               \
-  X(PFNGLPIXELSTOREIPROC, PixelStorei) X(PFNGLGENTEXTURESPROC, GenTextures)                   \
-  X(PFNGLBINDTEXTUREPROC, BindTexture) X(PFNGLTEXIMAGE2DPROC, TexImage2D)                     \
-  X(PFNGLTEXSUBIMAGE2DPROC, TexSubImage2D) X(PFNGLTEXPARAMETERIPROC, TexParameteri)           \
-  X(PFNGLDELETETEXTURESPROC, DeleteTextures) X(PFNGLACTIVETEXTUREPROC, ActiveTexture)         \
-  X(PFNGLCREATESHADERPROC, CreateShader) X(PFNGLSHADERSOURCEPROC, ShaderSource)               \
-  X(PFNGLCOMPILESHADERPROC, CompileShader) X(PFNGLGETSHADERIVPROC, GetShaderiv)               \
-  X(PFNGLGETSHADERINFOLOGPROC, GetShaderInfoLog) X(PFNGLCREATEPROGRAMPROC, CreateProgram)     \
-  X(PFNGLATTACHSHADERPROC, AttachShader) X(PFNGLLINKPROGRAMPROC, LinkProgram)                 \
-  X(PFNGLGETPROGRAMIVPROC, GetProgramiv) X(PFNGLGETPROGRAMINFOLOGPROC, GetProgramInfoLog)     \
-  X(PFNGLDELETESHADERPROC, DeleteShader) X(PFNGLDELETEPROGRAMPROC, DeleteProgram)             \
-  X(PFNGLUSEPROGRAMPROC, UseProgram) X(PFNGLGETUNIFORMLOCATIONPROC, GetUniformLocation)       \
-  X(PFNGLUNIFORM2FPROC, Uniform2f) X(PFNGLUNIFORM1IPROC, Uniform1i)                           \
-  X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays) X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray)   \
-  X(PFNGLDELETEVERTEXARRAYSPROC, DeleteVertexArrays) X(PFNGLGENBUFFERSPROC, GenBuffers)       \
-  X(PFNGLBINDBUFFERPROC, BindBuffer) X(PFNGLBUFFERDATAPROC, BufferData)                       \
-  X(PFNGLDELETEBUFFERSPROC, DeleteBuffers) X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer) \
-  X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray) X(PFNGLDRAWARRAYSPROC, DrawArrays) \
-  X(PFNGLGENFRAMEBUFFERSPROC, GenFramebuffers) X(PFNGLBINDFRAMEBUFFERPROC, BindFramebuffer)   \
-  X(PFNGLFRAMEBUFFERRENDERBUFFERPROC, FramebufferRenderbuffer)                                \
-  X(PFNGLCHECKFRAMEBUFFERSTATUSPROC, CheckFramebufferStatus)                                  \
-  X(PFNGLDELETEFRAMEBUFFERSPROC, DeleteFramebuffers) X(PFNGLGENRENDERBUFFERSPROC, GenRenderbuffers) \
-  X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                                              \
-  X(PFNGLRENDERBUFFERSTORAGEMULTISAMPLEPROC, RenderbufferStorageMultisample)                  \
-  X(PFNGLRENDERBUFFERSTORAGEPROC, RenderbufferStorage)                                        \
-  X(PFNGLDELETERENDERBUFFERSPROC, DeleteRenderbuffers) X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)
+// clang-format off
+#define MICROBED_GL_FUNCS(X)                                                   \
+  X(PFNGLGETSTRINGPROC, GetString)                                             \
+  X(PFNGLGETINTEGERVPROC, GetIntegerv)                                         \
+  X(PFNGLGETERRORPROC, GetError)                                               \
+  X(PFNGLVIEWPORTPROC, Viewport)                                               \
+  X(PFNGLCLEARCOLORPROC, ClearColor)                                           \
+  X(PFNGLCLEARPROC, Clear)                                                     \
+  X(PFNGLENABLEPROC, Enable)                                                   \
+  X(PFNGLDISABLEPROC, Disable)                                                 \
+  X(PFNGLBLENDFUNCSEPARATEPROC, BlendFuncSeparate)                             \
+  X(PFNGLFINISHPROC, Finish)                                                   \
+  X(PFNGLREADPIXELSPROC, ReadPixels)                                           \
+  X(PFNGLPIXELSTOREIPROC, PixelStorei)                                         \
+  X(PFNGLGENTEXTURESPROC, GenTextures)                                         \
+  X(PFNGLBINDTEXTUREPROC, BindTexture)                                         \
+  X(PFNGLTEXIMAGE2DPROC, TexImage2D)                                           \
+  X(PFNGLTEXSUBIMAGE2DPROC, TexSubImage2D)                                     \
+  X(PFNGLTEXPARAMETERIPROC, TexParameteri)                                     \
+  X(PFNGLDELETETEXTURESPROC, DeleteTextures)                                   \
+  X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                                     \
+  X(PFNGLCREATESHADERPROC, CreateShader)                                       \
+  X(PFNGLSHADERSOURCEPROC, ShaderSource)                                       \
+  X(PFNGLCOMPILESHADERPROC, CompileShader)                                     \
+  X(PFNGLGETSHADERIVPROC, GetShaderiv)                                         \
+  X(PFNGLGETSHADERINFOLOGPROC, GetShaderInfoLog)                               \
+  X(PFNGLCREATEPROGRAMPROC, CreateProgram)                                     \
+  X(PFNGLATTACHSHADERPROC, AttachShader)                                       \
+  X(PFNGLLINKPROGRAMPROC, LinkProgram)                                         \
+  X(PFNGLGETPROGRAMIVPROC, GetProgramiv)                                       \
+  X(PFNGLGETPROGRAMINFOLOGPROC, GetProgramInfoLog)                             \
+  X(PFNGLDELETESHADERPROC, DeleteShader)                                       \
+  X(PFNGLDELETEPROGRAMPROC, DeleteProgram)                                     \
+  X(PFNGLUSEPROGRAMPROC, UseProgram)                                           \
+  X(PFNGLGETUNIFORMLOCATIONPROC, GetUniformLocation)                           \
+  X(PFNGLUNIFORM2FPROC, Uniform2f)                                             \
+  X(PFNGLUNIFORM1IPROC, Uniform1i)                                             \
+  X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays)                                 \
+  X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray)                                 \
+  X(PFNGLDELETEVERTEXARRAYSPROC, DeleteVertexArrays)                           \
+  X(PFNGLGENBUFFERSPROC, GenBuffers)                                           \
+  X(PFNGLBINDBUFFERPROC, BindBuffer)                                           \
+  X(PFNGLBUFFERDATAPROC, BufferData)                                           \
+  X(PFNGLDELETEBUFFERSPROC, DeleteBuffers)                                     \
+  X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer)                         \
+  X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray)                 \
+  X(PFNGLDRAWARRAYSPROC, DrawArrays)                                           \
+  X(PFNGLGENFRAMEBUFFERSPROC, GenFramebuffers)                                 \
+  X(PFNGLBINDFRAMEBUFFERPROC, BindFramebuffer)                                 \
+  X(PFNGLFRAMEBUFFERRENDERBUFFERPROC, FramebufferRenderbuffer)                 \
+  X(PFNGLCHECKFRAMEBUFFERSTATUSPROC, CheckFramebufferStatus)                   \
+  X(PFNGLDELETEFRAMEBUFFERSPROC, DeleteFramebuffers)                           \
+  X(PFNGLGENRENDERBUFFERSPROC, GenRenderbuffers)                               \
+  X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                               \
+  X(PFNGLRENDERBUFFERSTORAGEMULTISAMPLEPROC, RenderbufferStorageMultisample)   \
+  X(PFNGLRENDERBUFFERSTORAGEPROC, RenderbufferStorage)                         \
+  X(PFNGLDELETERENDERBUFFERSPROC, DeleteRenderbuffers)                         \
+  X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)
+// clang-format on
 
 struct GlApi {
 #define MICROBED_GL_MEMBER(type, name) type name = nullptr;

@@ -23,20 +23,20 @@ struct HeatmapSpec {
   bool logx = true, logy = true;
   struct Panel {
     std::string title;
-    std::vector<double> z;                    // z[j * x.size() + i]; NaN = no data (grey)
-    std::vector<unsigned char> flagged;       // empty or same size; 1 = hatched
+    std::vector<double> z;               // z[j * x.size() + i]; NaN = no data (grey)
+    std::vector<unsigned char> flagged;  // empty or same size; 1 = hatched
   };
   std::vector<Panel> panels;
   std::string flag_label = "hatched: flagged";
   enum class Scale { Sequential, Diverging, Categorical } scale = Scale::Sequential;
-  bool log_z = false;                         // sequential on log10(z) (non-positive z: no colour)
-  double centre = 1;                          // diverging: colour-map centre; the scale is log(z / centre)
-  std::vector<double> contours;               // levels; lines where the field crosses them
-  bool contour_labels = true;                 // each level written at its longest segment
-  std::vector<std::string> categories;        // categorical: z = index into this
-  bool cell_values = true;                    // print each value in its cell when it fits
-  int width = 0, height = 760;                // width 0: 300 + 780 per panel
-  std::map<std::string, std::string> text;    // PNG text chunks
+  bool log_z = false;                       // sequential on log10(z) (non-positive z: no colour)
+  double centre = 1;                        // diverging: colour-map centre; the scale is log(z / centre)
+  std::vector<double> contours;             // levels; lines where the field crosses them
+  bool contour_labels = true;               // each level written at its longest segment
+  std::vector<std::string> categories;      // categorical: z = index into this
+  bool cell_values = true;                  // print each value in its cell when it fits
+  int width = 0, height = 760;              // width 0: 300 + 780 per panel
+  std::map<std::string, std::string> text;  // PNG text chunks
   // Colour range (NaN: from the data).
   double z_lo = std::numeric_limits<double>::quiet_NaN(), z_hi = std::numeric_limits<double>::quiet_NaN();
 };
@@ -48,13 +48,14 @@ std::vector<double> cell_edges(const std::vector<double>& centres, bool log);
 
 struct HeatmapLayout {
   int width = 0, height = 0;
-  float s = 1;                      // scale of fonts and margins
-  int fs = 14;                      // font size
-  std::vector<Axis> x;              // per panel (pixel columns)
-  Axis y;                           // shared (p0 = bottom row, p1 = top row)
+  float s = 1;                              // scale of fonts and margins
+  int fs = 14;                              // font size
+  std::vector<Axis> x;                      // per panel (pixel columns)
+  Axis y;                                   // shared (p0 = bottom row, p1 = top row)
   std::vector<std::vector<float>> x_edges;  // per panel: pixel columns of the cell edges (rounded)
-  std::vector<float> y_edges;       // pixel rows of the cell edges, y_edges[0] at the bottom (rounded)
-  float bar_x0 = 0, bar_x1 = 0, bar_y0 = 0, bar_y1 = 0;  // colour bar (or legend box top-left at bar_x0, bar_y0)
+  std::vector<float> y_edges;  // pixel rows of the cell edges, y_edges[0] at the bottom (rounded)
+  float bar_x0 = 0, bar_x1 = 0, bar_y0 = 0,
+        bar_y1 = 0;  // colour bar (or legend box top-left at bar_x0, bar_y0)
 };
 HeatmapLayout heatmap_layout(const HeatmapSpec& spec);
 
@@ -62,7 +63,7 @@ HeatmapLayout heatmap_layout(const HeatmapSpec& spec);
 struct HeatmapScale {
   HeatmapSpec::Scale kind = HeatmapSpec::Scale::Sequential;
   bool log = false;
-  double lo = 0, hi = 1;            // ends of the bar (data values)
+  double lo = 0, hi = 1;  // ends of the bar (data values)
   double centre = 1;
   int categories = 0;
   double fraction(double v) const;  // NaN for no colour
@@ -79,7 +80,8 @@ struct ContourSegment {
   double x0, y0, x1, y1;
 };
 std::vector<ContourSegment> contour_segments(const std::vector<double>& x, const std::vector<double>& y,
-                                             const std::vector<double>& z, double level, bool logx, bool logy);
+                                             const std::vector<double>& z, double level, bool logx,
+                                             bool logy);
 
 // Draw the heat map into `out` (with the calling thread's renderer) / and write it as PNG (atomic).
 void render_heatmap(const HeatmapSpec& spec, Image& out);

@@ -12,9 +12,11 @@ namespace microbed::render {
 
 struct Image {
   int width = 0, height = 0;
-  bool bottom_up = false;            // rows stored bottom row first (as glReadPixels gives them)
-  std::vector<std::uint8_t> rgb;     // width*height*3, tightly packed
-  struct Px { std::uint8_t r, g, b; };
+  bool bottom_up = false;         // rows stored bottom row first (as glReadPixels gives them)
+  std::vector<std::uint8_t> rgb;  // width*height*3, tightly packed
+  struct Px {
+    std::uint8_t r, g, b;
+  };
   // Pixel at column x, row y counted from the TOP of the picture.
   Px at(int x, int y) const {
     const int row = bottom_up ? height - 1 - y : y;
@@ -24,8 +26,9 @@ struct Image {
 };
 
 struct PngOptions {
-  int compression = 1;     // zlib level 0..9 (1: fast, and these pictures are mostly flat)
-  bool fast_filter = true; // no row filter: fastest, and on these flat pictures also smaller than "sub"; false = adaptive
+  int compression = 1;  // zlib level 0..9 (1: fast, and these pictures are mostly flat)
+  bool fast_filter =
+      true;  // no row filter: fastest, and on these flat pictures also smaller than "sub"; false = adaptive
 };
 
 using TextChunks = std::map<std::string, std::string>;
@@ -41,7 +44,9 @@ Image read_png(const std::filesystem::path& path, TextChunks* text = nullptr);
 
 // Compare two images of equal size: fraction of pixels whose largest channel difference exceeds
 // `tol`, and the mean absolute channel difference. Sizes differ -> {1, 255}.
-struct ImageDiff { double bad_fraction = 0, mean_abs = 0; };
+struct ImageDiff {
+  double bad_fraction = 0, mean_abs = 0;
+};
 ImageDiff compare(const Image& a, const Image& b, int tol);
 
 }  // namespace microbed::render

@@ -18,9 +18,9 @@ struct FrameOptions {
   enum class Scale { Follow, Linear, Log } scale = Scale::Follow;  // height axis of the column
   std::map<std::string, std::string> text;  // extra PNG tEXt chunks (parameters are always added)
   // Added by the renderer (all optional; see docs/RENDER.md "Camera"):
-  double view_top_d = 0;  // > 0: top of the view in d (z/d for follow/linear, (z+A0)/d for log)
-  double v_max = 0;       // colour scale ±v_max in m/s; 0 = automatic (2·A0·ω, rounded up)
-  int samples = 0;        // MSAA samples (0 = off: a frame is axis-aligned; 4 for smoother edges)
+  double view_top_d = 0;    // > 0: top of the view in d (z/d for follow/linear, (z+A0)/d for log)
+  double v_max = 0;         // colour scale ±v_max in m/s; 0 = automatic (2·A0·ω, rounded up)
+  int samples = 0;          // MSAA samples (0 = off: a frame is axis-aligned; 4 for smoother edges)
   int png_compression = 1;  // zlib level 0..9
   // A comparison panel: its title (the law) drawn in `label_rgb` (0xRRGGBB) instead of the frame's title.
   std::string label;
@@ -33,10 +33,10 @@ void write_column_png(const Snapshot& s, const std::string& path, const FrameOpt
 // Space-time data: rod heights (m) and the plate (m) at a sequence of times (cycles).
 struct SpaceTime {
   Params params;
-  std::vector<double> t_cycles;            // size T
-  std::vector<double> plate_z;             // size T
-  std::vector<std::vector<double>> z;      // T rows of N heights
-  std::vector<std::vector<double>> v;      // T rows of N velocities (may be empty)
+  std::vector<double> t_cycles;        // size T
+  std::vector<double> plate_z;         // size T
+  std::vector<std::vector<double>> z;  // T rows of N heights
+  std::vector<std::vector<double>> v;  // T rows of N velocities (may be empty)
 };
 struct SpaceTimeOptions {
   int width = 1280, height = 720;
@@ -55,8 +55,8 @@ void write_spacetime_png(const SpaceTime& st, const std::string& path, const Spa
 // picture and in the dashboard: crc blue, vdrc orange, bizon green, mcnamara-falcon purple, random olive.
 std::uint32_t law_rgb(Law law);
 // One frame with a panel per law side by side (opt.width is the whole frame, each panel width/K), each with
-// its colour bar and overlay (clock, Γ, g, its running λ). labels[i] names snaps[i]'s law. Written atomically;
-// the PNG's text chunks name every law and its parameters.
+// its colour bar and overlay (clock, Γ, g, its running λ). labels[i] names snaps[i]'s law. Written
+// atomically; the PNG's text chunks name every law and its parameters.
 void write_compare_png(const std::vector<Snapshot>& snaps, const std::vector<std::string>& labels,
                        const std::string& path, const FrameOptions& opt = {});
 // One PNG with the laws' space-time panels stacked on a shared time axis and one height scale

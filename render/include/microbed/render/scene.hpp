@@ -22,8 +22,8 @@ struct Ticks {
 // Symlog: log10(1 + v) for heights v >= -0.5 (used for the column's log scale, v in d).
 struct Axis {
   enum class Kind { Linear, Log, Symlog } kind = Kind::Linear;
-  double lo = 0, hi = 1;   // data values at p0 and p1
-  float p0 = 0, p1 = 1;    // pixel coordinates
+  double lo = 0, hi = 1;  // data values at p0 and p1
+  float p0 = 0, p1 = 1;   // pixel coordinates
   double coord(double v) const;
   float map(double v) const;
   Ticks ticks(int target = 6) const;
@@ -42,21 +42,21 @@ std::string num_text(double x, int significant = 3);
 
 // ------------------------------------------------------------------ column frame geometry
 struct FrameLayout {
-  float s;                     // scale of margins and fonts (1 at 1280x720)
+  float s;  // scale of margins and fonts (1 at 1280x720)
   int font_px;
-  float plot_top, plot_bottom; // rows of the height axis' range
-  float axis_x;                // x of the height axis
-  float col_x0, col_x1;        // the column
+  float plot_top, plot_bottom;           // rows of the height axis' range
+  float axis_x;                          // x of the height axis
+  float col_x0, col_x1;                  // the column
   float bar_x0, bar_x1, bar_y0, bar_y1;  // the colour bar (integers)
-  float panel_x0, panel_x1;    // the text / inset panel
+  float panel_x0, panel_x1;              // the text / inset panel
 };
 FrameLayout frame_layout(int width, int height);
 
 struct ColumnView {
   FrameOptions::Scale scale = FrameOptions::Scale::Follow;
-  Axis y;                      // data value = z/d (follow, linear) or (z + A0)/d (log)
+  Axis y;  // data value = z/d (follow, linear) or (z + A0)/d (log)
   double a0_m = 0;
-  bool extended = false;       // the scale's natural top was raised to keep a rod in view
+  bool extended = false;           // the scale's natural top was raised to keep a rod in view
   double value(double z_m) const;  // z (m) -> axis data value
   float row(double z_m) const { return y.map(value(z_m)); }
   std::string axis_title() const;

@@ -1,10 +1,11 @@
 #pragma once
 // Helpers for the renderer's tests (tests/render_*.cpp) and benchmark: hand-made snapshots, temp folders.
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 
 #include "microbed/engine.hpp"
 #include "microbed/snapshot.hpp"

@@ -1,7 +1,6 @@
 #pragma once
 // The terminal side of the dashboard.
 #include <string>
-
 #include <vector>
 
 #include "microbed/compare.hpp"
@@ -10,13 +9,13 @@
 namespace microbed::tui {
 
 struct DashboardOptions {
-  double speed = 5;            // simulated cycles per wall second; 0 = as fast as possible
+  double speed = 5;  // simulated cycles per wall second; 0 = as fast as possible
   bool paused = false;
-  std::string out_dir = ".";   // where p / w save files
-  bool ascii = false;          // force ASCII (no braille, box drawing or Greek)
-  bool no_colour = false;      // force monochrome
+  std::string out_dir = ".";          // where p / w save files
+  bool ascii = false;                 // force ASCII (no braille, box drawing or Greek)
+  bool no_colour = false;             // force monochrome
   std::vector<CompareEntry> compare;  // 2-4 laws side by side (explore --compare); empty: one column
-  double record_every = 0.1;   // cycles between recorded frames (R)
+  double record_every = 0.1;          // cycles between recorded frames (R)
 };
 
 enum class ColourMode { None, C8, C256 };

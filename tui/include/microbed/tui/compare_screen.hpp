@@ -23,17 +23,19 @@ namespace microbed::tui {
 inline constexpr int kCompareFullCols = 100, kCompareMinCols = 60;
 // Rows the full layout needs for K laws: 30 for two, 4 more per law from three on (each law's strip and
 // table row).
-constexpr int compare_full_rows(int k) { return 4 * k + 22 > 30 ? 4 * k + 22 : 30; }
+constexpr int compare_full_rows(int k) {
+  return 4 * k + 22 > 30 ? 4 * k + 22 : 30;
+}
 
 struct CompareLayout {
   int rows = 0, cols = 0, k = 0;
   bool too_small = false, compact = false;
-  int need_rows = 0, need_cols = 0;          // for the too-small notice
+  int need_rows = 0, need_cols = 0;  // for the too-small notice
   Rect status, message, help;
-  std::vector<Rect> column;                  // full: one per law
-  Rect spacetime;                            // full: the stacked strips (one box)
-  Rect table, plot, hist_v, hist_r;          // full
-  std::vector<Rect> block;                   // compact: one per law
+  std::vector<Rect> column;          // full: one per law
+  Rect spacetime;                    // full: the stacked strips (one box)
+  Rect table, plot, hist_v, hist_r;  // full
+  std::vector<Rect> block;           // compact: one per law
 };
 CompareLayout compare_layout(int rows, int cols, int k);
 
@@ -49,7 +51,8 @@ Ratio ratio_of(double a, double ea, double b, double eb);
 // The table of the comparison: one row per law, λ, Z̄, τ_D f with errors and their ratios to the first law.
 Grid draw_compare_table(const std::vector<ColumnFrame>& cols, int selected, int h, int w, const Style& st);
 // One observable of every law as overlaid line plots in the laws' colours (header: each law's value).
-Grid draw_series_overlay(const std::vector<ColumnFrame>& cols, Observable which, int h, int w, const Style& st);
+Grid draw_series_overlay(const std::vector<ColumnFrame>& cols, Observable which, int h, int w,
+                         const Style& st);
 // PDFs overlaid as dot curves in the laws' colours over [lo, hi], with a legend line.
 Grid draw_histogram_overlay(const std::vector<const Histogram*>& hs, const std::vector<Color>& colours,
                             const std::vector<std::string>& names, int h, int w, const Style& st, double lo,

@@ -27,7 +27,7 @@ inline constexpr int kMinRows = 20;
 
 struct Layout {
   int rows = 0, cols = 0;
-  bool too_small = false;          // only `message` (the "too small" text) is then meaningful
+  bool too_small = false;  // only `message` (the "too small" text) is then meaningful
   int need_rows = kMinRows, need_cols = kMinCols;
   Rect status, column, spacetime, observables, hist_v, hist_r, message, help;
 };

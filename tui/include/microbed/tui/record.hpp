@@ -13,9 +13,9 @@
 namespace microbed::tui {
 
 struct RecordFrame {
-  std::uint64_t index = 0;           // 0, 1, 2, ... within the recording
-  std::vector<Snapshot> snaps;       // one per column (law), all at the same t
-  std::vector<std::string> labels;   // the laws (empty for a single column)
+  std::uint64_t index = 0;          // 0, 1, 2, ... within the recording
+  std::vector<Snapshot> snaps;      // one per column (law), all at the same t
+  std::vector<std::string> labels;  // the laws (empty for a single column)
 };
 
 class FrameSink {

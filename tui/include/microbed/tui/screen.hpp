@@ -15,13 +15,13 @@ namespace microbed::tui {
 struct ScreenState {
   bool help = false;
   HeightScale scale = HeightScale::Follow;
-  double follow_top = 0;     // m, smoothed column top (rises at once, decays slowly)
-  double max_top = 0;        // m, highest top since the statistics reset
+  double follow_top = 0;              // m, smoothed column top (rises at once, decays slowly)
+  double max_top = 0;                 // m, highest top since the statistics reset
   std::uint64_t stats_epoch = ~0ULL;  // to notice a statistics reset
-  std::string message;       // shown on the message line
+  std::string message;                // shown on the message line
   bool message_is_error = false;
-  double fps = 0;            // measured UI frames per second
-  double key_ms = -1;        // last key -> command applied -> drawn, ms (< 0: none yet)
+  double fps = 0;      // measured UI frames per second
+  double key_ms = -1;  // last key -> command applied -> drawn, ms (< 0: none yet)
 };
 
 // Update follow_top / max_top from a new frame.

@@ -13,8 +13,8 @@ enum class HeightScale { Follow, Fixed, Log };
 const char* height_scale_name(HeightScale s);
 
 struct Style {
-  bool utf8 = true;     // braille, block elements, box drawing, Greek letters
-  bool colour = true;   // colour hints (the blitter drops them on monochrome terminals)
+  bool utf8 = true;    // braille, block elements, box drawing, Greek letters
+  bool colour = true;  // colour hints (the blitter drops them on monochrome terminals)
 };
 
 // Height mapping shared by the column and the space-time strip: z (m) -> fraction 0 (bottom) .. 1.
@@ -34,8 +34,8 @@ Grid draw_column(const Snapshot& s, const HeightMap& hm, int h, int w, const Sty
 
 // Space-time strip: heights of every rod (and the plate) against time, newest at the right, one
 // horizontal dot per sample. Braille (2x4 dots per cell) when utf8, else one character per cell.
-Grid draw_spacetime(const std::vector<TraceSample>& trace, const HeightMap& hm, int h, int w,
-                    const Style& st, Color rods = Color::Cyan);
+Grid draw_spacetime(const std::vector<TraceSample>& trace, const HeightMap& hm, int h, int w, const Style& st,
+                    Color rods = Color::Cyan);
 
 // The running observables the dashboard plots.
 enum class Observable { Lambda, Zbar, TauDf };
@@ -63,13 +63,14 @@ std::vector<double> density_columns(const Histogram& h, double lo, double hi, in
 // A histogram as vertical bars (1/8-cell blocks when utf8, '#' otherwise), resampled to the width;
 // `mark` (if finite) is drawn as a '|' column; the bottom line labels the range.
 // x_lo/x_hi restrict the range shown (NaN = the histogram's range).
-Grid draw_histogram(const Histogram& hgm, int h, int w, const Style& st, double mark,
-                    double x_lo, double x_hi, const std::string& label);
+Grid draw_histogram(const Histogram& hgm, int h, int w, const Style& st, double mark, double x_lo,
+                    double x_hi, const std::string& label);
 // The r range worth showing: from the lowest occupied bin (rounded down to 0.05) to 1.
 void r_view_range(const Histogram& hgm, double& lo, double& hi);
 // The v range worth showing: symmetric about 0, out to the farthest occupied bin edge rounded up to a
 // twentieth of the histogram's range (the automatic range starts at ±10 A0ω, wide enough for the paper's
-// laws' tails, so the occupied part would otherwise fill only the middle of the panel). Never wider than the histogram.
+// laws' tails, so the occupied part would otherwise fill only the middle of the panel). Never wider than the
+// histogram.
 void v_view_range(const Histogram& hgm, double& lo, double& hi);
 
 // The status line (exactly `w` cells).
