@@ -69,7 +69,7 @@ void get_hist(ckpt::Reader& r, Histogram& h) {
 // Engine that is never saved: test builds only.)
 #if defined(__x86_64__) && defined(__GLIBCXX__) && !defined(MICROBED_FAULT_INJECTION)
 static_assert(sizeof(Params) == 256, "Params changed: update put_params/get_params");
-static_assert(sizeof(Engine) == 1104, "Engine changed: update Engine::save_state/load_state");
+static_assert(sizeof(Engine) == 1128, "Engine changed: update Engine::save_state/load_state");
 static_assert(sizeof(Scheduler) == 176, "Scheduler changed: update Scheduler::save/load");
 static_assert(sizeof(Measurement) == 1152, "Measurement changed: update Measurement::save_state/load_state");
 static_assert(sizeof(Histogram) == 72 && sizeof(BatchMean) == 64,
@@ -199,7 +199,7 @@ void Scheduler::load(ckpt::Reader& r, int slots) {
 // ---- Engine ----------------------------------------------------------------------------------------
 
 // Tripwires: a new field in these records must be saved below (and the format version raised).
-static_assert(sizeof(Counters) == 21 * 8, "Counters changed: update Engine::save_state/load_state");
+static_assert(sizeof(Counters) == 22 * 8, "Counters changed: update Engine::save_state/load_state");
 
 void Engine::save_state(ckpt::Writer& w) const {
   static_assert(sizeof(Rod) == 48, "Engine::Rod changed: update Engine::save_state/load_state");
@@ -225,6 +225,8 @@ void Engine::save_state(ckpt::Writer& w) const {
   w.put(e_start_);
   w.put(worst_ledger_);
   w.put(last_event_t_);
+  w.put(instant_t_);
+  w.put(instant_events_);
   w.put(horizon_);
   w.put_bool(lasting_on_);
   w.put(win_t0_);
@@ -262,6 +264,8 @@ void Engine::load_state(ckpt::Reader& r) {
   e_start_ = r.get<double>();
   worst_ledger_ = r.get<double>();
   last_event_t_ = r.get<double>();
+  instant_t_ = r.get<double>();
+  instant_events_ = r.get<std::uint64_t>();
   horizon_ = r.get<double>();
   lasting_on_ = r.get_bool();
   win_t0_ = r.get<double>();

@@ -206,6 +206,8 @@ void Engine::reset_counters() {
   e_start_ = energy();
   for (int k = 0; k < n_rest_; ++k) e_join_[k] = rod_energy(k, now_);
   worst_ledger_ = 0;
+  instant_t_ = now_;
+  instant_events_ = 0;
 }
 
 // ---- kinematics -------------------------------------------------------------------------------
@@ -281,6 +283,16 @@ double Engine::plate_work_net() const {
   double w = c_.w_plate_net;
   for (int k = 0; k < n_rest_; ++k) w += rod_energy(k, now_) - e_join_[k];
   return w;
+}
+
+double Engine::plate_work() const {
+  double w = c_.w_plate_impulse;
+  for (int k = 0; k < n_rest_; ++k) w += rod_energy(k, now_) - e_join_[k];
+  return w;
+}
+
+double Engine::ledger_residual() const {
+  return (energy() - e_start_) - (plate_work() - c_.d_pair - c_.d_plate);
 }
 
 double Engine::rest_time_rods() const {
@@ -542,8 +554,11 @@ EventKind Engine::do_base(double t) {
     ++c_.resting;
     // The whole body comes to rest on the base. Energy of each rod before (its actual position) and
     // after (snapped onto the base, moving with it) goes into the plate's net work.
-    double e_before = 0;
-    for (int q = b; q <= top; ++q) e_before += rod_energy(q, t);
+    double e_before = 0, w_impulse = 0;
+    for (int q = b; q <= top; ++q) {
+      e_before += rod_energy(q, t);
+      w_impulse += (V - vat(q, t)) * V - g_ * zat(q, t);  // J·V; the gap it closes (below)
+    }
     c_.rest_time_rods += n_rest_ * (t - rest_since_);
     rest_since_ = t;
     for (int q = b; q < top; ++q) rods_[q].bond = 0;
@@ -552,9 +567,11 @@ EventKind Engine::do_base(double t) {
     for (int q = b; q <= top; ++q) {
       e_join_[q] = rod_energy(q, t);
       e_after += e_join_[q];
+      w_impulse += g_ * zat(q, t);  // snapped onto the base: the round-off gap F <= ftol it closed
       touch(q, t);
     }
     c_.w_plate_net += e_after - e_before;
+    c_.w_plate_impulse += w_impulse;
     c_.d_plate += 0.5 * (top - b + 1) * u * u;
     c_.d_rest += 0.5 * (top - b + 1) * u * u;
     // Pairs inside the body were bonded (never); (top, top+1) is now the base event of rod top+1.
@@ -567,6 +584,7 @@ EventKind Engine::do_base(double t) {
     const double v_new = V + u_out;
     const double m = top - b + 1;
     c_.w_plate_net += 0.5 * m * (v_new * v_new - vb * vb);
+    c_.w_plate_impulse += m * (v_new - vb) * V;
     c_.d_plate += 0.5 * m * (u * u - u_out * u_out);
     for (int q = b; q <= top; ++q) set_free(q, t, zat(q, t), v_new);
     schedule_pair(top);
@@ -576,6 +594,7 @@ EventKind Engine::do_base(double t) {
     // by ordinary collisions at zero gap.
     const double v_new = V + u_out;
     c_.w_plate_net += 0.5 * (v_new * v_new - vb * vb);
+    c_.w_plate_impulse += (v_new - vb) * V;
     const double d = 0.5 * (u * u - u_out * u_out);
     c_.d_plate += d;
     if (b > 0) c_.d_stack += d;
@@ -692,7 +711,10 @@ void Engine::do_release(double t) {
   const double zp = plate_z_at(t);
   for (int k = 0; k < nr; ++k) {
     const double z = zp + 0.5 * kD + k * kD;
-    c_.w_plate_net += 0.5 * V * V + g_ * (z - k * kD - 0.5 * kD) - e_join_[k];
+    // The contact force's work on a rod that rode the plate: its energy change while resting.
+    const double w = 0.5 * V * V + g_ * (z - k * kD - 0.5 * kD) - e_join_[k];
+    c_.w_plate_net += w;
+    c_.w_plate_impulse += w;
     set_free(k, t, z, V);
   }
   c_.rest_time_rods += nr * (t - rest_since_);
@@ -711,6 +733,7 @@ EventKind Engine::step() {
   if (p_.validate && t < last_event_t_ - 1e-12 * std::max(1.0, std::fabs(t)))
     throw ValidationError(
         fmt::format("event order violated: t = {:.17g} s after {:.17g} s (slot {})", t, last_event_t_, slot));
+  if (p_.validate) check_progress(t);
   last_event_t_ = t;
   now_ = t;
   ++c_.events;
@@ -782,6 +805,7 @@ void Engine::shift_epoch(std::int64_t cycles) {
   win_t0_ -= shift;
   now_ -= shift;
   last_event_t_ -= shift;
+  instant_t_ -= shift;
   sched_.shift(shift);
   epoch_ += cycles;
 }
@@ -790,6 +814,24 @@ void Engine::shift_epoch(std::int64_t cycles) {
 
 void Engine::check_invariants() const {
   validate_after(now_);
+}
+
+void Engine::check_progress(double t) const {
+  // One instant: within a few ulps of the clock (a cascade through touching rods is many events at exactly
+  // one time, each rod a bounded number of them under the TC rule; a Zeno loop is unbounded).
+  const double tol = 8 * std::numeric_limits<double>::epsilon() * std::max(std::fabs(t), period_);
+  if (!(t <= instant_t_ + tol)) {
+    instant_t_ = t;
+    instant_events_ = 0;
+    return;
+  }
+  const std::uint64_t bound =
+      kMaxEventsAtInstant + kMaxEventsAtInstantPerRod * static_cast<std::uint64_t>(p_.n);
+  if (++instant_events_ > bound)
+    throw ValidationError(fmt::format(
+        "no progress: {} events at t = {:.17g} cycles without the clock advancing (a Zeno loop; the bound is "
+        "{} + {} per rod)",
+        instant_events_, time_cycles(), kMaxEventsAtInstant, kMaxEventsAtInstantPerRod));
 }
 
 void Engine::validate_after(double t) const {
@@ -821,10 +863,20 @@ void Engine::validate_after(double t) const {
   const double scale =
       std::fabs(e) + std::fabs(e_start_) + std::fabs(w) + c_.d_pair + c_.d_plate + n * g_ * kD * 1e-6;
   const double rel = std::fabs(err) / scale;
-  worst_ledger_ = std::max(worst_ledger_, rel);
+  // The same from the impulses: E(now) - E(start) = Σ J·V - D_pair - D_plate (every dissipation path).
+  const double w_imp = plate_work();
+  const double err_imp = (e - e_start_) - (w_imp - c_.d_pair - c_.d_plate);
+  const double rel_imp = std::fabs(err_imp) / (scale + std::fabs(w_imp));
+  worst_ledger_ = std::max({worst_ledger_, rel, rel_imp});
   if (!(rel < 1e-9))
     throw ValidationError(fmt::format("energy ledger off by {:.3e} J/kg (relative {:.3e}) at t = {} cycles",
                                       err, rel, time_cycles()));
+  if (!(rel_imp < 1e-9))
+    throw ValidationError(
+        fmt::format("impulse ledger off by {:.3e} J/kg (relative {:.3e}) at t = {} cycles: E(now) - E(start) "
+                    "differs from "
+                    "the plate's work from impulses - D_pair - D_plate",
+                    err_imp, rel_imp, time_cycles()));
 }
 
 // ---- scenarios --------------------------------------------------------------------------------

@@ -18,14 +18,17 @@ Fault Engine::parse_fault(const std::string& name) {
   if (name == "swapped-order") return Fault::SwappedOrder;
   if (name == "ledger") return Fault::LedgerNudge;
   if (name == "below-plate") return Fault::BelowPlate;
+  if (name == "plate-dissipation") return Fault::PlateDissipation;
+  if (name == "stall") return Fault::Stall;
   if (name == "none") return Fault::None;
-  throw std::invalid_argument(fmt::format(
-      "MICROBED_FAULT '{}': unknown fault (allowed: missed-root, swapped-order, ledger, below-plate, none)",
-      name));
+  throw std::invalid_argument(
+      fmt::format("MICROBED_FAULT '{}': unknown fault (allowed: missed-root, swapped-order, ledger, "
+                  "below-plate, plate-dissipation, stall, none)",
+                  name));
 }
 
 void Engine::inject_fault(Fault f, std::uint64_t at) {
-  fault_ = FaultState{f, at == 0 ? 1 : at, 0, 0, 0.0};
+  fault_ = FaultState{f, at == 0 ? 1 : at, 0, 0, 0.0, 0.0};
 }
 
 void Engine::fault_from_env() {
@@ -47,6 +50,7 @@ void Engine::fault_from_env() {
 
 bool Engine::fault_skip_event(int slot, double t) {
   ++fault_.seen;
+  fault_.d_plate_before = c_.d_plate;
   if (fault_.kind != Fault::MissedRoot || fault_.fired || fault_.seen < fault_.at || slot != kBase)
     return false;
   BaseProbe pr;
@@ -60,6 +64,15 @@ bool Engine::fault_skip_event(int slot, double t) {
 }
 
 void Engine::fault_after_event() {
+  if (fault_.kind == Fault::Stall && fault_.seen >= fault_.at && n_rest_ < p_.n) {
+    // The clock stops: every event from now on is the base event at this instant.
+    if (!fault_.fired) {
+      fault_.fired = fault_.seen;
+      fault_.fired_cycles = time_cycles();
+    }
+    sched_.set(kBase, now_);
+    return;
+  }
   if (fault_.fired || fault_.seen < fault_.at) return;
   const int n = p_.n;
   switch (fault_.kind) {
@@ -76,6 +89,13 @@ void Engine::fault_after_event() {
       set_free(i, now_, zfree(i, now_), v + 0.01 * std::fabs(v) + 1e-3 * std::sqrt(g_ * kD));
       schedule_pair(i - 1);
       if (i == n_rest_) schedule_base_from(now_);
+      break;
+    }
+    case Fault::PlateDissipation: {
+      // The dissipation formula of a collision with the base off by 1 % (the trajectory is untouched).
+      const double d = c_.d_plate - fault_.d_plate_before;
+      if (!(d > 0)) return;  // not a dissipating collision with the base: wait
+      c_.d_plate += 0.01 * d;
       break;
     }
     case Fault::BelowPlate:

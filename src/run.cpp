@@ -72,6 +72,8 @@ nlohmann::json RunResult::to_json() const {
   j["wall_s"] = num(wall_s);
   j["collisions_per_s"] = num(collisions_per_s);
   j["worst_ledger_error"] = num(worst_ledger_error);
+  j["plate_work"] = num(plate_work);
+  j["ledger_residual"] = num(ledger_residual);
   j["batch_cycles"] = num(batch_cycles);
   j["error_correlation_factor"] = num(error_correlation_factor);
   if (measurement) {

@@ -151,7 +151,7 @@ Observables Session::observables(double duration_s) const {
   o.zcm_d = m.zcm_d();
   o.mean_energy = m.mean_energy();
   o.power_diss = (c.d_pair + c.d_plate) / t_meas;
-  o.power_in = (e.plate_work_net() + c.d_plate) / t_meas;
+  o.power_in = e.plate_work() / t_meas;  // from the impulses: independent of every dissipation formula
   const double tau = o.power_diss > 0 ? o.mean_energy / o.power_diss : kNaN;
   o.tau_d_f = tau * p.freq();
   // Error of τ_D f = ⟨E⟩/P_diss f from the batch means of E and of the dissipation rate per sample
@@ -226,6 +226,8 @@ RunResult Session::result(double wall_s) const {
   res.mean_energy = o.mean_energy;
   res.power_diss = o.power_diss;
   res.power_in = o.power_in;
+  res.plate_work = e.plate_work();
+  res.ledger_residual = e.ledger_residual();
   res.tau_d_f = o.tau_d_f;
   res.tau_d_f_err = o.tau_d_f_err;
   const double nb = static_cast<double>(m.r_all.total);

@@ -93,6 +93,41 @@ TEST_CASE("a velocity change outside the ledger is caught at its own event") {
     }
 }
 
+TEST_CASE("a dissipation counted 1 % too large against the plate is caught by the impulse ledger") {
+  // The trajectory is untouched and the net-work ledger (which leaves D_plate out) still balances: only the
+  // ledger from impulses, E(end) - E(start) = plate work - D_pair - D_plate, sees it.
+  for (const Case& k : kCases)
+    for (std::uint64_t at : kAt) {
+      CAPTURE(k.n);
+      CAPTURE(at);
+      Engine e(validated(k.n, k.gamma, k.g_scale, 3));
+      e.inject_fault(Fault::PlateDissipation, at);
+      const Caught c = step_until_caught(e, at + kMaxWait);
+      REQUIRE(e.fault_fired_event() >= at);
+      REQUIRE(c.thrown);
+      CHECK(c.event == e.fault_fired_event());
+      CHECK_MESSAGE(contains(c.what, "impulse ledger off"), c.what);
+    }
+}
+
+TEST_CASE("a Zeno loop (the clock stops) is caught by the progress check") {
+  for (const Case& k : kCases) {
+    CAPTURE(k.n);
+    Engine e(validated(k.n, k.gamma, k.g_scale, 3));
+    e.inject_fault(Fault::Stall, 2000);
+    const std::uint64_t bound = 10000 + 100 * static_cast<std::uint64_t>(k.n);
+    const Caught c = step_until_caught(e, 2000 + bound + 10);
+    REQUIRE(e.fault_fired_event() >= 2000);
+    REQUIRE(c.thrown);
+    CHECK_MESSAGE(contains(c.what, "no progress"), c.what);
+    // It fires once the bound is passed, not before: the stalled events all come at one instant. The event
+    // that armed the stall may itself end a cascade through touching rods at that instant, which counts too
+    // (~4 N events seen in the dense column; 1000 is a bound on such a cascade here, not a tolerance).
+    CHECK(c.event <= e.fault_fired_event() + bound + 1);
+    CHECK(c.event + 1000 > e.fault_fired_event() + bound + 1);
+  }
+}
+
 TEST_CASE("a rod moved below the plate is caught at its own event") {
   for (const Case& k : kCases)
     for (std::uint64_t at : kAt) {
@@ -163,6 +198,8 @@ TEST_CASE("fault names parse, and a bad one is refused naming the allowed ones")
   CHECK(Engine::parse_fault("swapped-order") == Fault::SwappedOrder);
   CHECK(Engine::parse_fault("ledger") == Fault::LedgerNudge);
   CHECK(Engine::parse_fault("below-plate") == Fault::BelowPlate);
+  CHECK(Engine::parse_fault("plate-dissipation") == Fault::PlateDissipation);
+  CHECK(Engine::parse_fault("stall") == Fault::Stall);
   try {
     Engine::parse_fault("typo");
     FAIL("no exception");

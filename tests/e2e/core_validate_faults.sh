@@ -35,6 +35,8 @@ check below-plate@2000 "rod 0 below the plate"
 check swapped-order@2000 "event order violated"
 check missed-root@2000 "rod 0 below the plate|overlap of rods"
 check ledger@1 "energy ledger off"
+check plate-dissipation@2000 "impulse ledger off"
+check stall@2000 "no progress"
 
 # A bad fault spec is bad input: exit 2, one line naming it.
 MICROBED_FAULT=typo@5 "$bin" "${args[@]}" >/dev/null 2>"$tmp/err"; rc=$?

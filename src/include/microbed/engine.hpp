@@ -64,8 +64,14 @@ struct Counters {
   std::uint64_t search_steps = 0;  // conservative-advancement steps of the plate search
   std::uint64_t lookahead = 0;     // pair events that found the next event ahead (long columns only)
   double w_plate_net = 0;          // net work of the plate (incl. on resting rods), J/kg
-  double d_pair = 0;               // dissipated in rod-rod collisions (free pairs), J/kg
-  double d_plate = 0;              // dissipated against the plate and the resting stack, J/kg
+  // Work of the base from impulses, J/kg: J·V at every impact with the plate or the resting stack (J the
+  // velocity change of each rod of the body, V the base's velocity), the work of the contact force on the
+  // rods that rested (committed at their release) and the round-off gap a landing that rests closes. It
+  // uses no dissipation formula, so E(end) - E(start) = plate_work - D_pair - D_plate checks all of them
+  // (Engine::plate_work, Engine::ledger_residual; docs/PHYSICS.md §7).
+  double w_plate_impulse = 0;
+  double d_pair = 0;   // dissipated in rod-rod collisions (free pairs), J/kg
+  double d_plate = 0;  // dissipated against the plate and the resting stack, J/kg
   // The parts of d_pair + d_plate that went through the contact model's own paths, J/kg:
   double d_merge = 0;             // merges of free bodies into clusters (part of d_pair)
   double d_rest = 0;              // landings that ended in rest (part of d_plate)
@@ -89,7 +95,17 @@ class ValidationError : public std::runtime_error {
 //   SwappedOrder  the base slot is re-keyed to a time before the event just processed
 //   LedgerNudge   the top rod's velocity is changed by 1 % (plus 1e-3 sqrt(g d)) with no ledger entry
 //   BelowPlate    rod 0 is moved 1e-6 m below the plate
-enum class Fault : std::uint8_t { None, MissedRoot, SwappedOrder, LedgerNudge, BelowPlate };
+//   PlateDissipation  the dissipation of one collision with the base is counted 1 % too large
+//   Stall         from then on the base event is re-keyed to the current time after every event (a Zeno loop)
+enum class Fault : std::uint8_t {
+  None,
+  MissedRoot,
+  SwappedOrder,
+  LedgerNudge,
+  BelowPlate,
+  PlateDissipation,
+  Stall
+};
 #ifdef MICROBED_FAULT_INJECTION
 inline constexpr bool kHaveFaultInjection = true;
 #else
@@ -136,6 +152,12 @@ class Engine {
   double energy() const;
   // Net plate work including the work done so far on the rods resting now (J/kg).
   double plate_work_net() const;
+  // The plate's work from impulses (Counters::w_plate_impulse) including the work done so far on the rods
+  // resting now (J/kg), since the counters were last reset.
+  double plate_work() const;
+  // E(now) - E(start) - (plate_work - D_pair - D_plate), J/kg: zero to round-off; the validating mode checks
+  // it after every event.
+  double ledger_residual() const;
   // ∫ n_rest dt up to now, rod·s.
   double rest_time_rods() const;
   const Counters& counters() const { return c_; }
@@ -270,6 +292,7 @@ class Engine {
   double restitution(double v_rel, double t, int a, int b, bool& tc, bool& lasting);
   double rod_energy(int i, double t) const;
   void validate_after(double t) const;
+  void check_progress(double t) const;  // the validating mode's bound on events at one instant
 
   Params p_;
   double g_, a0_, omega_, period_, aw_, aw2_, m_bound_, vc_, tc_, v_rest_;
@@ -308,6 +331,11 @@ class Engine {
   double e_start_ = 0;  // energy when the counters were last reset
   mutable double worst_ledger_ = 0;
   mutable double last_event_t_ = 0;
+  // The validating mode's progress check: events within one instant (a Zeno loop stops the clock while every
+  // other invariant holds) are bounded by kMaxEventsAtInstant + kMaxEventsAtInstantPerRod · N.
+  static constexpr std::uint64_t kMaxEventsAtInstant = 10000, kMaxEventsAtInstantPerRod = 100;
+  mutable double instant_t_ = 0;
+  mutable std::uint64_t instant_events_ = 0;
   // advance_to_cycles' target (s since epoch) while it steps: the base search's fused steps never go past
   // it, so the clock is never moved beyond the time a caller asked for.
   double horizon_ = std::numeric_limits<double>::infinity();
@@ -323,6 +351,7 @@ class Engine {
     Fault kind = Fault::None;
     std::uint64_t at = 0, seen = 0, fired = 0;
     double fired_cycles = 0;
+    double d_plate_before = 0;  // Counters::d_plate before the current event
   } fault_;
   void fault_from_env();                      // MICROBED_FAULT=KIND@EVENT arms a fault (run --validate)
   bool fault_skip_event(int slot, double t);  // before an event: true if the fault replaces it

@@ -32,6 +32,9 @@ struct RunResult {
                 lasting_switched_off = 0;  // times it switched on / off (measurement)
   double sim_time_s = 0, wall_s = 0, collisions_per_s = 0;
   double worst_ledger_error = 0;
+  // The plate's work from impulses over the measurement (J/kg; power_in is it over the duration), and the
+  // ledger E(end) - E(start) - (plate_work - D_pair - D_plate): zero to round-off (J/kg).
+  double plate_work = 0, ledger_residual = 0;
   // Length of the batches behind the error bars (cycles), and the factor by which those error bars are
   // estimated to be too small if the column's state stays correlated over τ_D f (correlation_error_factor).
   double batch_cycles = 0, error_correlation_factor = 1;
