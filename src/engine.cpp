@@ -287,6 +287,14 @@ double Engine::rest_time_rods() const {
   return c_.rest_time_rods + n_rest_ * (now_ - rest_since_);
 }
 
+double Engine::since_last_collision_s(int i) const {
+  return now_ - rods_[i].t_last;
+}
+
+bool Engine::bonded_above(int i) const {
+  return rods_[i].bond != 0;
+}
+
 // ---- prediction -------------------------------------------------------------------------------
 
 double Engine::pair_time(int k) const {

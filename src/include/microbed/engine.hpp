@@ -158,6 +158,12 @@ class Engine {
   // derived constants and the law's tables are the constructor's). The observer is not part of it.
   void save_state(ckpt::Writer& w) const;
   void load_state(ckpt::Reader& r);
+  // Read-only views for tests that check the engine against an independent implementation: the time since
+  // rod i's last collision (s, +inf before its first), whether rods i and i+1 are bonded into one cluster,
+  // whether contact model lasting is engaged now.
+  double since_last_collision_s(int i) const;
+  bool bonded_above(int i) const;
+  bool lasting_engaged() const { return lasting_on_; }
 
 #ifdef MICROBED_FAULT_INJECTION
   // Arm one fault: it corrupts the first event at which it applies, from the `at`-th event after this
