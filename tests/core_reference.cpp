@@ -12,6 +12,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -35,7 +36,7 @@ double ulp(double x) {
 
 struct Tally {
   long compared = 0, tc = 0, tc_borderline = 0, skip_rest = 0, skip_bond = 0, skip_lasting = 0,
-       skip_multi = 0, skip_roundoff = 0, mismatches = 0;
+       skip_multi = 0, skip_roundoff = 0, mismatches = 0, above_vc = 0;
   double worst_t = 0, worst_v = 0, worst_d = 0;  // worst |difference| / tolerance
 };
 
@@ -190,6 +191,7 @@ Tally compare_events(const Params& p, long events, long warmup_collisions) {
       continue;
     }
     ++t.compared;
+    if (c.v_rel >= static_cast<double>(m.vc)) ++t.above_vc;
   }
   return t;
 }
@@ -254,15 +256,29 @@ TEST_CASE("reference engine: the plate root by subdivision and bisection, agains
 }
 
 TEST_CASE("reference engine: event by event against the engine, every law, fast math on and off") {
-  // Every value of every factor: law (5), fast math (on, off), N (1, 2, 10, 30), g (1, 1e-4), Γ (1.5, 10).
+  // Every value of every factor: law (5), fast math (on, off), N (1, 2, 10, 30), g (1, 1e-4), Γ (1.5, 10);
+  // 10^4 compared events each.
   const Case cases[] = {
-      {Law::Crc, true, 10, 1, 10},           {Law::Crc, false, 1, 1e-4, 1.5},
-      {Law::Vdrc, true, 30, 1e-4, 10},       {Law::Vdrc, false, 2, 1, 1.5},
-      {Law::Bizon, true, 2, 1e-4, 10},       {Law::Bizon, false, 30, 1, 1.5},
-      {Law::McNamaraFalcon, true, 1, 1, 10}, {Law::McNamaraFalcon, false, 10, 1e-4, 1.5},
-      {Law::Random, true, 10, 1, 1.5},       {Law::Random, false, 30, 1e-4, 10},
+      {Law::Crc, true, 10, 1, 10},
+      {Law::Crc, false, 1, 1e-4, 1.5},
+      {Law::Vdrc, true, 30, 1e-4, 10},
+      {Law::Vdrc, false, 2, 1, 1.5},
+      {Law::Bizon, true, 2, 1e-4, 10},
+      {Law::Bizon, false, 30, 1, 1.5},
+      {Law::McNamaraFalcon, true, 1, 1, 10},
+      {Law::McNamaraFalcon, false, 10, 1e-4, 1.5},
+      {Law::Random, true, 10, 1, 1.5},
+      {Law::Random, false, 30, 1e-4, 10},
+      // Most collisions at g and Γ = 10 are above v_c: each velocity-dependent law's branch there, both
+      // kernels.
+      {Law::Vdrc, true, 10, 1, 10},
+      {Law::Vdrc, false, 2, 1, 10},
+      {Law::Bizon, true, 10, 1, 10},
+      {Law::Bizon, false, 2, 1, 10},
+      {Law::McNamaraFalcon, false, 10, 1, 10},
   };
   long total = 0, total_tc = 0;
+  std::map<std::pair<int, bool>, long> above_vc;  // (law, fast math) -> compared events with v_rel >= v_c
   for (const Case& c : cases) {
     CAPTURE(describe(c));
     const Params p = params_of(c);
@@ -278,6 +294,18 @@ TEST_CASE("reference engine: event by event against the engine, every law, fast 
     CHECK(t.compared >= 10000);
     total += t.compared;
     total_tc += t.tc;
+    above_vc[{static_cast<int>(c.law), c.fast_math}] += t.above_vc;
+  }
+  // Each velocity-dependent law above v_c, fast math on and off: at least 1000 compared collisions there.
+  for (Law law : {Law::Vdrc, Law::Bizon, Law::McNamaraFalcon}) {
+    for (bool fm : {true, false}) {
+      CAPTURE(std::string(law_name(law)));
+      CAPTURE(fm);
+      const long n_above = above_vc[{static_cast<int>(law), fm}];
+      std::printf("reference engine, %s fast-math %s: %ld compared collisions at v_rel >= v_c\n",
+                  std::string(law_name(law)).c_str(), fm ? "on" : "off", n_above);
+      CHECK(n_above >= 1000);
+    }
   }
   std::printf("reference engine: %ld events compared, %ld of them TC-flagged\n", total, total_tc);
   CHECK(total_tc > 0);
