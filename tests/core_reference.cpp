@@ -12,13 +12,17 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <map>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "core_helpers.hpp"
 #include "microbed/measure.hpp"
+#include "microbed/run.hpp"
 #include "reference_engine.hpp"
+#include "reference_points.hpp"
 
 using namespace microbed;
 namespace ref = microbed::reference;
@@ -436,4 +440,159 @@ TEST_CASE(
     CHECK(testing::rel(m.mean_energy(), static_cast<double>(rm.energy()), eps));
     CHECK(testing::rel(m.power_diss(), static_cast<double>(rm.power_diss()), eps));
   }
+}
+
+namespace {
+
+struct TableRow {
+  std::string name;
+  double lambda, lambda_err, zbar, zbar_err, tau, tau_err, pd, pd_err;
+  int seeds;
+};
+
+std::vector<TableRow> read_table(const std::string& path) {
+  std::vector<TableRow> rows;
+  FILE* f = std::fopen(path.c_str(), "r");
+  if (!f) return rows;
+  char line[4096];
+  std::vector<std::string> head;
+  while (std::fgets(line, sizeof line, f)) {
+    std::vector<std::string> cells;
+    std::string cur;
+    for (const char* c = line; *c && *c != '\n'; ++c) {
+      if (*c == ',') {
+        cells.push_back(cur);
+        cur.clear();
+      } else {
+        cur += *c;
+      }
+    }
+    cells.push_back(cur);
+    if (head.empty()) {
+      head = cells;
+      continue;
+    }
+    auto col = [&](const char* key) {
+      for (size_t k = 0; k < head.size(); ++k)
+        if (head[k] == key && k < cells.size()) return std::stod(cells[k]);
+      return std::nan("");
+    };
+    rows.push_back({cells[0], col("lambda"), col("lambda_err"), col("zbar"), col("zbar_err"), col("tau_d_f"),
+                    col("tau_d_f_err"), col("p_diss"), col("p_diss_err"), static_cast<int>(col("seeds"))});
+  }
+  std::fclose(f);
+  return rows;
+}
+
+struct SeedStat {
+  std::vector<double> x;
+  double mean() const {
+    double s = 0;
+    for (double v : x) s += v;
+    return s / static_cast<double>(x.size());
+  }
+  double err() const {
+    const double m = mean();
+    double s = 0;
+    for (double v : x) s += (v - m) * (v - m);
+    return std::sqrt(s / static_cast<double>(x.size() - 1) / static_cast<double>(x.size()));
+  }
+};
+
+// One term of the statistic: t = (a − b) / sqrt(ea² + eb²) and its Welch–Satterthwaite degrees of freedom
+// (errors from na and nb seeds).
+struct Term {
+  double t, nu;
+};
+Term welch(double a, double ea, int na, double b, double eb, int nb) {
+  const double va = ea * ea, vb = eb * eb;
+  const double nu = (va + vb) * (va + vb) / (va * va / (na - 1) + vb * vb / (nb - 1));
+  return {(a - b) / std::sqrt(va + vb), nu};
+}
+
+// The q-quantile of Σ_j t_j², t_j independent Student t with ν_j degrees of freedom, by Monte Carlo (2e5
+// replicas, fixed seed: the 99.75th percentile is then known to about ±2 % of its value, binomial error of
+// the 500 replicas above it).
+double sum_t2_quantile(const std::vector<double>& nus, double q) {
+  std::mt19937_64 rng(99);
+  std::normal_distribution<double> normal(0, 1);
+  const int reps = 200000;
+  std::vector<double> s(reps);
+  for (int k = 0; k < reps; ++k) {
+    double sum = 0;
+    for (double nu : nus) {
+      std::chi_squared_distribution<double> chi(nu);
+      const double x = normal(rng) / std::sqrt(chi(rng) / nu);
+      sum += x * x;
+    }
+    s[k] = sum;
+  }
+  std::nth_element(s.begin(), s.begin() + static_cast<long>(q * reps), s.end());
+  return s[static_cast<long>(q * reps)];
+}
+
+}  // namespace
+
+TEST_CASE("reference engine: short engine runs agree with the reference table within both errors") {
+  // tests/data/reference_table.csv: λ, Z̄, τ_D f and P_diss at 12 fluidised points from the reference engine
+  // (scripts/reference-table), each with the scatter over its seeds. Here the engine runs each point with
+  // seeds 1..S (the paper protocol's warm-up, short measurements) and its error is its own seed scatter. For
+  // each observable, Q = Σ_points t² with t = (engine − table) / sqrt(e_engine² + e_table²); for a correct
+  // engine Q follows Σ t_ν² (Student t, Welch's ν per point), so Q above its 99.75th percentile fails the
+  // observable: four observables, the whole test fails a correct engine with probability below
+  // 4 · 0.25 % = 1 %. The same statistic then has to reject the engine's λ scaled by 1.03 and its P_diss
+  // scaled by 1.05 (its resolving power).
+  const auto table = read_table(std::string(MICROBED_TEST_DIR) + "/data/reference_table.csv");
+  REQUIRE(table.size() == std::size(ref::kPoints));
+  // 8 seeds of 800 cycles: λ to ~0.6 % and P_diss to ~0.3 % per point, so a 3 % shift of λ adds ~(3/0.7)²
+  // ≈ 18 per point to Q (with the table's error), far above the percentile's ~50 over 12 points.
+  const int seeds = 8;
+  const double cycles = 800;
+  std::vector<Term> t_lam, t_zb, t_tau, t_pd, t_lam3, t_pd5;
+  for (size_t k = 0; k < table.size(); ++k) {
+    const auto& pt = ref::kPoints[k];
+    const TableRow& row = table[k];
+    REQUIRE(row.name == pt.name);
+    SeedStat lam, zb, tau, pd;
+    for (int s = 1; s <= seeds; ++s) {
+      Params p = ref::point_params(pt);
+      p.seed = s;
+      p.cycles = cycles;
+      const RunResult r = run_protocol(p);
+      lam.x.push_back(r.lambda);
+      zb.x.push_back(r.zbar);
+      tau.x.push_back(r.tau_d_f);
+      pd.x.push_back(r.power_diss);
+    }
+    t_lam.push_back(welch(lam.mean(), lam.err(), seeds, row.lambda, row.lambda_err, row.seeds));
+    t_zb.push_back(welch(zb.mean(), zb.err(), seeds, row.zbar, row.zbar_err, row.seeds));
+    t_tau.push_back(welch(tau.mean(), tau.err(), seeds, row.tau, row.tau_err, row.seeds));
+    t_pd.push_back(welch(pd.mean(), pd.err(), seeds, row.pd, row.pd_err, row.seeds));
+    t_lam3.push_back(
+        welch(1.03 * lam.mean(), 1.03 * lam.err(), seeds, row.lambda, row.lambda_err, row.seeds));
+    t_pd5.push_back(welch(1.05 * pd.mean(), 1.05 * pd.err(), seeds, row.pd, row.pd_err, row.seeds));
+    std::printf(
+        "reference table, %s: lambda %.4f +- %.4f (table %.4f +- %.4f), P_diss %.5g +- %.2g (table %.5g "
+        "+- %.2g)\n",
+        pt.name, lam.mean(), lam.err(), row.lambda, row.lambda_err, pd.mean(), pd.err(), row.pd, row.pd_err);
+  }
+  auto judge = [](const char* what, const std::vector<Term>& terms) {
+    double q = 0;
+    std::vector<double> nus;
+    for (const auto& t : terms) {
+      q += t.t * t.t;
+      nus.push_back(t.nu);
+    }
+    const double limit = sum_t2_quantile(nus, 0.9975);
+    std::printf("reference table, %s: Q = %.2f over %zu points, 99.75th percentile %.2f\n", what, q,
+                terms.size(), limit);
+    return q <= limit;
+  };
+  CHECK(judge("lambda", t_lam));
+  CHECK(judge("zbar", t_zb));
+  CHECK(judge("tau_d_f", t_tau));
+  CHECK(judge("P_diss", t_pd));
+  // Resolving power: a 3 % error in λ and a 5 % error in P_diss fail.
+  CHECK_FALSE(judge("lambda x 1.03", t_lam3));
+  CHECK_FALSE(judge("P_diss x 1.05", t_pd5));
 }

@@ -11,6 +11,8 @@ struct Point {
   Law law;
   int n;
   double g_scale, gamma;
+  int seeds = 16;        // the table's runs: independent seeds ...
+  double cycles = 2000;  // ... of this many cycles each
 };
 
 inline constexpr Point kPoints[] = {
@@ -23,9 +25,9 @@ inline constexpr Point kPoints[] = {
     {"mcnamara-falcon-n10-g-G10", Law::McNamaraFalcon, 10, 1, 10},
     {"mcnamara-falcon-n10-1e-4g-G5", Law::McNamaraFalcon, 10, 1e-4, 5},
     {"random-n10-1e-4g-G10", Law::Random, 10, 1e-4, 10},
-    {"vdrc-n30-1e-4g-G10", Law::Vdrc, 30, 1e-4, 10},
-    {"vdrc-n30-1e-4g-G20", Law::Vdrc, 30, 1e-4, 20},
-    {"bizon-n30-1e-4g-G10", Law::Bizon, 30, 1e-4, 10},
+    {"vdrc-n30-1e-4g-G10", Law::Vdrc, 30, 1e-4, 10, 8, 500},
+    {"vdrc-n30-1e-4g-G20", Law::Vdrc, 30, 1e-4, 20, 8, 500},
+    {"bizon-n30-1e-4g-G10", Law::Bizon, 30, 1e-4, 10, 8, 500},
 };
 
 // The warm-up of the table's runs and of the test's engine runs, collisions per rod: at these points the

@@ -5,6 +5,7 @@
 // scripts/reference-table runs it and writes tests/data/reference_table.csv; docs/TESTING.md.
 //
 //   microbed_reference_table [--seeds S] [--cycles T] [--warmup W] [--only NAME] > table.csv
+// (by default each point's own seeds and cycles, reference_points.hpp)
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -44,8 +45,8 @@ int usage(const char* msg) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int seeds = 16;
-  double cycles = 2000, warmup = reference::kWarmup;
+  int seeds = 0;  // 0: each point's own (reference_points.hpp)
+  double cycles = 0, warmup = reference::kWarmup;
   std::string only;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
@@ -74,17 +75,19 @@ int main(int argc, char** argv) {
     if (!only.empty() && only != pt.name) continue;
     Stat lam, zb, tau, pd;
     double tc_frac = 0;
-    for (int s = 1; s <= seeds; ++s) {
+    const int n_seeds = seeds > 0 ? seeds : pt.seeds;
+    const double n_cycles = cycles > 0 ? cycles : pt.cycles;
+    for (int s = 1; s <= n_seeds; ++s) {
       Params p = reference::point_params(pt);
       p.seed = 1000 + s;  // seeds of their own (the engine's runs in the test use 1..S)
-      p.cycles = cycles;
+      p.cycles = n_cycles;
       p.warmup = warmup;
       const reference::RunResult r = reference::run_protocol(p);
       lam.x.push_back(static_cast<double>(r.lambda));
       zb.x.push_back(static_cast<double>(r.zbar));
       tau.x.push_back(static_cast<double>(r.tau_d_f));
       pd.x.push_back(static_cast<double>(r.power_diss));
-      tc_frac += static_cast<double>(r.tc_elastic) / static_cast<double>(r.collisions) / seeds;
+      tc_frac += static_cast<double>(r.tc_elastic) / static_cast<double>(r.collisions) / n_seeds;
       std::fprintf(stderr, "%s seed %d: lambda %.5f zbar %.5f tau_d_f %.4f p_diss %.6g (%llu collisions)\n",
                    pt.name, s, lam.x.back(), zb.x.back(), tau.x.back(), pd.x.back(),
                    static_cast<unsigned long long>(r.collisions));
@@ -94,7 +97,7 @@ int main(int argc, char** argv) {
     q.cycles = 200;
     const microbed::RunResult er = microbed::run_protocol(q);
     std::printf("%s,%s,%d,%g,%g,%d,%g,%g,%.8g,%.3g,%.8g,%.3g,%.8g,%.3g,%.8g,%.3g,%.3g,%.3g,%.3g\n", pt.name,
-                std::string(law_name(pt.law)).c_str(), pt.n, pt.g_scale, pt.gamma, seeds, cycles, warmup,
+                std::string(law_name(pt.law)).c_str(), pt.n, pt.g_scale, pt.gamma, n_seeds, n_cycles, warmup,
                 lam.mean(), lam.err(), zb.mean(), zb.err(), tau.mean(), tau.err(), pd.mean(), pd.err(),
                 tc_frac, er.contact_time_fraction, er.tc_elastic_fraction);
     std::fflush(stdout);
