@@ -57,7 +57,7 @@ TEST_CASE("map plan: the default grid is 16 Γ x 9 g x 2 laws x 4 seeds = 1152 p
   REQUIRE(p.grid.g_scales.size() == 9);
   CHECK(p.grid.g_scales.front() == 1e-4);
   CHECK(p.grid.g_scales.back() == 1);
-  CHECK(p.grid.g_scales[4] == doctest::Approx(1e-2));
+  CHECK(std::fabs(p.grid.g_scales[4] - 1e-2) <= 1e-12 * 1e-2);  // relative: log-spaced, round-off of pow
   CHECK(p.grid.laws == std::vector<std::string>{"crc", "vdrc"});
   CHECK(p.grid.ns == std::vector<int>{10});
   CHECK(p.grid.seeds == std::vector<std::uint64_t>{1, 2, 3, 4});

@@ -95,17 +95,19 @@ TEST_CASE("t_c: scaled with sqrt(d/g) by default, fixed by --tc, off with --tc 0
   Params p;
   p.g_scale = 1e-4;
   CHECK(p.tc_rule == TcRule::Scaled);
-  CHECK(p.tc_s() == doctest::Approx(1e-5).epsilon(1e-12));
+  // Relative (testing::rel): t_c is far below 1 s, where doctest's Approx would compare absolutely; 1e-12 is
+  // round-off of sqrt and two products.
+  CHECK(testing::rel(p.tc_s(), 1e-5, 1e-12));
   p.g_scale = 1;
-  CHECK(p.tc_s() == doctest::Approx(1e-7).epsilon(1e-12));
+  CHECK(testing::rel(p.tc_s(), 1e-7, 1e-12));
   p.g_scale = 1e-2;
-  CHECK(p.tc_s() == doctest::Approx(1e-6).epsilon(1e-12));
+  CHECK(testing::rel(p.tc_s(), 1e-6, 1e-12));
   // In the column's own time unit sqrt(d/g) the guard is the same at every g.
   const double unit_g = std::sqrt(kD / kG0), unit_mg = std::sqrt(kD / (1e-4 * kG0));
   p.g_scale = 1;
   const double at_g = p.tc_s() / unit_g;
   p.g_scale = 1e-4;
-  CHECK(p.tc_s() / unit_mg == doctest::Approx(at_g).epsilon(1e-12));
+  CHECK(testing::rel(p.tc_s() / unit_mg, at_g, 1e-12));
 
   cli::apply_option(p, "tc", "3e-6");
   CHECK(p.tc_rule == TcRule::Fixed);
@@ -227,7 +229,8 @@ TEST_CASE("contact-model dissipation: a rest costs u²/2, a merge of two rods Δ
     for (const auto& c : rec.all)
       if (c.rested) u_rest = c.v_rel;
     REQUIRE(u_rest >= 0);
-    CHECK(e.counters().d_rest == doctest::Approx(0.5 * u_rest * u_rest).epsilon(1e-12));
+    // Relative: d_rest is ~1e-13 J/kg here, far below Approx's absolute epsilon; 1e-12 is round-off of u²/2.
+    CHECK(testing::rel(e.counters().d_rest, 0.5 * u_rest * u_rest, 1e-12));
     CHECK(e.counters().d_rest < e.counters().d_plate);
     CHECK(e.counters().d_merge == 0);
   }
@@ -255,8 +258,9 @@ TEST_CASE("contact-model dissipation: a rest costs u²/2, a merge of two rods Δ
     CHECK(rec.all[1].rested);  // merged
     const double delta = rec.all[1].v_rel;
     CHECK(m.counters().sticky == 1);
-    CHECK(m.counters().d_merge == doctest::Approx(0.25 * delta * delta).epsilon(1e-12));
-    CHECK(m.counters().d_merge == doctest::Approx(m.counters().d_pair + m.counters().d_plate).epsilon(1e-12));
+    // Relative: Δ²/4 is ~1e-2 J/kg or less; 1e-12 is round-off of a few products and sums.
+    CHECK(testing::rel(m.counters().d_merge, 0.25 * delta * delta, 1e-12));
+    CHECK(testing::rel(m.counters().d_merge, m.counters().d_pair + m.counters().d_plate, 1e-12));
   }
 }
 
@@ -365,6 +369,30 @@ TEST_CASE("contact lasting: a dense VDRC column's burst does not engage it at th
   CHECK(o.lambda < 0.5 * e.lambda);
 }
 
+TEST_CASE("validating mode through the lasting treatment: every event checked while clusters merge") {
+  // The dense VDRC burst above at the old threshold 3e4 (N = 30, Γ = 1.5, g, seed 2, 8 cycles), where the
+  // treatment switches on and merges rods, run with --validate: the order of events, overlaps, the plate and
+  // the energy ledger are checked after every event (a violation throws ValidationError and fails the case).
+  Params p = short_run(Law::Vdrc, 30, 1.5, 1.0, 8, 3000);
+  p.seed = 2;
+  p.lasting_rate = 3e4;
+  p.validate = true;
+  RunResult o;
+  REQUIRE_NOTHROW(o = run_protocol(p));
+  MESSAGE("validated through the lasting treatment: switched on "
+          << o.lasting_switched_on << " times, " << o.merges << " merges, engaged "
+          << o.lasting_engaged_fraction << " of the time, worst ledger error " << o.worst_ledger_error);
+  // The window really holds the path under test: the treatment engaged and merged rods.
+  CHECK(o.lasting_switched_on >= 1);
+  CHECK(o.merges > 0);
+  CHECK(o.lasting_engaged_fraction > 0);
+  CHECK(o.d_merge > 0);
+  // The validator looked (its worst ledger error is recorded only when it runs) and found the ledger within
+  // its bound (1e-9 relative, Engine::validate_after).
+  CHECK(o.worst_ledger_error > 0);
+  CHECK(o.worst_ledger_error < 1e-9);
+}
+
 TEST_CASE("the hard regime engages the lasting treatment and says how much of the result it set") {
   // N = 50, Γ = 1.5, 1e-4 g, VDRC (pure TC makes 2-5e5 collisions per rod in every cycle here); a short run.
   Params p = scenario::hard_regime();
@@ -375,8 +403,10 @@ TEST_CASE("the hard regime engages the lasting treatment and says how much of th
   CHECK(r.lasting_switched_on >= 1);
   CHECK(r.guard_dissipation_fraction > 0.01);
   CHECK(r.guard_dissipation_fraction <= 1.0);
-  CHECK(r.d_merge + r.d_rest + r.d_stack ==
-        doctest::Approx(r.guard_dissipation_fraction * r.power_diss * p.cycles * p.period()).epsilon(1e-9));
+  // Relative (energies at 1e-4 g are far below 1 J/kg); 1e-9 covers the division and product through which
+  // the fraction and the power pass, and the duration's rounding.
+  CHECK(testing::rel(r.d_merge + r.d_rest + r.d_stack,
+                     r.guard_dissipation_fraction * r.power_diss * p.cycles * p.period(), 1e-9));
   bool warned = false;
   for (const auto& w : r.warnings) warned |= w.find("contact model") != std::string::npos;
   CHECK(warned);

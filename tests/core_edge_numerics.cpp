@@ -51,8 +51,9 @@ TEST_CASE("edge: Gamma just below 1: a column comes to rest on the plate and is 
     CHECK(e.n_resting() == n);
     std::vector<double> z, v;
     e.state(z, v);
-    CHECK(z[0] - 0.5 * kD == doctest::Approx(e.plate_z()).epsilon(1e-12));
-    CHECK(v[0] == doctest::Approx(e.plate_v()).epsilon(1e-12));
+    // Explicit scales (the plate's amplitude A0 and speed A0ω, both below 1): 1e-12 of them is round-off.
+    CHECK(std::fabs(z[0] - 0.5 * kD - e.plate_z()) < 1e-12 * p.a0_m());
+    CHECK(std::fabs(v[0] - e.plate_v()) < 1e-12 * p.a0_m() * p.omega());
     e.check_invariants();
   }
 }

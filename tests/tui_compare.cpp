@@ -87,7 +87,9 @@ TEST_CASE("compare layout: full, compact, too small, panels inside the screen an
 TEST_CASE("ratio of independent values and its error") {
   const Ratio r = ratio_of(4.0, 0.04, 2.0, 0.02);
   CHECK(r.value == doctest::Approx(2.0));
-  CHECK(r.err == doctest::Approx(2.0 * std::sqrt(2.0) * 0.01));
+  // Relative (the error is 0.028, where Approx's absolute epsilon would allow 4e-4 of it); 1e-12 is
+  // round-off.
+  CHECK(std::fabs(r.err - 2.0 * std::sqrt(2.0) * 0.01) <= 1e-12 * r.err);
   CHECK(std::isnan(ratio_of(1, 0, 0, 0).value));
   CHECK(std::isnan(ratio_of(NAN, 0, 1, 0).value));
 }

@@ -115,7 +115,9 @@ TEST_CASE("simulator: a parameter change applies, keeps the rods, restarts stati
   CHECK(p.eps == doctest::Approx(0.90));
   // T multiplies the t_c in force (scaled: 1e-6 s at 1e-2 g) by 10 and fixes it from then on.
   CHECK(p.tc_rule == TcRule::Fixed);
-  CHECK(p.tc_s() == doctest::Approx(1e-5));
+  // Relative: t_c is far below 1 s, where doctest's Approx compares absolutely (1e-6 would pass). 1e-12 is
+  // round-off of the product and the square root.
+  CHECK(std::fabs(p.tc_s() - 1e-5) <= 1e-12 * 1e-5);
 }
 
 TEST_CASE("simulator: every law, random from the measured r histogram") {
