@@ -12,10 +12,13 @@
 # checkpoint), so the split points are known. Usage: checkpoint.sh MICROBED SOURCE_DIR
 set -u
 bin=$(realpath "$1")
+. "$(realpath "$2")/tests/e2e/lib/readonly.sh"
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 cd "$tmp" || exit 1
 py=/usr/bin/python3; [ -x "$py" ] || py=python3
 fail=0
+skipped=""     # checks that cannot run here: reported with SKIP, and the script exits 77 unless something failed
+runner=command # bad() runs the binary through this (readonly_run for the read-only folder)
 say() { echo "FAIL: $*"; fail=1; }
 
 # same A.json B.json: the two run --json objects are equal without their timing keys.
@@ -154,7 +157,7 @@ mkdir adir
 before=$(ls -a | sort)
 bad() {  # bad EXPECTED_TEXT ARGS...
   local want="$1"; shift
-  "$bin" run --quiet "$@" >bad.out 2>bad.err
+  $runner "$bin" run --quiet "$@" >bad.out 2>bad.err
   local rc=$? lines; lines=$(grep -c '' bad.err)
   if [ "$rc" -ne 2 ] || [ "$lines" -ne 1 ] || ! grep -qF -- "$want" bad.err || [ -s bad.out ]; then
     say "run $* -> rc=$rc lines=$lines stderr='$(cat bad.err)' (want '$want')"
@@ -181,13 +184,21 @@ bad "--checkpoint-every 'abc': must be a number of cycles > 0" --cycles 5 --save
 bad "--checkpoint-every needs --save-state FILE" --cycles 5 --checkpoint-every 1
 bad "--save-state 'nodir/s.ckpt': folder 'nodir' does not exist" --cycles 5 --save-state nodir/s.ckpt
 bad "--save-state 'adir': is a folder" --cycles 5 --save-state adir
-if [ "$(id -u)" -ne 0 ]; then
-  mkdir ro; chmod 555 ro
+# A folder the binary cannot write into, as root too (tests/e2e/lib/readonly.sh).
+mkdir ro
+if readonly_setup ro "$bin"; then
+  echo "read-only folder: $READONLY_HOW"
+  runner=readonly_run
   bad "--save-state 'ro/s.ckpt'" --cycles 5 --save-state ro/s.ckpt
-  chmod 755 ro; rmdir ro
+  runner=command
+else
+  echo "SKIP: --save-state into a read-only folder: $READONLY_WHY"; skipped="--save-state into a read-only folder"
 fi
+chmod 755 ro; rmdir ro
 bad "--out newdir: the checkpoint noout.ckpt has no r sequence and time series" --resume noout.ckpt --out newdir
 [ "$(ls -a | sort)" = "$before" ] || say "failing runs wrote files: $(diff <(echo "$before") <(ls -a | sort))"
 
-[ "$fail" -eq 0 ] && echo "checkpoint: all checks passed"
-exit "$fail"
+[ "$fail" -ne 0 ] && exit 1
+if [ -n "$skipped" ]; then echo "SKIP: checkpoint: everything else passed; not run here: $skipped"; exit 77; fi
+echo "checkpoint: all checks passed"
+exit 0

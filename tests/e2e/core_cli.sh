@@ -5,10 +5,12 @@ set -u
 bin="$1"; src="$2"
 tmp=$(mktemp -d); trap 'chmod -R u+w "$tmp"; rm -rf "$tmp"' EXIT
 fail=0
+skipped=""  # checks that cannot run here: reported with SKIP, and the script exits 77 unless something failed
+runner=command  # bad() runs the binary through this (readonly_run for the read-only folder)
 bad() {  # bad EXPECTED_TEXT ARGS...: exit 2, one stderr line containing EXPECTED_TEXT, nothing on stdout
   local want="$1"; shift
   local out err rc
-  out=$("$bin" run --quiet "$@" 2>"$tmp/err"); rc=$?
+  out=$($runner "$bin" run --quiet "$@" 2>"$tmp/err"); rc=$?
   err=$(cat "$tmp/err")
   local lines; lines=$(printf '%s' "$err" | grep -c '')
   if [ "$rc" -ne 2 ] || [ "$lines" -ne 1 ] || ! grep -qF -- "$want" "$tmp/err" || [ -n "$out" ]; then
@@ -41,8 +43,17 @@ printf 'gama = 3\n' > "$tmp/typo.toml"
 bad "unknown key 'gama'" --config "$tmp/typo.toml"
 printf 'gamma = 0\n' > "$tmp/zero.toml"
 bad "--gamma 0" --config "$tmp/zero.toml"
-mkdir "$tmp/ro"; chmod 555 "$tmp/ro"
-if [ "$(id -u)" -ne 0 ]; then bad "--out $tmp/ro/x" --out "$tmp/ro/x" --cycles 1 --warmup 1; fi
+# A folder the binary cannot write into, as root too (tests/e2e/lib/readonly.sh).
+. "$src/tests/e2e/lib/readonly.sh"
+mkdir "$tmp/ro"
+if readonly_setup "$tmp/ro" "$bin"; then
+  echo "read-only folder: $READONLY_HOW"
+  runner=readonly_run
+  bad "--out $tmp/ro/x" --out "$tmp/ro/x" --cycles 1 --warmup 1
+  runner=command
+else
+  echo "SKIP: --out into a read-only folder: $READONLY_WHY"; skipped="--out into a read-only folder"
+fi
 touch "$tmp/afile"
 bad "--out $tmp/afile/sub" --out "$tmp/afile/sub" --cycles 1 --warmup 1
 # Nothing was written by the failures.
@@ -117,5 +128,7 @@ assert abs(c["collisions_per_s"] - c["collisions"] / c["wall_s"]) <= 1e-9 * c["c
 PY
 "$bin" bench --case crc --seconds 0.05 --repeat 2 >"$tmp/b.txt" || { echo "FAIL: bench table"; fail=1; }
 grep -q "median" "$tmp/b.txt" && grep -q "^crc-g " "$tmp/b.txt" || { echo "FAIL: bench table with --repeat"; cat "$tmp/b.txt"; fail=1; }
-[ $fail -eq 0 ] && echo "core_cli: all passed"
-exit $fail
+[ $fail -ne 0 ] && exit 1
+if [ -n "$skipped" ]; then echo "SKIP: core_cli: everything else passed; not run here: $skipped"; exit 77; fi
+echo "core_cli: all passed"
+exit 0

@@ -17,6 +17,10 @@ trap 'rm -rf "$tmp"' EXIT
 cd "$tmp"
 has_render=0; "$bin" render frames --help >/dev/null 2>&1 && has_render=1
 has_tui=0; "$bin" explore --help >/dev/null 2>&1 && has_tui=1
+# Rows of a command this build lacks cannot run: reported with SKIP, and the script exits 77 unless a row failed.
+skipped=""
+[ $has_render = 1 ] || { echo "SKIP: the render rows: no renderer in this build"; skipped="render"; }
+[ $has_tui = 1 ] || { echo "SKIP: the explore rows: no dashboard in this build"; skipped="$skipped${skipped:+, }explore"; }
 
 # Bad values for every run option: option | value kinds... (the out-of-range value is option-specific).
 runopts=(
@@ -240,4 +244,5 @@ xf=$(grep -c '^XFAIL' "$results"); xp=$(grep -c '^XPASS' "$results")
 grep -E '^(FAIL|XPASS)' "$results"
 [ "${VERBOSE:-0}" = 1 ] && grep '^XFAIL' "$results"
 echo "hardening_bad_input: $n rows: $pass pass, $fail FAIL, $xf expected failures (known findings), $xp XPASS"
-[ "$fail" -eq 0 ] && [ "$xp" -eq 0 ]
+{ [ "$fail" -eq 0 ] && [ "$xp" -eq 0 ]; } || exit 1
+if [ -n "$skipped" ]; then echo "SKIP: hardening_bad_input: every other row passed; not run here: $skipped"; exit 77; fi

@@ -21,7 +21,7 @@ trap cleanup EXIT
 cd "$tmp"
 fails=0
 skipped=""  # parts that could not run here: the test then exits 77 (ctest: skipped) unless something failed
-skip() { echo "SKIP $*"; skipped="$skipped${skipped:+; }$*"; }
+skip() { echo "SKIP: $*"; skipped="$skipped${skipped:+; }$*"; }
 fail() { echo "FAIL $*"; fails=$((fails + 1)); }
 ok() { echo "ok   $*  [${SECONDS}s]"; }
 has_render=0; "$bin" render frames --help >/dev/null 2>&1 && has_render=1
@@ -184,7 +184,11 @@ sigint "run" 0.5 "run-out" "$bin" run --out run-out --n 10 --cycles 1e8 --quiet
 sigint "sweep" 0.8 "sweep-int" "$bin" sweep --out sweep-int --gamma 2:20:4 --n 3 --cycles 1e8 --warmup 300 -j 2 -q
 # figures at full statistics (~1.5 min): --quick finishes in ~1.5 s on this machine, too close to the delay.
 sigint "figures" 1.5 "fig-int" "$bin" figures --out fig-int -j 2 -q
-[ $has_render = 1 ] && sigint "render frames" 1.0 "frames-int" "$bin" render frames --out frames-int --frames 100000 --every 0.05 --size 320x180 --n 5
+if [ $has_render = 1 ]; then
+  sigint "render frames" 1.0 "frames-int" "$bin" render frames --out frames-int --frames 100000 --every 0.05 --size 320x180 --n 5
+else
+  skip "render frames SIGINT: no renderer in this build"
+fi
 
 if [ $has_tui = 1 ] && command -v tmux >/dev/null; then
   # explore under a private tmux server; after it exits the pane reports its exit status and the
@@ -216,5 +220,5 @@ else
 fi
 
 if [ $fails -ne 0 ]; then echo "hardening_faults: $fails FAIL"; exit 1; fi
-if [ -n "$skipped" ]; then echo "SKIP hardening_faults: everything else passed; not run here: $skipped"; exit 77; fi
+if [ -n "$skipped" ]; then echo "SKIP: hardening_faults: everything else passed; not run here: $skipped"; exit 77; fi
 echo "hardening_faults: all passed"
