@@ -17,26 +17,25 @@ _ro_mount() {  # _ro_mount DIR CMD...: CMD in a mount namespace where DIR is rea
     sh "$@"
 }
 _ro_nobody() { setpriv --reuid=nobody --regid=nogroup --clear-groups "$@"; }
-_ro_probe() { ! (: >"$1/.readonly-probe") 2>/dev/null; }
+_ro_probe='! (: >"$1/.readonly-probe") 2>/dev/null'  # a shell command: exit 0 when a write into $1 fails
 
 readonly_setup() {
   _ro_dir=$(cd "$1" && pwd)
   local bin="$2"
   chmod 555 "$_ro_dir"
   if [ "$(id -u)" -ne 0 ]; then
-    if _ro_probe "$_ro_dir"; then READONLY_HOW="chmod 555"; return 0; fi
+    if bash -c "$_ro_probe" bash "$_ro_dir"; then READONLY_HOW="chmod 555"; return 0; fi
     rm -f "$_ro_dir/.readonly-probe"
     READONLY_WHY="this user writes into a chmod 555 folder"
     return 1
   fi
-  export -f _ro_probe
-  if command -v unshare >/dev/null && _ro_mount "$_ro_dir" bash -c '_ro_probe "$1"' bash "$_ro_dir" 2>/dev/null; then
+  if command -v unshare >/dev/null && _ro_mount "$_ro_dir" bash -c "$_ro_probe" bash "$_ro_dir" 2>/dev/null; then
     READONLY_HOW="read-only bind mount (unshare -m)"
     return 0
   fi
   rm -f "$_ro_dir/.readonly-probe"
   if command -v setpriv >/dev/null &&
-    _ro_nobody bash -c '_ro_probe "$1" && [ -x "$2" ] && cd "$3"' bash "$_ro_dir" "$bin" "$PWD" 2>/dev/null; then
+    _ro_nobody bash -c "$_ro_probe"' && [ -x "$2" ] && cd "$3"' bash "$_ro_dir" "$bin" "$PWD" 2>/dev/null; then
     READONLY_HOW="user nobody (setpriv)"
     return 0
   fi
