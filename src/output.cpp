@@ -38,10 +38,12 @@ void write_run_outputs(const RunResult& r, const std::string& dir, const std::st
                      row.zbar_inst, row.zcm_d, row.energy, row.n_resting);
   io::write_atomic(d / "series.csv", s);
   io::write_atomic(d / "r_sequence.npy", io::npy_f64(m.r_sequence));
-  auto side = sidecar_json("microbed r sequence (numpy float64 array)", r.params, command,
-                           {{"r",
-                             "f8: the restitution of every collision of the measurement, in collision order "
-                             "(1 where the TC guard made it elastic, 0 for a rest or a merge)"}});
+  auto side =
+      sidecar_json("microbed r sequence (numpy float64 array)", r.params, command,
+                   {{"r",
+                     "f8: the restitution of every bounce of the measurement, in collision order (1 "
+                     "where the TC guard made it elastic); a landing into rest and a merge are no "
+                     "bounce and are left out (the event log holds them with r = 0 and flags bit 1)"}});
   side["length"] = m.r_sequence.size();
   side["truncated"] = m.r_sequence_truncated;
   io::write_atomic(d / "r_sequence.json", side.dump(2) + "\n");

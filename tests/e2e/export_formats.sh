@@ -5,7 +5,8 @@
 #      in order, Time = cycle · period, and positions whose centre of mass and dilatation equal the run's
 #      own samples (series.csv) to 1e-12;
 #   2. run --events e.npy: numpy loads it; its count is the JSON's collisions; its r is r_sequence.npy;
-#      --events-max truncates and says so; --events-warmup adds the warm-up's collisions;
+#      --events-max truncates and says so; --events-warmup adds the warm-up's collisions; in a dense column
+#      with rests and merges, r_sequence.npy is the r of the records that are not a rest or a merge;
 #   3. a single CRC rod: every plate record's rebound v' = V − r (v − V), flown freely under g, is the
 #      next record's pre-impact speed;
 #   4. SIGINT during a run with exports: exit 130, complete files of what was done, no temporary files;
@@ -85,6 +86,27 @@ assert len(m) == 100 and rm["events_written"] == 100 and rm["events_dropped"] ==
 assert np.array_equal(m, e[:100])
 print(f"1-2. {len(frames)} frames (worst deviation from the samples {worst:.1e}), {len(e)} events, "
       f"{len(w)} with the warm-up, 100 of {rm['collisions']} with --events-max 100")
+PY
+
+# ---- 2b: a dense column at g with rests and merges: r_sequence.npy holds the bounces only, i.e. the event
+# log's r without the records of flags bit 1 (a landing into rest or a merge, r = 0 there).
+dense=(--n 30 --gamma 1.5 --g-scale 1 --law crc --r 0.7 --contact merge --cycles 6 --warmup 100 --seed 3)
+"$M" run "${dense[@]}" --events d.npy --out od --json --quiet >rund.json 2>/dev/null || fail "dense run with --events and --out"
+$PY - <<'PY'
+import json
+import numpy as np
+run = json.load(open("rund.json"))
+e = np.load("d.npy"); r_seq = np.load("od/r_sequence.npy")
+rest = (e["flags"] & 2) > 0
+assert run["resting_events"] > 0 and run["merges"] > 0, ("no rests or merges: the case tests nothing", run["resting_events"], run["merges"])
+assert len(e) == run["collisions"], (len(e), run["collisions"])
+assert np.all(e["r"][rest] == 0), "a rest or merge record with r != 0"
+assert np.array_equal(e["r"][~rest], r_seq), "the event log's r without rests and merges differs from r_sequence.npy"
+assert len(r_seq) == len(e) - rest.sum() < len(e)
+side = json.load(open("od/r_sequence.json"))
+assert side["length"] == len(r_seq) and "left out" in side["fields"]["r"], side["fields"]["r"]
+print(f"2b. dense column: {len(e)} events, {rest.sum()} rests and merges (resting_events {run['resting_events']}, "
+      f"merges {run['merges']}), r_sequence {len(r_seq)} = the other records' r")
 PY
 
 # ---- 3: one CRC rod on the plate: each rebound flies freely to the next impact.
