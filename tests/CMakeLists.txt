@@ -25,6 +25,11 @@ microbed_test_exe(microbed_study_tests "study_*.cpp")
 microbed_test_exe(microbed_app_tests "app_*.cpp" microbed::app)
 if(MICROBED_WITH_RENDER)
   microbed_test_exe(microbed_render_tests "render_*.cpp" microbed::render)
+  # The one writer of the reference images the render tests compare with (scripts/regen-render-refs); not a
+  # test: the tests have no mode that writes a reference.
+  add_executable(microbed_regen_render_refs regen_render_refs.cpp)
+  target_link_libraries(microbed_regen_render_refs PRIVATE microbed::core microbed::render fmt::fmt)
+  target_compile_definitions(microbed_regen_render_refs PRIVATE MICROBED_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endif()
 if(MICROBED_WITH_TUI)
   microbed_test_exe(microbed_tui_tests "tui_*.cpp" microbed::tui)

@@ -10,6 +10,7 @@
 #include "microbed/render/heatmap.hpp"
 #include "microbed/render/image.hpp"
 #include "microbed/render/testing.hpp"
+#include "render_references.hpp"
 
 using namespace microbed;
 using namespace microbed::render;
@@ -21,23 +22,7 @@ bool near(Image::Px p, Rgba c, int tol) {
          std::abs(p.b - c.b * 255) <= tol;
 }
 
-// A (Γ, g)-like grid: 5 Γ on a log grid, 4 g on a log grid, z = log10(Γ) + 0.25 log10(g/1e-4) + 1.
-HeatmapSpec grid_spec(int width, int height) {
-  HeatmapSpec s;
-  s.title = "test field";
-  s.xlabel = "Γ";
-  s.ylabel = "g / g₀";
-  s.zlabel = "z (units)";
-  s.x = {1.5, 3, 7, 15, 50};
-  s.y = {1e-4, 1e-3, 1e-2, 1};
-  s.width = width;
-  s.height = height;
-  HeatmapSpec::Panel p;
-  for (double g : s.y)
-    for (double gm : s.x) p.z.push_back(std::log10(gm) + 0.25 * std::log10(g / 1e-4) + 1);
-  s.panels.push_back(p);
-  return s;
-}
+using render_refs::grid_spec;  // the grid of the reference image, shared with the regenerating command
 
 }  // namespace
 
@@ -266,24 +251,9 @@ TEST_CASE("heatmap: bad specs are refused with a message, and nothing is written
 }
 
 TEST_CASE("heatmap: reference image (480x320, values, contours, hatching, diverging scale)") {
-  HeatmapSpec s = grid_spec(480, 320);
-  s.scale = HeatmapSpec::Scale::Diverging;
-  for (double& v : s.panels[0].z) v = std::pow(10.0, (v - 2) * 0.6);  // ratios about 0.4 ... 2.5
-  s.contours = {1.1, 1.5, 2};
-  s.panels[0].flagged.assign(s.panels[0].z.size(), 0);
-  s.panels[0].flagged[2] = s.panels[0].flagged[13] = 1;
-  s.panels[0].z[7] = NAN;
-  s.flag_label = "hatched: error > 5 %";
-  Image img;
-  render_heatmap(s, img);
-  const auto ref = std::filesystem::path(MICROBED_TEST_DIR) / "data" / "render" / "heatmap_480x320.png";
-  const char* regen = std::getenv("MICROBED_REGEN_REFS");
-  if (regen && std::string(regen) == "1") {
-    write_png(img, ref, {{"Title", "microbed render reference heatmap_480x320.png"}}, PngOptions{9, false});
-    MESSAGE("regenerated " << ref.string());
-    return;
-  }
-  INFO("reference " << ref.string() << " (regenerate with MICROBED_REGEN_REFS=1, see docs/RENDER.md)");
+  const Image img = render_refs::heatmap();
+  const auto ref = render_refs::source_dir() / "heatmap_480x320.png";
+  INFO("reference " << ref.string() << " (regenerate with scripts/regen-render-refs, see docs/RENDER.md)");
   REQUIRE(std::filesystem::exists(ref));
   const Image want = read_png(ref);
   REQUIRE(want.width == img.width);
