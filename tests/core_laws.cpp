@@ -1,9 +1,12 @@
 // Restitution laws and the random law's sampler.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "core_helpers.hpp"
+#include "microbed/run.hpp"
 
 using namespace microbed;
 
@@ -134,4 +137,110 @@ TEST_CASE("fast sincos matches std::sin and std::cos to 2 ulp over the plate's p
   CHECK(fastmath::sincos(0.0).c == 1.0);
   CHECK(fastmath::sincos(1e7).s == std::sin(1e7));
   CHECK(std::isnan(fastmath::sincos(std::nan("")).s));
+}
+
+namespace {
+// docs/PHYSICS.md §2 written out again, in long double through libm's powl: the power term of each law,
+// T = (1-ε)(v/v_c)^p below v_c (r = 1 - T) and, for McNamara–Falcon, T = ε (v/v_c)^(-1/4) above (r = T).
+struct LawRef {
+  long double r, term;
+};
+LawRef law_reference(Law law, double v, double eps, double vc) {
+  const long double x = static_cast<long double>(v) / vc, e = eps;
+  switch (law) {
+    case Law::Vdrc:
+      if (x < 1) return {1 - (1 - e) * powl(x, 0.2L), (1 - e) * powl(x, 0.2L)};
+      return {e, 0};
+    case Law::Bizon:
+      if (x < 1) return {1 - (1 - e) * powl(x, 0.75L), (1 - e) * powl(x, 0.75L)};
+      return {e, 0};
+    case Law::McNamaraFalcon:
+      if (x < 1) return {1 - (1 - e) * powl(x, 0.2L), (1 - e) * powl(x, 0.2L)};
+      return {e * powl(x, -0.25L), e * powl(x, -0.25L)};
+    default:
+      return {e, 0};
+  }
+}
+}  // namespace
+
+TEST_CASE("every law, fast math off and on, against its definition from 1e-7 v_c to 10 v_c") {
+  // Log-spaced speeds over 8 decades, below AND above v_c (at g most Bizon and McNamara–Falcon collisions are
+  // above v_c), plus v_c itself and its neighbours. The error allowed is |T| times the arithmetic's relative
+  // error plus one rounding of r itself (2^-53 of r ≤ 1, counted as 2^-52):
+  //   fast math off (libm's pow): v·(1/v_c) 1.5 ulp, pow 1 ulp (its argument's error scaled by p ≤ 1), the
+  //   product with (1-ε) 0.5 ulp: < 4 ulp = 4·2^-52 of T;
+  //   fast math on: the fifth root is good to 1e-12 relative (fastmath.hpp, "fast fifth root" above), Bizon's
+  //   and McNamara–Falcon's sqrt(sqrt()) to a few ulp: 1e-12 of T.
+  // The check is on r's deviation from the reference, so a wrong exponent, a wrong branch or a missing branch
+  // (Bizon's v ≥ v_c → ε) fails it by far more: at 10 v_c Bizon's formula below v_c would give r = 0.55.
+  Rng rng(1);
+  for (double eps : {0.92, 0.5}) {
+    for (Law law : {Law::Crc, Law::Vdrc, Law::Bizon, Law::McNamaraFalcon}) {
+      for (bool fast : {false, true}) {
+        Params p;
+        p.law = law;
+        p.eps = eps;
+        p.r_c = eps;
+        p.fast_math = fast;
+        const double vc = p.vc();
+        const RestitutionLaw r(p);
+        const long double rel_err = fast ? 1e-12L : 4 * 0x1p-52L;
+        double worst = 0;  // in units of the allowed error
+        int above = 0, checked = 0;
+        auto check = [&](double v) {
+          const LawRef ref = law == Law::Crc ? LawRef{eps, 0} : law_reference(law, v, eps, vc);
+          const long double allowed = rel_err * fabsl(ref.term) + 0x1p-52L;
+          const double got = r(v, rng);
+          const double err = static_cast<double>(fabsl(got - ref.r) / allowed);
+          worst = std::max(worst, err);
+          above += v >= vc;
+          ++checked;
+          if (err > 1) {
+            CAPTURE(v / vc);
+            CAPTURE(got);
+            CHECK(static_cast<double>(ref.r) == got);
+          }
+        };
+        const int k_max = 4000;
+        for (int k = 0; k <= k_max; ++k) check(vc * std::pow(10.0, -7 + 8.0 * k / k_max));  // 1e-7 .. 10 v_c
+        for (double v : {vc, std::nextafter(vc, 0.0), std::nextafter(vc, 1.0), 1.0, 3.0}) check(v);
+        CAPTURE(law_name(law));
+        CAPTURE(fast);
+        CAPTURE(eps);
+        const std::string what = std::string(law_name(law)) + (fast ? ", fast math on" : ", fast math off");
+        MESSAGE(what << ", eps " << eps << ": worst error " << worst << " of the allowed, " << above << " of "
+                     << checked << " speeds ≥ v_c");
+        CHECK(worst <= 1.0);
+        CHECK(above > checked / 10);  // the range above v_c is covered
+      }
+    }
+  }
+}
+
+TEST_CASE("fast math off: short runs give the λ of fast math on within the statistical error") {
+  // --fast-math off replaces the fast roots and sin/cos by libm: a different round-off, so a different
+  // (chaotic) trajectory of the same physics. The two λ are independent estimates of one value: they agree
+  // within k_sigma (4 standard errors of the difference), each batch-means error bar widened by the run's own
+  // error_correlation_factor (batches of a short run are correlated: docs/MODEL.md, "Statistics").
+  // The default run (VDRC, 1e-4 g) and Bizon's law at g, where most collisions are above v_c.
+  Params def;
+  def.cycles = 300;
+  Params biz;
+  biz.law = Law::Bizon;
+  biz.g_scale = 1;
+  biz.cycles = 300;
+  for (const Params& base : {def, biz}) {
+    Params on = base, off = base;
+    off.fast_math = false;
+    const RunResult a = run_protocol(on), b = run_protocol(off);
+    const double ea = a.lambda_err * a.error_correlation_factor,
+                 eb = b.lambda_err * b.error_correlation_factor;
+    CAPTURE(law_name(base.law));
+    MESSAGE(law_name(base.law) << " at g_scale " << base.g_scale << ": λ fast math on " << a.lambda << " ± "
+                               << ea << ", off " << b.lambda << " ± " << eb << " (" << b.collisions
+                               << " collisions)");
+    CHECK(a.lambda != b.lambda);  // the switch reached the engine: another trajectory
+    CHECK(b.collisions > 0);
+    CHECK(std::fabs(a.lambda - b.lambda) < testing::k_sigma(ea, eb));
+  }
 }
