@@ -103,6 +103,7 @@ assert len(e) == run["collisions"], (len(e), run["collisions"])
 assert np.all(e["r"][rest] == 0), "a rest or merge record with r != 0"
 assert np.array_equal(e["r"][~rest], r_seq), "the event log's r without rests and merges differs from r_sequence.npy"
 assert len(r_seq) == len(e) - rest.sum() < len(e)
+assert rest.sum() == run["resting_events"] + run["merges"], (rest.sum(), run["resting_events"], run["merges"])
 side = json.load(open("od/r_sequence.json"))
 assert side["length"] == len(r_seq) and "left out" in side["fields"]["r"], side["fields"]["r"]
 print(f"2b. dense column: {len(e)} events, {rest.sum()} rests and merges (resting_events {run['resting_events']}, "
