@@ -335,6 +335,16 @@ TEST_CASE("key map: the commands and their directions") {
   CHECK(map_key('Z').action == UiAction::None);
 }
 
+TEST_CASE("key map: T and t multiply t_c by 10 and by 1/10, so T then t gives back the t_c in force") {
+  // The Simulator multiplies the t_c in force by the key's value (docs/TUI.md: "t_c × 10 / ÷ 10").
+  CHECK(map_key('T').action == UiAction::Command);
+  CHECK(map_key('T').cmd.kind == Cmd::Tc);
+  CHECK(map_key('t').cmd.kind == Cmd::Tc);
+  CHECK(map_key('T').cmd.value == 10.0);
+  // 10 · 0.1 rounds to 1 in binary: 0.1's representation error (5.6e-18) is below half an ulp of 1.
+  CHECK(map_key('T').cmd.value * map_key('t').cmd.value == 1.0);
+}
+
 TEST_CASE("too small screen names the needed size and how to quit") {
   const std::string t = draw_too_small(10, 40, 20, 64, true).text();
   MESSAGE("\n" << t);
