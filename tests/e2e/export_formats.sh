@@ -7,7 +7,8 @@
 #   2. run --events e.npy: numpy loads it; its count is the JSON's collisions; its r is r_sequence.npy;
 #      --events-max truncates and says so; --events-warmup adds the warm-up's collisions;
 #   3. a single CRC rod: every plate record's rebound v' = V − r (v − V), flown freely under g, is the
-#      next record's pre-impact speed;
+#      next record's pre-impact speed; a completely inelastic rod (r = 0), which comes to rest at its
+#      landings: the records flagged "ended in rest" (bit 1) are the JSON's resting_events, with r = 0;
 #   4. SIGINT during a run with exports: exit 130, complete files of what was done, no temporary files;
 #   5. render frames --mp4: ffprobe counts 30 frames of the right size; no ffmpeg on PATH: exit 2;
 #   6. bad input: exit 2, one line, nothing written.
@@ -107,6 +108,18 @@ assert n >= 20, n
 assert worst < 1e-9, worst
 assert np.allclose(e["r"][e["flags"] == 0], 0.9)
 print(f"3. single CRC rod: {n} free flights between plate impacts, worst relative mismatch {worst:.1e}")
+PY
+"$M" run --n 1 --law crc --r 0 --gamma 2 --g-scale 1 --cycles 50 --warmup 20 --events rest.npy --json --quiet >restrun.json 2>/dev/null
+$PY - <<'PY'
+import json
+import numpy as np
+run = json.load(open("restrun.json"))
+e = np.load("rest.npy")
+rested = (e["flags"] & 2) > 0
+assert run["resting_events"] > 0, "a completely inelastic rod comes to rest on the plate"
+assert np.sum(rested) == run["resting_events"], (np.sum(rested), run["resting_events"])
+assert np.all(e["r"][rested] == 0) and np.all(e["kind"][rested] == 1)
+print(f"3. completely inelastic rod: {np.sum(rested)} landings into rest, flagged, of {len(e)} records")
 PY
 
 # ---- 4: SIGINT mid-run with exports.
