@@ -1,7 +1,8 @@
 // The observables against values known by hand, not only "positive": λ, Z̄, ⟨z_cm⟩ and E of hand-made
 // states; the dissipation rate over an interval holding one collision of known loss; and λ, Z̄, ⟨E⟩, P_diss
 // and τ_D f of a run whose whole trajectory is known in closed form (a completely inelastic rod locked in
-// its period-1 orbit: one impact per cycle at the phase cos φ = π/Γ, leaving at πg/ω).
+// its period-1 orbit: one impact per cycle at the phase cos φ = π/Γ, leaving at πg/ω); the r sequence
+// against the collisions the engine reports.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -150,4 +151,48 @@ TEST_CASE("histogram: known values in known bins, the edges, out of range, densi
   // Density: count / (all values, out of range included, × bin width): 3 / (10 × 0.1).
   CHECK(rel(h.density(0), 3.0, 1e-15));
   CHECK(rel(h.center(9), 0.95, 1e-15));
+}
+
+namespace {
+// Hands every collision to the measurement and keeps a copy.
+struct Tee : CollisionObserver {
+  Measurement* m;
+  std::vector<Collision> all;
+  explicit Tee(Measurement* meas) : m(meas) {}
+  void on_collision(const Collision& c) override {
+    all.push_back(c);
+    m->on_collision(c);
+  }
+};
+}  // namespace
+
+TEST_CASE(
+    "r sequence: the r of every collision in collision order, those the TC guard made elastic included") {
+  // N = 10, Γ = 10, VDRC at g with t_c fixed at 1e-3 s (1/60 of a cycle), so that the guard makes many
+  // collisions elastic; contact model elastic and no resting rule, so no landing ends in rest.
+  Params p;
+  p.g_scale = 1;
+  p.set_tc(1e-3);
+  p.contact = Contact::Elastic;
+  p.resting = Resting::Off;
+  p.seed = 5;
+  Engine e(p);
+  Measurement m(p, true);
+  Tee tee(&m);
+  e.set_observer(&tee);
+  e.advance_to_cycles(50);
+  std::size_t n_tc = 0, n_rest = 0;
+  for (const Collision& c : tee.all) {
+    n_tc += c.tc_elastic;
+    n_rest += c.rested;
+  }
+  MESSAGE(tee.all.size() << " collisions, " << n_tc << " made elastic by the guard, " << n_rest << " rests");
+  REQUIRE(n_rest == 0);
+  REQUIRE(n_tc > 100);
+  REQUIRE(m.r_sequence.size() == tee.all.size());
+  // The sequence holds the very values the engine applied: exact equality, element by element.
+  std::size_t differ = 0;
+  for (std::size_t k = 0; k < tee.all.size(); ++k) differ += m.r_sequence[k] != tee.all[k].r;
+  CHECK(differ == 0);
+  CHECK_FALSE(m.r_sequence_truncated);
 }
