@@ -30,11 +30,6 @@ std::string_view embedded_asset(std::string_view name) {
     if (k == name) return v;
   throw std::runtime_error("no embedded asset '" + std::string(name) + "'");
 }
-std::vector<std::string_view> embedded_asset_names() {
-  std::vector<std::string_view> out;
-  for (const auto& kv : kAssets) out.push_back(kv.first);
-  return out;
-}
 }  // namespace microbed::render
 ]=] @ONLY)
 

@@ -69,7 +69,7 @@ void get_hist(ckpt::Reader& r, Histogram& h) {
 // Engine that is never saved: test builds only.)
 #if defined(__x86_64__) && defined(__GLIBCXX__) && !defined(MICROBED_FAULT_INJECTION)
 static_assert(sizeof(Params) == 256, "Params changed: update put_params/get_params");
-static_assert(sizeof(Engine) == 1104, "Engine changed: update Engine::save_state/load_state");
+static_assert(sizeof(Engine) == 1096, "Engine changed: update Engine::save_state/load_state");
 static_assert(sizeof(Scheduler) == 176, "Scheduler changed: update Scheduler::save/load");
 static_assert(sizeof(Measurement) == 1152, "Measurement changed: update Measurement::save_state/load_state");
 static_assert(sizeof(Histogram) == 72 && sizeof(BatchMean) == 64,

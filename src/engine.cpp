@@ -223,9 +223,6 @@ double Engine::plate_z_at(double t) const {
 double Engine::plate_v_at(double t) const {
   return aw_ * plate_sincos(omega_ * t).c;
 }
-double Engine::plate_a_at(double t) const {
-  return -aw2_ * plate_sincos(omega_ * t).s;
-}
 
 double Engine::zat(int i, double t) const {
   if (i < n_rest_) return plate_z_at(t) + 0.5 * kD + i * kD;

@@ -61,13 +61,7 @@ double PiecewisePdf::mean() const {
 }
 
 RestitutionLaw::RestitutionLaw(const Params& p)
-    : law_(p.law),
-      rc_(p.r_c),
-      eps_(p.eps),
-      one_m_eps_(1.0 - p.eps),
-      vc_(p.vc()),
-      inv_vc_(1.0 / p.vc()),
-      expo_(p.law == Law::Bizon ? 0.75 : 0.2) {
+    : law_(p.law), rc_(p.r_c), eps_(p.eps), one_m_eps_(1.0 - p.eps), vc_(p.vc()), inv_vc_(1.0 / p.vc()) {
   switch (p.law) {
     case Law::Crc:
       kind_ = Kind::Crc;

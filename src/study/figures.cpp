@@ -232,7 +232,6 @@ struct Csv {
 };
 
 // Average PDF (densities over the full bins) over seeds.
-an::Table1D dummy_table;
 struct Pdf {
   std::vector<double> edges, density;
   double mean = NAN, sd = NAN;

@@ -310,35 +310,6 @@ std::string map_csv(const std::vector<MapRow>& rows) {
   return s;
 }
 
-// ---------------------------------------------------------------------------------------------
-
-json heatmap_to_json(const HeatmapDesc& d) {
-  json j;
-  j["title"] = d.title;
-  j["xlabel"] = d.xlabel;
-  j["ylabel"] = d.ylabel;
-  j["zlabel"] = d.zlabel;
-  j["x"] = d.x;
-  j["y"] = d.y;
-  j["logx"] = d.logx;
-  j["logy"] = d.logy;
-  j["scale"] = d.scale == HeatmapDesc::Scale::Sequential  ? "sequential"
-               : d.scale == HeatmapDesc::Scale::Diverging ? "diverging"
-                                                          : "categorical";
-  j["log_z"] = d.log_z;
-  j["centre"] = d.centre;
-  j["contours"] = d.contours;
-  j["categories"] = d.categories;
-  j["flag_label"] = d.flag_label;
-  j["panels"] = json::array();
-  for (const auto& p : d.panels) {
-    json z = json::array();
-    for (double v : p.z) z.push_back(std::isfinite(v) ? json(v) : json());
-    j["panels"].push_back({{"title", p.title}, {"z", z}, {"flagged", p.flagged}});
-  }
-  return j;
-}
-
 namespace {
 
 // Relative error above which a cell is hatched.

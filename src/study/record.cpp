@@ -95,10 +95,6 @@ json HistView::to_json() const {
   return j;
 }
 
-HistView hist_view(const json& h) {
-  return HistView::from_json(h);
-}
-
 // ---------------------------------------------------------------------------------------------
 Observables Observables::from_json(const json& r) {
   Observables o;

@@ -363,7 +363,7 @@ void write_point_dir(const fs::path& dir, const json& rec) {
   if (!rec.contains("pdf")) return;
   auto hist_csv = [](const json& h, const char* var) {
     std::string s = fmt::format("{0}_lo,{0}_hi,density\n", var);
-    const HistView v = hist_view(h);
+    const HistView v = HistView::from_json(h);
     for (int b = 0; b < v.bins; ++b)
       s += fmt::format("{},{},{}\n", format_number(v.edge(b)), format_number(v.edge(b + 1)),
                        format_number(v.density[b]));

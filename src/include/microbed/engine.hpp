@@ -124,7 +124,6 @@ class Engine {
 
   double time_cycles() const;  // current time, plate cycles since the start
   double time_s() const;       // current time, s
-  std::int64_t epoch_cycles() const { return epoch_; }
   int n() const { return p_.n; }
   int n_resting() const { return n_rest_; }
   // Positions (m) and velocities (m/s) of every rod at the current time.
@@ -220,7 +219,6 @@ class Engine {
   fastmath::SinCos plate_sincos(double ph) const;
   double plate_z_at(double t) const;
   double plate_v_at(double t) const;
-  double plate_a_at(double t) const;
   double pair_time(int k) const;  // predicted time of pair (k, k+1), or +inf
   // The same for two free, unbonded rods at time t (no branch on the data: the sign of the closing
   // speed is a coin toss), and from the rods' positions and velocities at t.

@@ -39,9 +39,6 @@ struct Root5Tables {
 };
 // Built once at start-up (namespace scope: no guard on the hot path).
 inline const Root5Tables kRoot5Tables{};
-inline const Root5Tables& root5_tables() {
-  return kRoot5Tables;
-}
 
 // x^(1/5) times a scale that depends on the binary exponent only: P(h) · w[e], e the biased exponent of x.
 // With w = pow2e this is x^(1/5); a caller folds a constant factor c into w (w[e] = c · 2^((e-1023)/5)) to

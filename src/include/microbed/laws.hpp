@@ -87,7 +87,7 @@ class RestitutionLaw {
   enum class Kind { Crc, Vdrc, Bizon, McNamaraFalcon, Random, VdrcLibm, BizonLibm, McNamaraFalconLibm };
   Law law_ = Law::Crc;
   Kind kind_ = Kind::Crc;
-  double rc_ = 0.92, eps_ = 0.92, one_m_eps_ = 0.08, vc_ = 1, inv_vc_ = 1, expo_ = 0.2;
+  double rc_ = 0.92, eps_ = 0.92, one_m_eps_ = 0.08, vc_ = 1, inv_vc_ = 1;
   PiecewisePdf pdf_;
   std::vector<double> w5_;  // VDRC: (1-ε) vc^(-1/5) 2^((e-1023)/5) for every biased exponent e
 };

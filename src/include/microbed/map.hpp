@@ -155,7 +155,6 @@ struct Plotters {
   PlotHook plot;
   HeatmapHook heatmap;
 };
-nlohmann::json heatmap_to_json(const HeatmapDesc& d);
 
 // ---------------------------------------------------------------------------------------------
 // Output.

@@ -39,8 +39,6 @@ struct HistView {
   nlohmann::json to_json() const;  // the stored form above (empty bins trimmed)
   bool operator==(const HistView&) const = default;
 };
-// Same as HistView::from_json (the historical name).
-HistView hist_view(const nlohmann::json& pdf_entry);
 
 // A quantity measured with an error bar (the run's batch-means error).
 struct Measured {

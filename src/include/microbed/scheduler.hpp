@@ -158,7 +158,6 @@ class Scheduler {
     refresh();
     return time_[0] <= rest_min_ ? time_[0] : rest_min_;
   }
-  double time(int slot) const { return linear_ || slot == 0 ? time_[slot] : store_[slot - 1]; }
   // Subtract dt from every finite key. Rounding is monotonic, so the order is kept, and a block minimum
   // shifted is the minimum of the shifted block: the structures stay exact.
   void shift(double dt) {

@@ -65,7 +65,6 @@ class Session {
   const SessionOptions& options() const { return opt_; }
   const Engine& engine() const { return *e_; }
   const Measurement& measurement() const { return *m_; }
-  std::shared_ptr<Measurement> measurement_ptr() const { return m_; }
 
   // 1. Warm-up: up to `max_collisions` more of the warmup·N collisions. Returns true when the warm-up
   // is over: the count reached, or nothing left to happen (a resting column, Γ < 1).

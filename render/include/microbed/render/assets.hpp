@@ -3,11 +3,9 @@
 // time (render/CMakeLists.txt generates the table), so the binary never depends on finding the source
 // tree at run time.
 #include <string_view>
-#include <vector>
 
 namespace microbed::render {
 // The text of an embedded asset by its path under assets/, e.g. "shaders/canvas.frag";
 // throws std::runtime_error when there is none.
 std::string_view embedded_asset(std::string_view name);
-std::vector<std::string_view> embedded_asset_names();
 }  // namespace microbed::render
