@@ -14,6 +14,25 @@ namespace microbed::io {
 
 namespace fs = std::filesystem;
 
+std::string csv_row(const std::vector<std::string>& fields) {
+  std::string s;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (i) s += ',';
+    const std::string& f = fields[i];
+    if (f.find_first_of(",\"\r\n") == std::string::npos) {
+      s += f;
+      continue;
+    }
+    s += '"';
+    for (char c : f) {
+      if (c == '"') s += '"';
+      s += c;
+    }
+    s += '"';
+  }
+  return s + "\n";
+}
+
 void write_atomic(const fs::path& path, std::string_view data) {
   static std::atomic<unsigned> counter{0};
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");

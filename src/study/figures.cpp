@@ -169,64 +169,13 @@ json runner(const SweepPoint& pt, const RunOptions& opt) {
   return rec;
 }
 
-// ---------------------------------------------------------------------------------------------
-// Aggregation over seeds.
-struct Stat {
-  double mean = NAN, err = NAN;
-  int n = 0;
-};
-// Mean over seeds of an observable; error bars from independent seeds, with a single seed the run's own
-// batch-means error (that of the last record).
-Stat over(const std::vector<const PointRecord*>& recs, Measured Observables::*m) {
-  std::vector<double> v;
-  double single_err = NAN;
-  for (const PointRecord* r : recs) {
-    const Measured& x = r->result.*m;
-    if (std::isfinite(x.value)) v.push_back(x.value);
-    single_err = x.err;
-  }
-  Stat s;
-  if (v.empty()) return s;
-  const an::MeanErr me = an::mean_err(v);
-  s.mean = me.mean;
-  s.n = me.n;
-  s.err = me.n >= 2 ? me.err : single_err;
-  return s;
-}
-Stat over_values(const std::vector<double>& v) {
-  std::vector<double> f;
-  for (double x : v)
-    if (std::isfinite(x)) f.push_back(x);
-  Stat s;
-  if (f.empty()) return s;
-  const auto m = an::mean_err(f);
-  s.mean = m.mean;
-  s.err = m.n >= 2 ? m.err : NAN;
-  s.n = m.n;
-  return s;
-}
-// over() for a quantity without an error bar of its own (err: over seeds only).
-Stat over(const std::vector<const PointRecord*>& recs, double Observables::*f) {
-  std::vector<double> v;
-  for (const PointRecord* r : recs) v.push_back(r->result.*f);
-  return over_values(v);
-}
-
-std::string cell(double x) {
-  return std::isfinite(x) ? format_number(x) : "";
-}
-
+// A CSV file: the header, then the rows.
 struct Csv {
   std::vector<std::string> cols;
   std::vector<std::vector<std::string>> rows;
   std::string text() const {
-    std::string s;
-    for (std::size_t i = 0; i < cols.size(); ++i) s += (i ? "," : "") + cols[i];
-    s += "\n";
-    for (const auto& r : rows) {
-      for (std::size_t i = 0; i < r.size(); ++i) s += (i ? "," : "") + r[i];
-      s += "\n";
-    }
+    std::string s = io::csv_row(cols);
+    for (const auto& r : rows) s += io::csv_row(r);
     return s;
   }
 };
@@ -535,9 +484,9 @@ void fig3_fig4(Study& st) {
       hi = std::min(hi + 1, ref->density.size() - 1);
       std::vector<double> xs;
       for (std::size_t b = lo; b <= hi; ++b) {
-        std::vector<std::string> row{cell(ref->edges[b]), cell(ref->edges[b + 1]),
-                                     cell(0.5 * (ref->edges[b] + ref->edges[b + 1]))};
-        for (const auto& p : rp) row.push_back(p.density.size() > b ? cell(p.density[b]) : "");
+        std::vector<std::string> row{csv_number(ref->edges[b]), csv_number(ref->edges[b + 1]),
+                                     csv_number(0.5 * (ref->edges[b] + ref->edges[b + 1]))};
+        for (const auto& p : rp) row.push_back(p.density.size() > b ? csv_number(p.density[b]) : "");
         f3.rows.push_back(row);
         xs.push_back(0.5 * (ref->edges[b] + ref->edges[b + 1]));
       }
@@ -578,8 +527,8 @@ void fig3_fig4(Study& st) {
       plots4[0].series.push_back(series(names[k], xs[k], ys[k], {}, "line"));
     }
     for (std::size_t b = 0; b < nb; ++b) {
-      std::vector<std::string> row{xs[0].size() > b ? cell(xs[0][b]) : ""};
-      for (std::size_t k = 0; k < vp.size(); ++k) row.push_back(ys[k].size() > b ? cell(ys[k][b]) : "");
+      std::vector<std::string> row{xs[0].size() > b ? csv_number(xs[0][b]) : ""};
+      for (std::size_t k = 0; k < vp.size(); ++k) row.push_back(ys[k].size() > b ? csv_number(ys[k][b]) : "");
       f4.rows.push_back(row);
     }
     res4["tv_distance_crc_vdrc_at_g"] = total_variation(vp[2], vp[3]);
@@ -618,15 +567,18 @@ void vs_gamma(Study& st, const std::vector<std::pair<Law, double>>& curves, cons
     for (double gm : c.gammas) {
       auto v = st.seeds_of(law, N, g, gm);
       used.insert(used.end(), v.begin(), v.end());
-      Stat st[3];
-      for (int k = 0; k < 3; ++k) st[k] = over(v, keys[k]);
-      const Stat tcf = over(v, &Observables::tc_elastic_fraction),
-                 ctf = over(v, &Observables::contact_time_fraction), mr = over(v, &Observables::mean_r);
+      SeedStat st[3];
+      for (int k = 0; k < 3; ++k) st[k] = over_seeds(v, keys[k]);
+      const SeedStat tcf = over_seeds(v, &Observables::tc_elastic_fraction),
+                     ctf = over_seeds(v, &Observables::contact_time_fraction),
+                     mr = over_seeds(v, &Observables::mean_r);
       std::size_t nw = 0;
       for (const PointRecord* j : v) nw += j->result.warnings.size();
-      t.rows.push_back({std::string(law_name(law)), cell(g), cell(gm), cell(st[0].mean), cell(st[0].err),
-                        cell(st[2].mean), cell(st[2].err), cell(st[1].mean), cell(st[1].err), cell(mr.mean),
-                        cell(tcf.mean), cell(ctf.mean), std::to_string(v.size()), std::to_string(nw)});
+      t.rows.push_back({std::string(law_name(law)), csv_number(g), csv_number(gm), csv_number(st[0].mean),
+                        csv_number(st[0].err), csv_number(st[2].mean), csv_number(st[2].err),
+                        csv_number(st[1].mean), csv_number(st[1].err), csv_number(mr.mean),
+                        csv_number(tcf.mean), csv_number(ctf.mean), std::to_string(v.size()),
+                        std::to_string(nw)});
       gx.push_back(gm);
       for (int k = 0; k < 3; ++k) y[k].push_back(st[k].mean), e[k].push_back(st[k].err);
       if (gm >= 5 && std::isfinite(st[1].mean)) {
@@ -712,12 +664,13 @@ Fig7Point fig7_point(Study& st, int n, double gm, Csv& crc_table, std::vector<co
   for (double r : c.crc_grid) {
     auto v = st.seeds_of(Law::Crc, n, c.g_micro, gm, r);
     used.insert(used.end(), v.begin(), v.end());
-    Stat st[3];
-    for (int k = 0; k < 3; ++k) st[k] = over(v, kFig7Obs[k]);
-    const Stat tcf = over(v, &Observables::tc_elastic_fraction);
-    crc_table.rows.push_back({std::to_string(n), cell(gm), cell(r), cell(st[0].mean), cell(st[0].err),
-                              cell(st[1].mean), cell(st[1].err), cell(st[2].mean), cell(st[2].err),
-                              cell(tcf.mean), std::to_string(v.size())});
+    SeedStat st[3];
+    for (int k = 0; k < 3; ++k) st[k] = over_seeds(v, kFig7Obs[k]);
+    const SeedStat tcf = over_seeds(v, &Observables::tc_elastic_fraction);
+    crc_table.rows.push_back({std::to_string(n), csv_number(gm), csv_number(r), csv_number(st[0].mean),
+                              csv_number(st[0].err), csv_number(st[1].mean), csv_number(st[1].err),
+                              csv_number(st[2].mean), csv_number(st[2].err), csv_number(tcf.mean),
+                              std::to_string(v.size())});
     for (int k = 0; k < 3; ++k)
       if (std::isfinite(st[k].mean)) {
         tab[k].x.push_back(r);
@@ -768,20 +721,21 @@ Fig7Point fig7_point(Study& st, int n, double gm, Csv& crc_table, std::vector<co
   if (npdf)
     tail_mass /= npdf, tail_share /= npdf, above /= npdf, below /= npdf, refine /= npdf, prop_err /= npdf;
   std::vector<std::string>& row = p.row;
-  row = {std::to_string(n), cell(gm)};
+  row = {std::to_string(n), csv_number(gm)};
   for (int k = 0; k < 3; ++k) {
-    const Stat sim = over(sims, kFig7Obs[k]);
-    const Stat ex = over_values(per_seed_exp[k]);
-    const Stat ra = over_values(per_seed_rand[k]);
-    for (const Stat* st : {&sim, &ex, &ra}) row.push_back(cell(st->mean)), row.push_back(cell(st->err));
+    const SeedStat sim = over_seeds(sims, kFig7Obs[k]);
+    const SeedStat ex = over_values(per_seed_exp[k]);
+    const SeedStat ra = over_values(per_seed_rand[k]);
+    for (const SeedStat* st : {&sim, &ex, &ra})
+      row.push_back(csv_number(st->mean)), row.push_back(csv_number(st->err));
     p.y[k][0] = sim.mean, p.e[k][0] = sim.err;
     p.y[k][1] = ex.mean, p.e[k][1] = ex.err;
     p.y[k][2] = ra.mean, p.e[k][2] = ra.err;
   }
-  const Stat tcf = over(sims, &Observables::tc_elastic_fraction),
-             ctf = over(sims, &Observables::contact_time_fraction);
+  const SeedStat tcf = over_seeds(sims, &Observables::tc_elastic_fraction),
+                 ctf = over_seeds(sims, &Observables::contact_time_fraction);
   for (double x : {tail_mass, tail_share, above, below, refine, prop_err, tcf.mean, ctf.mean})
-    row.push_back(cell(npdf || std::isfinite(x) ? x : NAN));
+    row.push_back(csv_number(npdf || std::isfinite(x) ? x : NAN));
   row.push_back(std::to_string(sims.size()));
   return p;
 }
@@ -890,11 +844,11 @@ void fig8(Study& st) {
       const std::vector<double>&f = s.freq, &p = s.power;
       a = s.acf;
       for (std::size_t i = 0; i < f.size(); ++i)
-        spec.rows.push_back({name, cell(f[i]), cell(1 / f[i]), cell(p[i])});
+        spec.rows.push_back({name, csv_number(f[i]), csv_number(1 / f[i]), csv_number(p[i])});
       int rank = 0;
       for (const SpectrumPeak& pk : s.peaks)
-        peaks.rows.push_back({name, std::to_string(++rank), cell(pk.period_collisions),
-                              cell(pk.period_cycles), cell(pk.freq), cell(pk.prominence)});
+        peaks.rows.push_back({name, std::to_string(++rank), csv_number(pk.period_collisions),
+                              csv_number(pk.period_cycles), csv_number(pk.freq), csv_number(pk.prominence)});
       pl[0].series.push_back(series(name, f, p, {}, "line"));
       std::vector<double> lags;
       const std::size_t shown = std::min<std::size_t>(a.size(), 400);
@@ -906,7 +860,7 @@ void fig8(Study& st) {
     }
     for (std::size_t k = 0; k < maxlag; ++k) {
       std::vector<std::string> row{std::to_string(k)};
-      for (const auto& a : acfs) row.push_back(a.size() > k ? cell(a[k]) : "");
+      for (const auto& a : acfs) row.push_back(a.size() > k ? csv_number(a[k]) : "");
       acf.rows.push_back(row);
     }
     o.figure("fig8_spectrum", "Power spectrum and autocorrelation of the sequence of r (VDRC, CRC, random)",

@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <set>
-#include <sstream>
 #include <thread>
 
 #include "microbed/analysis.hpp"
@@ -26,15 +25,6 @@ std::string join(const std::vector<std::string>& v, const char* sep = ",") {
   std::string s;
   for (std::size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
   return s;
-}
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::string cur;
-  std::stringstream ss(s);
-  while (std::getline(ss, cur, sep)) out.push_back(cur);
-  if (!s.empty() && s.back() == sep) out.emplace_back();
-  return out;
 }
 
 // A number list of a grid option, strictly increasing, each value checked by `ok` (which returns the
@@ -56,42 +46,6 @@ std::vector<double> grid_list(const char* opt, const std::string& spec,
                                         spec, format_number(v[i]), format_number(v[i - 1])));
   }
   return v;
-}
-
-struct Stat {
-  double mean = NAN, err = NAN;
-  int n = 0;
-};
-// Mean and standard error over seeds of an observable; with one seed, the run's own error (that of the
-// last record with a finite value).
-Stat over(const std::vector<const PointRecord*>& recs, Measured Observables::*m) {
-  std::vector<double> v;
-  double single_err = NAN;
-  for (const PointRecord* r : recs) {
-    const Measured& x = r->result.*m;
-    if (std::isfinite(x.value)) {
-      v.push_back(x.value);
-      single_err = x.err;
-    }
-  }
-  Stat s;
-  if (v.empty()) return s;
-  const auto me = analysis::mean_err(v);
-  s.mean = me.mean;
-  s.n = me.n;
-  s.err = me.n >= 2 ? me.err : single_err;
-  return s;
-}
-// The mean over seeds of a quantity without an error bar.
-double mean_over(const std::vector<const PointRecord*>& recs, double Observables::*f) {
-  std::vector<double> v;
-  for (const PointRecord* r : recs)
-    if (std::isfinite(r->result.*f)) v.push_back(r->result.*f);
-  return v.empty() ? NAN : analysis::mean_err(v).mean;
-}
-
-std::string cell(double x) {
-  return std::isfinite(x) ? format_number(x) : "";
 }
 
 }  // namespace
@@ -265,15 +219,15 @@ std::vector<MapRow> map_rows(const MapGrid& g, const std::vector<PointRecord>& r
           row.n = g.ns[in];
           row.gamma = g.gammas[ig];
           row.g_scale = g.g_scales[iq];
-          const Stat l = over(v, &Observables::lambda), z = over(v, &Observables::zbar),
-                     t = over(v, &Observables::tau_d_f);
+          const SeedStat l = over_seeds(v, &Observables::lambda), z = over_seeds(v, &Observables::zbar),
+                         t = over_seeds(v, &Observables::tau_d_f);
           row.lambda = l.mean, row.lambda_err = l.err;
           row.zbar = z.mean, row.zbar_err = z.err;
           row.tau_d_f = t.mean, row.tau_d_f_err = t.err;
-          row.tc_elastic_fraction = mean_over(v, &Observables::tc_elastic_fraction);
-          row.contact_time_fraction = mean_over(v, &Observables::contact_time_fraction);
+          row.tc_elastic_fraction = over_seeds(v, &Observables::tc_elastic_fraction).mean;
+          row.contact_time_fraction = over_seeds(v, &Observables::contact_time_fraction).mean;
           // Not every engine reports the guard's share of the dissipation: absent -> NaN (an empty cell).
-          row.guard_dissipation_fraction = mean_over(v, &Observables::guard_dissipation_fraction);
+          row.guard_dissipation_fraction = over_seeds(v, &Observables::guard_dissipation_fraction).mean;
           row.seeds = static_cast<int>(v.size());
           RegimeInput ri;
           ri.lambda = row.lambda;
@@ -288,24 +242,24 @@ std::vector<MapRow> map_rows(const MapGrid& g, const std::vector<PointRecord>& r
 
 std::string map_csv(const std::vector<MapRow>& rows) {
   std::vector<std::string> head(std::begin(kMapColumns), std::end(kMapColumns));
-  std::string s = join(head) + "\n";
+  std::string s = io::csv_row(head);
   for (const auto& r : rows) {
     const std::vector<std::string> c{r.law,
                                      std::to_string(r.n),
-                                     cell(r.gamma),
-                                     cell(r.g_scale),
-                                     cell(r.lambda),
-                                     cell(r.lambda_err),
-                                     cell(r.zbar),
-                                     cell(r.zbar_err),
-                                     cell(r.tau_d_f),
-                                     cell(r.tau_d_f_err),
-                                     cell(r.tc_elastic_fraction),
-                                     cell(r.contact_time_fraction),
-                                     cell(r.guard_dissipation_fraction),
+                                     csv_number(r.gamma),
+                                     csv_number(r.g_scale),
+                                     csv_number(r.lambda),
+                                     csv_number(r.lambda_err),
+                                     csv_number(r.zbar),
+                                     csv_number(r.zbar_err),
+                                     csv_number(r.tau_d_f),
+                                     csv_number(r.tau_d_f_err),
+                                     csv_number(r.tc_elastic_fraction),
+                                     csv_number(r.contact_time_fraction),
+                                     csv_number(r.guard_dissipation_fraction),
                                      r.regime,
                                      std::to_string(r.seeds)};
-    s += join(c) + "\n";
+    s += io::csv_row(c);
   }
   return s;
 }

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "microbed/analysis.hpp"
+
 namespace microbed::study {
 
 using nlohmann::json;
@@ -234,6 +236,39 @@ std::vector<PointRecord> point_records(const std::vector<json>& records) {
   v.reserve(records.size());
   for (const json& j : records) v.push_back(PointRecord::from_json(j));
   return v;
+}
+
+// ---------------------------------------------------------------------------------------------
+SeedStat over_values(const std::vector<double>& v) {
+  std::vector<double> f;
+  for (double x : v)
+    if (std::isfinite(x)) f.push_back(x);
+  SeedStat s;
+  if (f.empty()) return s;
+  const analysis::MeanErr me = analysis::mean_err(f);
+  s.mean = me.mean;
+  s.err = me.n >= 2 ? me.err : NAN;
+  s.n = me.n;
+  return s;
+}
+SeedStat over_seeds(const std::vector<const PointRecord*>& recs, Measured Observables::*m) {
+  std::vector<double> v;
+  double single_err = NAN;
+  for (const PointRecord* r : recs) {
+    const Measured& x = r->result.*m;
+    if (std::isfinite(x.value)) {
+      v.push_back(x.value);
+      single_err = x.err;
+    }
+  }
+  SeedStat s = over_values(v);
+  if (s.n == 1) s.err = single_err;
+  return s;
+}
+SeedStat over_seeds(const std::vector<const PointRecord*>& recs, double Observables::*f) {
+  std::vector<double> v;
+  for (const PointRecord* r : recs) v.push_back(r->result.*f);
+  return over_values(v);
 }
 
 }  // namespace microbed::study

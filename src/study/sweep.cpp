@@ -34,8 +34,9 @@ std::string format_number(double x) {
   }
   return fmt::format("{:.17g}", x);
 }
-
-namespace {
+std::string csv_number(double x) {
+  return std::isfinite(x) ? format_number(x) : "";
+}
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
@@ -45,6 +46,8 @@ std::vector<std::string> split(const std::string& s, char sep) {
   if (!s.empty() && s.back() == sep) out.emplace_back();
   return out;
 }
+
+namespace {
 
 double num(const std::string& item, const std::string& s) {
   char* end = nullptr;
@@ -107,18 +110,10 @@ void flatten_into(const json& j, const std::string& prefix, json& out) {
   }
 }
 
-std::string csv_cell(const json& v) {
+// A value of a flat row as the text of its CSV cell (io::csv_row quotes it).
+std::string csv_text(const json& v) {
   if (v.is_null()) return "";
-  if (v.is_string()) {
-    const std::string s = v.get<std::string>();
-    if (s.find_first_of(",\"\n") == std::string::npos) return s;
-    std::string q = "\"";
-    for (char c : s) {
-      if (c == '"') q += '"';
-      q += c;
-    }
-    return q + "\"";
-  }
+  if (v.is_string()) return v.get<std::string>();
   if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
   if (v.is_number_float()) return format_number(v.get<double>());
   return v.dump();
@@ -597,15 +592,11 @@ std::string rows_to_csv(const std::vector<json>& rows) {
     rest.erase(std::unique(rest.begin(), rest.end()), rest.end());
     cols.insert(cols.end(), rest.begin(), rest.end());
   }
-  std::string s;
-  for (std::size_t c = 0; c < cols.size(); ++c) s += (c ? "," : "") + cols[c];
-  s += "\n";
+  std::string s = io::csv_row(cols);
   for (const auto& r : rows) {
-    for (std::size_t c = 0; c < cols.size(); ++c) {
-      if (c) s += ",";
-      if (r.contains(cols[c])) s += csv_cell(r[cols[c]]);
-    }
-    s += "\n";
+    std::vector<std::string> cells;
+    for (const auto& c : cols) cells.push_back(r.contains(c) ? csv_text(r[c]) : "");
+    s += io::csv_row(cells);
   }
   return s;
 }

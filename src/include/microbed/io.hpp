@@ -21,5 +21,8 @@ std::string npy_header(const std::string& descr, std::uint64_t count, std::size_
 // A 1-D little-endian float64 .npy file (NumPy format 1.0).
 std::string npy_f64(const std::vector<double>& x);
 std::string read_file(const std::filesystem::path& path);  // throws std::runtime_error
+// One CSV record (RFC 4180, with "\n" line ends): the fields joined by commas, a field holding a comma, a
+// double quote, CR or LF written in double quotes (its quotes doubled). The one CSV writer of the tables.
+std::string csv_row(const std::vector<std::string>& fields);
 
 }  // namespace microbed::io

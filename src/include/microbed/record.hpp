@@ -93,4 +93,16 @@ struct PointRecord {
 // from_json of each.
 std::vector<PointRecord> point_records(const std::vector<nlohmann::json>& records);
 
+// An observable over seeds (figures, map): mean and standard error of the finite values, n of them.
+struct SeedStat {
+  double mean = NAN, err = NAN;
+  int n = 0;
+};
+// Of a measured observable. With one finite value, err is that run's own batch-means error (of the record
+// the value comes from, the last one with a finite value); with none, all NaN.
+SeedStat over_seeds(const std::vector<const PointRecord*>& recs, Measured Observables::*m);
+// Of a quantity without an error bar of its own: err from the scatter over seeds only (NaN with one value).
+SeedStat over_seeds(const std::vector<const PointRecord*>& recs, double Observables::*f);
+SeedStat over_values(const std::vector<double>& v);  // the same over plain numbers (NaNs left out)
+
 }  // namespace microbed::study

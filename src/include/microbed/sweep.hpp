@@ -40,6 +40,10 @@ std::vector<double> parse_number_list(const std::string& spec);
 std::vector<std::string> parse_axis_values(const std::string& name, const std::string& spec);
 // Shortest text that reads back as the same double (for option texts and keys).
 std::string format_number(double x);
+// A table cell: format_number of a finite x, empty for NaN and infinities.
+std::string csv_number(double x);
+// The items of s between the separators (none for an empty s; a trailing separator ends an empty item).
+std::vector<std::string> split(const std::string& s, char sep);
 
 struct GridAxis {
   std::string name;                 // run option name without dashes, e.g. "g-scale"
