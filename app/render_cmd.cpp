@@ -145,10 +145,9 @@ class Mp4Pipe {
     if (mp4.empty()) return;
     tmp_ = video_temp_name(target_);
     const std::string cmd =
-        "ffmpeg -loglevel error -nostdin -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(w) + "x" +
-        std::to_string(h) + " -framerate " + std::to_string(fps) +
-        " -i - -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -c:v libx264 -pix_fmt yuv420p -f mp4 " +
-        shell_quote(tmp_.string());
+        ffmpeg_mp4_command("-f rawvideo -pix_fmt rgb24 -s " + std::to_string(w) + "x" + std::to_string(h) +
+                               " -framerate " + std::to_string(fps) + " -i -",
+                           tmp_);
     pipe_.reset(popen(cmd.c_str(), "w"));
     if (!pipe_) throw UsageError("--mp4 " + mp4 + ": could not start ffmpeg");
   }

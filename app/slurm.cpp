@@ -15,6 +15,7 @@
 
 #include "microbed/app/cli.hpp"
 #include "microbed/io.hpp"
+#include "microbed/shell.hpp"
 
 namespace microbed::study {
 
@@ -23,23 +24,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kDefaultMaxTasks = 64;
-
-// A word for bash: as is when it is plainly safe, else single-quoted.
-std::string sh_quote(const std::string& w) {
-  const bool safe = !w.empty() && std::all_of(w.begin(), w.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || std::strchr("_./:=,+@%-", c) != nullptr;
-  });
-  if (safe) return w;
-  std::string q = "'";
-  for (char c : w) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string sh_words(const std::vector<std::string>& ws) {
-  std::string s;
-  for (const auto& w : ws) s += (s.empty() ? "" : " ") + sh_quote(w);
-  return s;
-}
 
 std::string sbatch_line(const std::pair<std::string, std::string>& kv) {
   const auto& [k, v] = kv;
@@ -57,22 +41,6 @@ void set_opt(std::vector<std::pair<std::string, std::string>>& opts, const std::
       return;
     }
   opts.emplace_back(k, v);
-}
-
-std::string find_in_path(const std::string& prog) {
-  const char* p = std::getenv("PATH");
-  if (!p) return {};
-  std::string path = p, dir;
-  std::size_t start = 0;
-  while (start <= path.size()) {
-    const std::size_t colon = path.find(':', start);
-    dir = path.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
-    const fs::path f = fs::path(dir.empty() ? "." : dir) / prog;
-    if (::access(f.c_str(), X_OK) == 0 && !fs::is_directory(f)) return f.string();
-    if (colon == std::string::npos) break;
-    start = colon + 1;
-  }
-  return {};
 }
 
 struct Captured {
@@ -318,7 +286,7 @@ std::vector<std::pair<std::string, std::string>> user_sbatch_options(const Slurm
 
 // The array script: task K runs shard K/M of the grid into OUT/shard-K.
 std::string array_script(const SlurmJob& job, const SlurmPlan& p, const fs::path& exe, int cpus) {
-  const std::string qout = sh_quote(p.out.string()), qexe = sh_quote(exe.string());
+  const std::string qout = shell::quote(p.out.string()), qexe = shell::quote(exe.string());
   std::string a;
   a += "#!/bin/bash\n";
   a += fmt::format("# Slurm job array of `microbed {}`, written by microbed {}.\n", job.command,
@@ -338,16 +306,16 @@ std::string array_script(const SlurmJob& job, const SlurmPlan& p, const fs::path
       "fi\n",
       p.tasks);
   std::vector<std::string> words = job.task_words;
-  a += "exec " + qexe + " " + sh_words(words) + " " + job.shard_option + "=\"$k/" + std::to_string(p.tasks) +
-       "\" " + job.out_option + "=" + qout + "/shard-\"$k\" " + job.jobs_option +
+  a += "exec " + qexe + " " + shell::words(words) + " " + job.shard_option + "=\"$k/" +
+       std::to_string(p.tasks) + "\" " + job.out_option + "=" + qout + "/shard-\"$k\" " + job.jobs_option +
        "=\"${SLURM_CPUS_PER_TASK:-" + std::to_string(cpus) + "}\"\n";
   return a;
 }
 
 // The merge step: the table of the shard folders that started, failing (naming them) when points are missing.
 std::string merge_script(const SlurmJob& job, const SlurmPlan& p, const fs::path& exe) {
-  const std::string qout = sh_quote(p.out.string()), qexe = sh_quote(exe.string());
-  const std::string qscript = sh_quote(p.script.string()), qmerge = sh_quote(p.merge_script.string());
+  const std::string qout = shell::quote(p.out.string()), qexe = shell::quote(exe.string());
+  const std::string qscript = shell::quote(p.script.string()), qmerge = shell::quote(p.merge_script.string());
   std::string m;
   m += "#!/bin/bash\n";
   m += fmt::format("# The merge step of {}: the table of the shard folders {}/shard-1..{}.\n",
@@ -373,7 +341,7 @@ std::string merge_script(const SlurmJob& job, const SlurmPlan& p, const fs::path
   for (const auto& step : job.merge_steps) {
     std::string line;
     for (const auto& w : step)
-      line += " " + (w == "{shards}" ? std::string("\"${shards[@]}\"") : sh_quote(w));
+      line += " " + (w == "{shards}" ? std::string("\"${shards[@]}\"") : shell::quote(w));
     m += "[ $rc -ne 0 ] || { " + qexe + line + "; rc=$?; }\n";
   }
   m += "if [ $rc -ne 0 ]; then\n";
@@ -469,11 +437,11 @@ int slurm_main(const SlurmJob& job, const SlurmArgs& sa) {
   check_slurm_args(sa);
   const std::string cmd = job.command;
   // Everything is checked before anything is written or submitted.
-  if (sa.submit && find_in_path("sbatch").empty())
+  if (sa.submit && shell::find_in_path("sbatch").empty())
     throw cli::UsageError(
         "--slurm-submit: sbatch not found on PATH (use --slurm-script FILE and submit it where "
         "Slurm is)");
-  if (sa.wait && find_in_path("scontrol").empty())
+  if (sa.wait && shell::find_in_path("scontrol").empty())
     throw cli::UsageError(
         "--wait: scontrol not found on PATH (it comes with sbatch, in Slurm's client tools)");
   SlurmPlan p = plan_slurm(job, sa);
@@ -504,9 +472,9 @@ int slurm_main(const SlurmJob& job, const SlurmArgs& sa) {
                cmd.c_str(), p.script.c_str(), p.tasks, p.tasks == 1 ? "" : "s", cpus, cpus == 1 ? "" : "s",
                job.points, p.merge_script.c_str());
   if (!sa.submit) {
-    std::fprintf(stderr,
-                 "microbed %s: submit with: sbatch --dependency=afterany:$(sbatch --parsable %s) %s\n",
-                 cmd.c_str(), sh_quote(p.script.string()).c_str(), sh_quote(p.merge_script.string()).c_str());
+    std::fprintf(
+        stderr, "microbed %s: submit with: sbatch --dependency=afterany:$(sbatch --parsable %s) %s\n",
+        cmd.c_str(), shell::quote(p.script.string()).c_str(), shell::quote(p.merge_script.string()).c_str());
     return 0;
   }
   const Captured a = run_capture({"sbatch", "--parsable", p.script.string()});

@@ -6,19 +6,20 @@
 #include <string>
 
 #include "microbed/render/render.hpp"
+#include "microbed/shell.hpp"
 
 namespace microbed::render {
 
 namespace fs = std::filesystem;
 
 bool have_ffmpeg() {
-  return std::system("command -v ffmpeg >/dev/null 2>&1") == 0;
+  return !shell::find_in_path("ffmpeg").empty();
 }
 
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
+std::string ffmpeg_mp4_command(const std::string& input, const fs::path& out) {
+  return "ffmpeg -loglevel error -nostdin -y " + input +
+         " -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -c:v libx264 -pix_fmt yuv420p -f mp4 " +
+         shell::quote(out.string());
 }
 
 fs::path video_temp_name(const fs::path& target) {
@@ -32,10 +33,10 @@ fs::path video_temp_name(const fs::path& target) {
 
 std::string mp4_from_frames(const fs::path& dir, int fps, const fs::path& target) {
   const fs::path tmp = video_temp_name(target);
-  const std::string cmd = "ffmpeg -loglevel error -nostdin -y -framerate " + std::to_string(fps) + " -i " +
-                          shell_quote((dir / "frame_%06d.png").string()) +
-                          " -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -c:v libx264 -pix_fmt yuv420p -f mp4 " +
-                          shell_quote(tmp.string()) + " </dev/null";
+  const std::string cmd = ffmpeg_mp4_command("-framerate " + std::to_string(fps) + " -i " +
+                                                 shell::quote((dir / "frame_%06d.png").string()),
+                                             tmp) +
+                          " </dev/null";
   const int rc = std::system(cmd.c_str());
   std::error_code ec;
   if (rc == 0) fs::rename(tmp, target, ec);

@@ -71,8 +71,9 @@ bool have_ffmpeg();
 std::string mp4_from_frames(const std::filesystem::path& dir, int fps, const std::filesystem::path& target);
 // The temporary name a video is written to before its rename (beside the target, hidden).
 std::filesystem::path video_temp_name(const std::filesystem::path& target);
-// `s` quoted for /bin/sh.
-std::string shell_quote(const std::string& s);
+// The ffmpeg command line of both: `input` (the input options, up to and including -i), then the H.264 mp4
+// options (yuv420p, padded to even sizes) and `out`.
+std::string ffmpeg_mp4_command(const std::string& input, const std::filesystem::path& out);
 
 // Line and histogram plots for the study's figures.
 struct Series {
