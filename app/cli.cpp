@@ -19,21 +19,11 @@ void add_run_options(CLI::App& app, RunArgs& args) {
            "--" + name, [&args, name](const std::string& s) { args.given[name] = s; }, help_text(o))
         ->type_name(std::string(o.type));
   }
-  app.add_option_function<std::string>(
-         "--preset",
-         [&args](const std::string& s) {
-           args.preset = s;
-           args.preset_given = true;
-         },
-         "a preset from assets/presets (e.g. paper-default, paper-crc, hard-regime)")
+  add_noted_option(app, "--preset", args.preset, args.preset_given,
+                   "a preset from assets/presets (e.g. paper-default, paper-crc, hard-regime)")
       ->type_name("NAME");
-  app.add_option_function<std::string>(
-         "--config",
-         [&args](const std::string& s) {
-           args.config = s;
-           args.config_given = true;
-         },
-         "a TOML file setting any run option (command line wins)")
+  add_noted_option(app, "--config", args.config, args.config_given,
+                   "a TOML file setting any run option (command line wins)")
       ->type_name("FILE");
 }
 

@@ -33,14 +33,7 @@ void add_map_options(CLI::App& app, MapArgs& a) {
   // The grid quantities' run options stay (plan_map refuses them naming the grid option) but are not listed.
   for (const char* o : {"--n", "--law", "--gamma", "--g-scale", "--seed"}) app.get_option(o)->group("");
   auto list_opt = [&app](const char* name, std::string& value, bool& given, const std::string& help) {
-    app.add_option_function<std::string>(
-           name,
-           [&value, &given](const std::string& v) {
-             value = v;
-             given = true;
-           },
-           help)
-        ->type_name("LIST");
+    cli::add_noted_option(app, name, value, given, help)->type_name("LIST");
   };
   list_opt("--gammas", a.gammas, a.gammas_given,
            fmt::format("Γ grid, a list as in sweep (default {} = 16 values 1.5 ... 50)", kDefaultGammas));
@@ -133,11 +126,7 @@ void add_map_cmd_options(CLI::App& app, MapCmdArgs& a) {
       ->required()
       ->type_name("DIR")
       ->check(cli::non_empty("a folder name"));
-  app.add_option("--jobs,-j", a.jobs, "points run at once (default 0 = all cores)")
-      ->type_name("INT")
-      ->check(cli::non_empty("an integer >= 0 (0 = all cores)"));
-  app.add_option("--shard", a.shard_text, "run only the K-th of M disjoint parts of the grid (default 1/1)")
-      ->type_name("K/M");
+  add_shard_options(app, a.jobs, a.shard_text);
   app.add_option("--from", a.from, "build the map folder from these shard folders instead of running")
       ->type_name("DIR")
       ->expected(1, -1);

@@ -98,13 +98,8 @@ void add_export_options(CLI::App& app, ExportArgs& x) {
          "--trajectory", x.trajectory,
          "write an extended-XYZ trajectory (OVITO, ASE, ParaView) to FILE.xyz, or gzip it: FILE.xyz.gz")
       ->type_name("FILE");
-  app.add_option_function<double>(
-         "--trajectory-every",
-         [&x](double c) {
-           x.trajectory_every = c;
-           x.every_given = true;
-         },
-         "a trajectory frame every CYCLES (on the sample grid; default: every sample)")
+  cli::add_noted_option(app, "--trajectory-every", x.trajectory_every, x.every_given,
+                        "a trajectory frame every CYCLES (on the sample grid; default: every sample)")
       ->type_name("CYCLES");
   app.add_option("--events", x.events,
                  "write every collision of the measurement to FILE.npy (a numpy structured array)")

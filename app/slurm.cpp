@@ -181,18 +181,21 @@ int wait_for_job(const std::string& cmd, const std::string& id, const std::strin
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
+void add_shard_options(CLI::App& app, int& jobs, std::string& shard_text) {
+  app.add_option("--jobs,-j", jobs, "points run at once (default 0 = all cores)")
+      ->type_name("INT")
+      ->check(cli::non_empty("an integer >= 0 (0 = all cores)"));
+  app.add_option("--shard", shard_text, "run only the K-th of M disjoint parts of the grid (default 1/1)")
+      ->type_name("K/M");
+}
+
 void add_slurm_options(CLI::App& app, SlurmArgs& sa) {
   app.add_option("--slurm-script", sa.script,
                  "write a Slurm array script (one task per shard) to FILE and its merge step to FILE.merge")
       ->type_name("FILE")
       ->check(cli::non_empty("a file name"));
-  app.add_option_function<int>(
-         "--slurm-tasks",
-         [&sa](int m) {
-           sa.tasks = m;
-           sa.tasks_given = true;
-         },
-         "array tasks = shards (default min(points, 64))")
+  cli::add_noted_option(app, "--slurm-tasks", sa.tasks, sa.tasks_given,
+                        "array tasks = shards (default min(points, 64))")
       ->type_name("M");
   app.add_option("--slurm-opt", sa.opts,
                  "an sbatch option for the scripts, K=V (repeatable), e.g. time=02:00:00")

@@ -71,11 +71,7 @@ void add_sweep_options(CLI::App& app, SweepArgs& a) {
   app.add_option("--out", a.out, "sweep folder: per-point files, results.csv/.jsonl; resumes when it exists")
       ->type_name("DIR")
       ->check(cli::non_empty("a folder name"));
-  app.add_option("--jobs,-j", a.jobs, "points run at once (default 0 = all cores)")
-      ->type_name("INT")
-      ->check(cli::non_empty("an integer >= 0 (0 = all cores)"));
-  app.add_option("--shard", a.shard_text, "run only the K-th of M disjoint parts of the grid (default 1/1)")
-      ->type_name("K/M");
+  add_shard_options(app, a.jobs, a.shard_text);
   app.add_flag("--point-dirs", a.point_dirs,
                "also write DIR/point-<index>/ (result.json, r_pdf.csv, v_pdf.csv)");
   app.add_option("--csv", a.csv_file, "also write the table as CSV to FILE")

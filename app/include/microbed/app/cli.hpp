@@ -25,5 +25,18 @@ int guarded_main(const char* command, const std::function<int()>& body);
 // A CLI11 check that refuses an empty value (`--out ''`), whose message names what is needed, e.g.
 // non_empty("a folder name"). Through cli::parse it is one line, exit status 2.
 CLI::Validator non_empty(const std::string& what);
+// An option whose value lands in `value` and which sets `given` when it is on the command line (for a
+// default that depends on whether the option was given).
+template <class T>
+CLI::Option* add_noted_option(CLI::App& app, const std::string& name, T& value, bool& given,
+                              const std::string& help) {
+  return app.add_option_function<T>(
+      name,
+      [&value, &given](const T& v) {
+        value = v;
+        given = true;
+      },
+      help);
+}
 
 }  // namespace microbed::cli

@@ -32,6 +32,8 @@ struct SlurmArgs {
 };
 // Adds --slurm-script, --slurm-tasks, --slurm-opt, --slurm-submit, --wait, --allow-partial.
 void add_slurm_options(CLI::App& app, SlurmArgs& sa);
+// Adds --jobs,-j N (points at once, 0 = all cores) and --shard K/M, as every sharded command takes them.
+void add_shard_options(CLI::App& app, int& jobs, std::string& shard_text);
 // Long names (without dashes) of the options add_slurm_options adds: a task never gets them.
 const std::set<std::string>& slurm_option_names();
 // Throws cli::UsageError when a Slurm-only option (--slurm-tasks, --slurm-opt, --wait, --allow-partial)
