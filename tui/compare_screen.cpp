@@ -221,10 +221,7 @@ std::string compare_status_text(const Frame& f, bool utf8) {
   s += sep;
   s += "N=" + std::to_string(p.n);
   s += sep;
-  std::snprintf(buf, sizeof buf, utf8 ? "Γ=%.2f" : "G=%.2f", p.gamma);
-  s += buf;
-  s += sep;
-  s += "g=" + g_label(p.g_scale) + " g0";
+  s += status_drive(p, sep, utf8);
   s += sep;
   std::snprintf(buf, sizeof buf, "t=%.1f cyc", f.snap.t_cycles);
   s += buf;

@@ -69,6 +69,12 @@ std::string g_label(double g_scale) {
   return fmt_num(g_scale);
 }
 
+std::string status_drive(const Params& p, const char* sep, bool utf8) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, utf8 ? "Γ=%.2f" : "G=%.2f", p.gamma);
+  return buf + std::string(sep) + "g=" + g_label(p.g_scale) + " g0";
+}
+
 // ---------------------------------------------------------------------------------------------
 // Heights
 
@@ -473,10 +479,7 @@ std::string status_text(const Frame& f, bool utf8) {
     std::snprintf(buf, sizeof buf, utf8 ? " ε=%.3f" : " eps=%.3f", p.eps);
   s += buf;
   s += sep;
-  std::snprintf(buf, sizeof buf, utf8 ? "Γ=%.2f" : "G=%.2f", p.gamma);
-  s += buf;
-  s += sep;
-  s += "g=" + g_label(p.g_scale) + " g0";
+  s += status_drive(p, sep, utf8);
   s += sep;
   s += "tc=" + fmt_num(p.tc_s(), 2) + "s";
   s += sep;

@@ -79,6 +79,8 @@ std::string status_text(const Frame& f, bool utf8);
 std::string status_state(const Frame& f, bool utf8);
 // Short form of g_scale: "1", "1e-2", ...
 std::string g_label(double g_scale);
+// The drive of the status lines: "Γ=4.00 │ g=1e-2 g0" (ASCII "G=4.00 | g=1e-2 g0"), `sep` between the two.
+std::string status_drive(const Params& p, const char* sep, bool utf8);
 // Keys and what they do, one per line ("key  description"); the help overlay shows them all.
 const std::vector<std::pair<std::string, std::string>>& key_help();
 Grid draw_help(int h, int w, const Style& st);
