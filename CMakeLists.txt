@@ -36,6 +36,10 @@ if(MICROBED_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
+# A switch on an enum that misses one of its values (and has no default) does not build: a new law, contact
+# model, scale or key action must be handled wherever the enum is switched on. The tree's enum switches list
+# every case and have no default.
+add_compile_options(-Werror=switch)
 # sqrt without the errno check (inlined as one instruction); no result changes, errno is never read.
 add_compile_options(-fno-math-errno)
 

@@ -311,9 +311,12 @@ std::string law_text(const Params& p) {
       return name + " (r = " + num_text(p.r_c, 3) + ")";
     case Law::Random:
       return name + " (r from a PDF)";
-    default:
+    case Law::Vdrc:
+    case Law::Bizon:
+    case Law::McNamaraFalcon:
       return name + " (ε = " + num_text(p.eps, 3) + ", v_c = " + num_text(p.vc(), 3) + " m/s)";
   }
+  return name;  // not reached: every law is a case
 }
 
 }  // namespace microbed::render::detail

@@ -82,7 +82,8 @@ void Engine::fault_after_event() {
       if (n_rest_ > 0) return;  // rod 0 rides the plate: wait until it flies
       set_free(0, now_, plate_z_at(now_) + 0.5 * kD - 1e-6, vfree(0, now_));
       break;
-    default:
+    case Fault::None:
+    case Fault::MissedRoot:  // acts in the root search, not after an event
       return;
   }
   fault_.fired = fault_.seen;
