@@ -163,20 +163,27 @@ float Font::width(std::string_view utf8, int px) {
 
 // ---------------------------------------------------------------- Canvas
 namespace {
+// When a shader or program's `status` (GL_COMPILE_STATUS, GL_LINK_STATUS) is false: its info log, the
+// object deleted, thrown after `what`.
+template <class Get, class GetLog, class Destroy>
+void check_status(GLuint obj, GLenum status, Get get, GetLog get_log, Destroy destroy,
+                  const std::string& what) {
+  GLint ok = 0;
+  get(obj, status, &ok);
+  if (ok) return;
+  char log[2048] = {};
+  get_log(obj, sizeof log, nullptr, log);
+  destroy(obj);
+  throw std::runtime_error(what + log);
+}
 unsigned compile(const GlApi& gl, GLenum type, std::string_view src, const char* name) {
   const GLuint s = gl.CreateShader(type);
   const char* p = src.data();
   const GLint n = static_cast<GLint>(src.size());
   gl.ShaderSource(s, 1, &p, &n);
   gl.CompileShader(s);
-  GLint ok = 0;
-  gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048] = {};
-    gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
-    gl.DeleteShader(s);
-    throw std::runtime_error(std::string("shader ") + name + " does not compile: " + log);
-  }
+  check_status(s, GL_COMPILE_STATUS, gl.GetShaderiv, gl.GetShaderInfoLog, gl.DeleteShader,
+               std::string("shader ") + name + " does not compile: ");
   return s;
 }
 }  // namespace
@@ -198,14 +205,8 @@ Canvas::Canvas(Context& ctx) : ctx_(ctx) {
     gl.LinkProgram(prog);
     gl.DeleteShader(vs);
     gl.DeleteShader(fs);
-    GLint ok = 0;
-    gl.GetProgramiv(prog, GL_LINK_STATUS, &ok);
-    if (!ok) {
-      char log[2048] = {};
-      gl.GetProgramInfoLog(prog, sizeof log, nullptr, log);
-      gl.DeleteProgram(prog);
-      throw std::runtime_error(std::string("shader program does not link: ") + log);
-    }
+    check_status(prog, GL_LINK_STATUS, gl.GetProgramiv, gl.GetProgramInfoLog, gl.DeleteProgram,
+                 "shader program does not link: ");
     prog_[m] = prog;
     loc_size_[m] = gl.GetUniformLocation(prog, "u_size");
     loc_atlas_[m] = gl.GetUniformLocation(prog, "u_atlas");

@@ -9,13 +9,19 @@
 
 namespace microbed::study {
 
-inline render::PlotSpec to_plot_spec(const PlotDesc& d) {
-  render::PlotSpec s;
+// The title and the axes, common to a plot and a heat map.
+template <class Desc, class Spec>
+void copy_axes(const Desc& d, Spec& s) {
   s.title = d.title;
   s.xlabel = d.xlabel;
   s.ylabel = d.ylabel;
   s.logx = d.logx;
   s.logy = d.logy;
+}
+
+inline render::PlotSpec to_plot_spec(const PlotDesc& d) {
+  render::PlotSpec s;
+  copy_axes(d, s);
   s.text = d.text;
   for (const auto& in : d.series) {
     render::Series o;
@@ -34,14 +40,10 @@ inline render::PlotSpec to_plot_spec(const PlotDesc& d) {
 
 inline render::HeatmapSpec to_heatmap_spec(const HeatmapDesc& d) {
   render::HeatmapSpec s;
-  s.title = d.title;
-  s.xlabel = d.xlabel;
-  s.ylabel = d.ylabel;
+  copy_axes(d, s);
   s.zlabel = d.zlabel;
   s.x = d.x;
   s.y = d.y;
-  s.logx = d.logx;
-  s.logy = d.logy;
   for (const auto& p : d.panels) s.panels.push_back({p.title, p.z, p.flagged});
   s.flag_label = d.flag_label;
   s.scale = d.scale == HeatmapDesc::Scale::Diverging     ? render::HeatmapSpec::Scale::Diverging
