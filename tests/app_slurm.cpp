@@ -2,11 +2,13 @@
 // scripts. The scripts run end to end in tests/e2e/slurm_script.sh and, on a real Slurm, slurm_array.sh.
 #include <doctest/doctest.h>
 
+#include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "microbed/app/cli.hpp"
 #include "microbed/app/slurm.hpp"
+#include "microbed/shell.hpp"
 
 using namespace microbed;
 using namespace microbed::study;
@@ -137,4 +139,27 @@ TEST_CASE("check_slurm_args: Slurm-only options without a script or a submission
   SlurmArgs p;
   p.allow_partial = true;
   CHECK_THROWS_AS(check_slurm_args(p), cli::UsageError);
+}
+
+TEST_CASE("shell::quote: plainly safe words as they are, anything else single-quoted for sh") {
+  CHECK(shell::quote("out/run-1_a.b:c=d,e+f@g%h") == "out/run-1_a.b:c=d,e+f@g%h");
+  CHECK(shell::quote("") == "''");
+  CHECK(shell::quote("a b") == "'a b'");
+  CHECK(shell::quote("$HOME") == "'$HOME'");
+  CHECK(shell::quote("it's") == "'it'\\''s'");
+  CHECK(shell::words({"run", "--out", "my dir"}) == "run --out 'my dir'");
+}
+
+TEST_CASE("shell::find_in_path: the first executable of that name on PATH, none when PATH lacks it") {
+  const char* old = std::getenv("PATH");
+  const std::string saved = old ? old : "";
+  ::setenv("PATH", "/nonexistent-dir:/bin:/usr/bin", 1);
+  const std::string sh = shell::find_in_path("sh");
+  CHECK((sh == "/bin/sh" || sh == "/usr/bin/sh"));
+  CHECK(shell::find_in_path("no-such-program-microbed").empty());
+  ::setenv("PATH", "/", 1);
+  CHECK(shell::find_in_path("usr").empty());  // /usr is a folder (executable bit set), not a program
+  ::unsetenv("PATH");
+  CHECK(shell::find_in_path("sh").empty());
+  if (old) ::setenv("PATH", saved.c_str(), 1);
 }

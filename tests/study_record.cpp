@@ -121,3 +121,34 @@ TEST_CASE("PointRecord reads a record as run_sweep writes it, what is missing is
   CHECK(!p.spectrum.has_value());
   CHECK(!PointRecord::from_json(json::object()).has_result);
 }
+
+TEST_CASE("over_seeds: NaN values left out; one finite value keeps its own run's error bar") {
+  std::vector<PointRecord> recs(3);
+  recs[0].result.lambda = {0.5, 0.01};
+  recs[1].result.lambda = {0.7, 0.02};
+  recs[2].result.lambda = {NAN, 0.2};  // a failed run last: neither its value nor its error counts
+  recs[0].result.mean_r = 0.9;
+  recs[1].result.mean_r = NAN;
+  recs[2].result.mean_r = 0.8;
+  const std::vector<const PointRecord*> one{&recs[0], &recs[2]}, two{&recs[0], &recs[1], &recs[2]};
+  const SeedStat s1 = over_seeds(one, &Observables::lambda);
+  CHECK(s1.n == 1);
+  CHECK(s1.mean == 0.5);
+  CHECK(s1.err == 0.01);
+  // Two finite values: the standard error over seeds, |0.7 - 0.5| / 2 (sd 0.1414 / sqrt 2), to round-off.
+  const SeedStat s2 = over_seeds(two, &Observables::lambda);
+  CHECK(s2.n == 2);
+  CHECK(s2.mean == doctest::Approx(0.6).epsilon(1e-15));
+  CHECK(s2.err == doctest::Approx(0.1).epsilon(1e-14));
+  // A quantity without an error bar: with one finite value there is no error from the seeds.
+  const SeedStat m = over_seeds(two, &Observables::mean_r);
+  CHECK(m.n == 2);
+  CHECK(m.mean == doctest::Approx(0.85).epsilon(1e-15));
+  const SeedStat m1 = over_seeds(std::vector<const PointRecord*>{&recs[1]}, &Observables::mean_r);
+  CHECK(m1.n == 0);
+  CHECK(std::isnan(m1.mean));
+  CHECK(std::isnan(m1.err));
+  CHECK(std::isnan(over_seeds(std::vector<const PointRecord*>{&recs[0]}, &Observables::mean_r).err));
+  CHECK(csv_number(NAN).empty());
+  CHECK(csv_number(0.25) == "0.25");
+}

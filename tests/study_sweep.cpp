@@ -227,3 +227,25 @@ TEST_CASE("PDFs of different seeds on one grid: widen matches a histogram that g
   shifted.lo += 0.5, shifted.hi += 0.5;  // another centre
   CHECK(doublings_between(shifted, vb) == -1);
 }
+
+TEST_CASE("CSV rows: a field with a comma, a double quote, CR or LF is quoted, quotes doubled (RFC 4180)") {
+  CHECK(io::csv_row({}) == "\n");
+  CHECK(io::csv_row({"a", "", "1.5e-3"}) == "a,,1.5e-3\n");
+  CHECK(io::csv_row({"b,c", "say \"hi\"", "x\ny", "r\r"}) == "\"b,c\",\"say \"\"hi\"\"\",\"x\ny\",\"r\r\"\n");
+  // The sweep's table quotes through the same writer: an array cell (dumped as text) holds commas.
+  nlohmann::json row = nlohmann::json::object();
+  row["index"] = 0;
+  row["hash"] = "h";
+  row["v"] = "[1,2]";
+  row["w"] = nullptr;
+  const std::string csv = rows_to_csv({row});
+  CHECK(csv == "index,hash,v,w\n0,h,\"[1,2]\",\n");
+}
+
+TEST_CASE("split: the items between separators, an empty last item after a trailing one") {
+  CHECK(split("", ',').empty());
+  CHECK(split("a", ',') == std::vector<std::string>{"a"});
+  CHECK(split("a,,b", ',') == std::vector<std::string>{"a", "", "b"});
+  CHECK(split("a,", ',') == std::vector<std::string>{"a", ""});
+  CHECK(split("log:1:2:3", ':').size() == 4);
+}
