@@ -79,11 +79,7 @@ int differ(const Pooled& a, const Pooled& b, double k) {
 }
 
 Params short_run(Law law, int n, double gamma, double g_scale, double cycles, double warmup) {
-  Params p;
-  p.law = law;
-  p.n = n;
-  p.gamma = gamma;
-  p.g_scale = g_scale;
+  Params p = testing::column_params(law, n, gamma, g_scale);
   p.cycles = cycles;
   p.warmup = warmup;
   return p;
@@ -266,6 +262,19 @@ TEST_CASE("contact-model dissipation: a rest costs u²/2, a merge of two rods Δ
 // share every bit, as pure TC and the default do wherever the default never engages, the difference is 0.)
 constexpr double kK = 4.0;
 
+namespace {
+// Checks that a and b agree within kK standard errors (differ() == 0); returns differ().
+int check_agree(const Pooled& a, const Pooled& b) {
+  CAPTURE(a.lambda);
+  CAPTURE(b.lambda);
+  CAPTURE(a.tau);
+  CAPTURE(b.tau);
+  const int d = differ(a, b, kK);
+  CHECK(d == 0);
+  return d;
+}
+}  // namespace
+
 TEST_CASE("CRC is g-invariant at fixed Gamma with the default guard and contact model (g vs 1e-4 g)" *
           doctest::skip(kStatisticsSkipped)) {
   // r = 0.92, N = 10: 7 Γ × 3 observables = 21 comparisons, seeds 1-4, 1000 cycles after 3000 collisions
@@ -276,13 +285,7 @@ TEST_CASE("CRC is g-invariant at fixed Gamma with the default guard and contact 
     const Pooled a = pooled(short_run(Law::Crc, 10, gamma, 1.0, 1000, 3000), 4);
     const Pooled b = pooled(short_run(Law::Crc, 10, gamma, 1e-4, 1000, 3000), 4);
     CAPTURE(gamma);
-    CAPTURE(a.lambda);
-    CAPTURE(b.lambda);
-    CAPTURE(a.tau);
-    CAPTURE(b.tau);
-    const int d = differ(a, b, kK);
-    CHECK(d == 0);
-    bad += d;
+    bad += check_agree(a, b);
     CHECK(a.lambda_err < 0.05 * a.lambda);  // resolving power: errors of a few per cent at most
   }
   CHECK(bad == 0);
@@ -319,11 +322,7 @@ TEST_CASE("contact model lasting equals pure TC wherever pure TC gets through (N
     CAPTURE(q.n);
     CAPTURE(q.gamma);
     CAPTURE(q.g);
-    CAPTURE(a.lambda);
-    CAPTURE(b.lambda);
-    const int d = differ(a, b, kK);
-    CHECK(d == 0);
-    bad += d;
+    bad += check_agree(a, b);
     engaged += a.merges > 0;
   }
   MESSAGE("points where the lasting treatment merged anything: " << engaged << " of " << pts.size());

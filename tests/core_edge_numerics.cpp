@@ -13,12 +13,8 @@ using namespace microbed;
 namespace {
 
 Params column(int n, Law law, double r, double gamma, double g_scale) {
-  Params p;
-  p.n = n;
-  p.law = law;
+  Params p = testing::column_params(law, n, gamma, g_scale);
   p.r_c = r;
-  p.gamma = gamma;
-  p.g_scale = g_scale;
   p.set_tc(1e-5 / std::sqrt(g_scale));  // scaled like the time unit sqrt(d/g)
   p.validate = true;
   return p;

@@ -11,11 +11,7 @@ TEST_CASE("validating mode: no violation over Gamma x g x law x N") {
     for (double gs : {1.0, 1e-4})
       for (Law law : kAllLaws)
         for (int n : {1, 2, 10, 30}) {
-          Params p;
-          p.gamma = gamma;
-          p.g_scale = gs;
-          p.law = law;
-          p.n = n;
+          Params p = testing::column_params(law, n, gamma, gs);
           p.validate = true;
           p.seed = 7;
           if (law == Law::Random) testing::uniform_r_pdf(p, 0.5, 1.0);

@@ -9,6 +9,16 @@
 
 namespace microbed::testing {
 
+// A column of n rods under `law` at Γ and g/g0, every other parameter at its default.
+inline Params column_params(Law law, int n, double gamma, double g_scale) {
+  Params p;
+  p.law = law;
+  p.n = n;
+  p.gamma = gamma;
+  p.g_scale = g_scale;
+  return p;
+}
+
 // A PDF of r uniform on [lo, hi] for law random.
 inline void uniform_r_pdf(Params& p, double lo = 0.8, double hi = 1.0) {
   p.r_pdf_edges = {lo, hi};

@@ -41,6 +41,33 @@ double F_from(const Params& p, double t0, double z, double v, double t) {
 double F(const Params& p, double z, double v, double t) {
   return F_from(p, 0.0, z, v, t);
 }
+// The first root of that gap in (t0, t0 + span] by a dense scan of `steps` points, then bisection at the
+// first sign change; -1 when the gap stays positive.
+double scan_first_root(const Params& p, double t0, double z, double v, double span, int steps) {
+  const double dt = span / steps;
+  for (int k = 1; k <= steps; ++k) {
+    if (F_from(p, t0, z, v, t0 + k * dt) <= 0) {
+      double lo = t0 + (k - 1) * dt, hi = t0 + k * dt;
+      for (int it = 0; it < 200; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (F_from(p, t0, z, v, mid) > 0 ? lo : hi) = mid;
+      }
+      return hi;
+    }
+  }
+  return -1;
+}
+// The search's root against the scan's: never later (a graze between scan points may make it earlier, then
+// it must be a real touching point, a gap below 1e-12 m), else the same root (Approx, epsilon 1e-9).
+void check_against_scan(const Params& p, double t0, double z, double v, double t_found, double t_scan) {
+  const double T = p.period();
+  REQUIRE(t_found > 0);
+  CHECK(t_found <= t_scan + 1e-9 * T);
+  if (t_found < t_scan - 1e-9 * T)
+    CHECK(std::fabs(F_from(p, t0, z, v, t_found)) < 1e-12);
+  else
+    CHECK(t_found == doctest::Approx(t_scan).epsilon(1e-9));
+}
 }  // namespace
 
 TEST_CASE("grazing: a trajectory that just touches the plate is found, a near miss is not") {
@@ -81,35 +108,14 @@ TEST_CASE("random cases: the search finds the first root a dense scan finds") {
       for (int c = 0; c < 25; ++c) {
         const double z = 0.5 * kD + A + (0.05 + 3 * rng.uniform()) * A * std::max(1.0, gamma / 5);
         const double v = (2 * rng.uniform() - 1) * 3 * aw;
-        // Dense scan over 4 cycles, then bisection at the first sign change.
-        const int steps = 400000;
-        const double dt = 4 * T / steps;
-        double t_scan = -1;
-        for (int k = 1; k <= steps; ++k) {
-          if (F(p, z, v, k * dt) <= 0) {
-            double lo = (k - 1) * dt, hi = k * dt;
-            for (int it = 0; it < 200; ++it) {
-              const double mid = 0.5 * (lo + hi);
-              (F(p, z, v, mid) > 0 ? lo : hi) = mid;
-            }
-            t_scan = hi;
-            break;
-          }
-        }
+        // Dense scan over 4 cycles.
+        const double t_scan = scan_first_root(p, 0.0, z, v, 4 * T, 400000);
         if (t_scan < 0) continue;
-        const double t_found = first_hit(p, z, v, 5 * T);
         CAPTURE(gamma);
         CAPTURE(gs);
         CAPTURE(z);
         CAPTURE(v);
-        REQUIRE(t_found > 0);
-        // Never later than the scan's root (a graze between scan points may make it earlier, then it
-        // must be a real touching point).
-        CHECK(t_found <= t_scan + 1e-9 * T);
-        if (t_found < t_scan - 1e-9 * T)
-          CHECK(std::fabs(F(p, z, v, t_found)) < 1e-12);
-        else
-          CHECK(t_found == doctest::Approx(t_scan).epsilon(1e-9));
+        check_against_scan(p, 0.0, z, v, first_hit(p, z, v, 5 * T), t_scan);
         ++checked;
       }
     }
@@ -135,33 +141,14 @@ TEST_CASE("rising plate: starts inside the band at random phases find the first 
             zp + (1e-6 + 1.5 * rng.uniform()) * A;  // above the plate, inside its band or just over
         const double v = A * w * std::cos(w * t0) + (2 * rng.uniform() - 1) * 2 * aw;
         if (F_from(p, t0, z, v, t0) <= 0) continue;
-        const int steps = 200000;
-        const double dt = 2 * T / steps;
-        double t_scan = -1;
-        for (int k = 1; k <= steps; ++k) {
-          if (F_from(p, t0, z, v, t0 + k * dt) <= 0) {
-            double lo = t0 + (k - 1) * dt, hi = t0 + k * dt;
-            for (int it = 0; it < 200; ++it) {
-              const double mid = 0.5 * (lo + hi);
-              (F_from(p, t0, z, v, mid) > 0 ? lo : hi) = mid;
-            }
-            t_scan = hi;
-            break;
-          }
-        }
+        const double t_scan = scan_first_root(p, t0, z, v, 2 * T, 200000);
         if (t_scan < 0) continue;
-        const double t_found = first_hit_from(p, t0, z, v, t0 + 3 * T);
         CAPTURE(gamma);
         CAPTURE(gs);
         CAPTURE(t0);
         CAPTURE(z);
         CAPTURE(v);
-        REQUIRE(t_found > 0);
-        CHECK(t_found <= t_scan + 1e-9 * T);
-        if (t_found < t_scan - 1e-9 * T)
-          CHECK(std::fabs(F_from(p, t0, z, v, t_found)) < 1e-12);
-        else
-          CHECK(t_found == doctest::Approx(t_scan).epsilon(1e-9));
+        check_against_scan(p, t0, z, v, first_hit_from(p, t0, z, v, t0 + 3 * T), t_scan);
         ++checked;
         if (std::cos(w * t_scan) > 0) ++rising;
       }

@@ -67,6 +67,23 @@ constexpr std::uint64_t kAt[] = {1, 700, 20000};
 // A fault waits for an event it applies to (the rod flying, no cluster): far fewer than this.
 constexpr std::uint64_t kMaxWait = 200000;
 
+// Every case from every injection point: fault f fires, and the validator throws `after` events after the
+// one it fired at, with a message holding `message`.
+void check_caught(Fault f, std::uint64_t after, const char* message) {
+  for (const Case& k : kCases)
+    for (std::uint64_t at : kAt) {
+      CAPTURE(k.n);
+      CAPTURE(at);
+      Engine e(validated(k.n, k.gamma, k.g_scale, 3));
+      e.inject_fault(f, at);
+      const Caught c = step_until_caught(e, at + kMaxWait);
+      REQUIRE(e.fault_fired_event() >= at);
+      REQUIRE(c.thrown);
+      CHECK(c.event == e.fault_fired_event() + after);
+      CHECK_MESSAGE(contains(c.what, message), c.what);
+    }
+}
+
 }  // namespace
 
 TEST_CASE("without a fault the validated runs of these cases are clean") {
@@ -79,49 +96,16 @@ TEST_CASE("without a fault the validated runs of these cases are clean") {
 }
 
 TEST_CASE("a velocity change outside the ledger is caught at its own event") {
-  for (const Case& k : kCases)
-    for (std::uint64_t at : kAt) {
-      CAPTURE(k.n);
-      CAPTURE(at);
-      Engine e(validated(k.n, k.gamma, k.g_scale, 3));
-      e.inject_fault(Fault::LedgerNudge, at);
-      const Caught c = step_until_caught(e, at + kMaxWait);
-      REQUIRE(e.fault_fired_event() >= at);
-      REQUIRE(c.thrown);
-      CHECK(c.event == e.fault_fired_event());
-      CHECK_MESSAGE(contains(c.what, "energy ledger off"), c.what);
-    }
+  check_caught(Fault::LedgerNudge, 0, "energy ledger off");
 }
 
 TEST_CASE("a rod moved below the plate is caught at its own event") {
-  for (const Case& k : kCases)
-    for (std::uint64_t at : kAt) {
-      CAPTURE(k.n);
-      CAPTURE(at);
-      Engine e(validated(k.n, k.gamma, k.g_scale, 3));
-      e.inject_fault(Fault::BelowPlate, at);
-      const Caught c = step_until_caught(e, at + kMaxWait);
-      REQUIRE(e.fault_fired_event() >= at);
-      REQUIRE(c.thrown);
-      CHECK(c.event == e.fault_fired_event());
-      CHECK_MESSAGE(contains(c.what, "rod 0 below the plate"), c.what);
-    }
+  check_caught(Fault::BelowPlate, 0, "rod 0 below the plate");
 }
 
 TEST_CASE("an event delivered out of order is caught when it is delivered") {
-  for (const Case& k : kCases)
-    for (std::uint64_t at : kAt) {
-      CAPTURE(k.n);
-      CAPTURE(at);
-      Engine e(validated(k.n, k.gamma, k.g_scale, 3));
-      e.inject_fault(Fault::SwappedOrder, at);
-      const Caught c = step_until_caught(e, at + kMaxWait);
-      REQUIRE(e.fault_fired_event() >= at);
-      REQUIRE(c.thrown);
-      // The event after the corrupted one is the one from the past: refused before it is processed.
-      CHECK(c.event == e.fault_fired_event() + 1);
-      CHECK_MESSAGE(contains(c.what, "event order violated"), c.what);
-    }
+  // The event after the corrupted one is the one from the past: refused before it is processed.
+  check_caught(Fault::SwappedOrder, 1, "event order violated");
 }
 
 TEST_CASE("a missed plate or stack root is caught before the search resumes") {

@@ -9,6 +9,7 @@
 #include "microbed/render/colormap.hpp"
 #include "microbed/render/scene.hpp"
 #include "microbed/render/testing.hpp"
+#include "render_helpers.hpp"
 
 using namespace microbed;
 using namespace microbed::render;
@@ -52,12 +53,7 @@ TEST_CASE("render: rods at known heights land on the expected pixel rows") {
     v.push_back(i % 2 ? vmax : -vmax);  // saturated blue/red: easy to find
   }
   Snapshot s = render_test::snapshot(z, v);
-  FrameOptions o;
-  o.width = 640;
-  o.height = 360;
-  o.scale = FrameOptions::Scale::Linear;
-  o.view_top_d = 40;
-  o.v_max = vmax;
+  const FrameOptions o = testing::linear_frame_options(640, 360, vmax);
   const FrameLayout L = frame_layout(o.width, o.height);
   const ColumnView view = column_view(s, o);
   CHECK(view.y.lo == doctest::Approx(-2.0));
@@ -94,9 +90,7 @@ TEST_CASE("render: rods at known heights land on the expected pixel rows") {
 
 TEST_CASE("render: the colour bar maps known velocities to the expected colours") {
   Snapshot s = render_test::snapshot({0.5 * kD, 1.5 * kD}, {0.0, 0.0});
-  FrameOptions o;
-  o.width = 640;
-  o.height = 360;
+  FrameOptions o = testing::frame_options(640, 360);
   o.v_max = 0.04;
   const FrameLayout L = frame_layout(o.width, o.height);
   Image img;
@@ -201,12 +195,7 @@ TEST_CASE("render: a comparison frame puts each law's rods on the rows of its ow
   }
   snaps[0].params.law = Law::Crc;
   snaps[1].params.law = Law::Vdrc;
-  FrameOptions o;
-  o.width = 1280;
-  o.height = 360;
-  o.scale = FrameOptions::Scale::Linear;
-  o.view_top_d = 40;
-  o.v_max = vmax;
+  const FrameOptions o = testing::linear_frame_options(1280, 360, vmax);
   Renderer r(640, 360);
   Image img;
   r.compare_columns(snaps, {"crc", "vdrc"}, o, img);

@@ -10,6 +10,7 @@
 #include "microbed/render/heatmap.hpp"
 #include "microbed/render/image.hpp"
 #include "microbed/render/testing.hpp"
+#include "render_helpers.hpp"
 
 using namespace microbed;
 using namespace microbed::render;
@@ -276,26 +277,5 @@ TEST_CASE("heatmap: reference image (480x320, values, contours, hatching, diverg
   s.flag_label = "hatched: error > 5 %";
   Image img;
   render_heatmap(s, img);
-  const auto ref = std::filesystem::path(MICROBED_TEST_DIR) / "data" / "render" / "heatmap_480x320.png";
-  const char* regen = std::getenv("MICROBED_REGEN_REFS");
-  if (regen && std::string(regen) == "1") {
-    write_png(img, ref, {{"Title", "microbed render reference heatmap_480x320.png"}}, PngOptions{9, false});
-    MESSAGE("regenerated " << ref.string());
-    return;
-  }
-  INFO("reference " << ref.string() << " (regenerate with MICROBED_REGEN_REFS=1, see docs/RENDER.md)");
-  REQUIRE(std::filesystem::exists(ref));
-  const Image want = read_png(ref);
-  REQUIRE(want.width == img.width);
-  REQUIRE(want.height == img.height);
-  // The same tolerance as the other reference images (docs/RENDER.md): FreeType/llvmpipe move edge pixels.
-  const ImageDiff d = compare(img, want, 48);
-  INFO("pixels off by more than 48: " << 100 * d.bad_fraction << "%, mean |diff| " << d.mean_abs);
-  CHECK(d.bad_fraction < 0.01);
-  CHECK(d.mean_abs < 2.0);
-  if (d.bad_fraction >= 0.01 || d.mean_abs >= 2.0) {
-    const auto got = std::filesystem::temp_directory_path() / "microbed-got-heatmap_480x320.png";
-    write_png(img, got);
-    MESSAGE("the picture drawn now is in " << got.string());
-  }
+  testing::check_against_reference(img, "heatmap_480x320.png");
 }

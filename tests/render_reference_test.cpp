@@ -12,38 +12,12 @@
 #include "microbed/render/image.hpp"
 #include "microbed/render/scene.hpp"
 #include "microbed/render/testing.hpp"
+#include "render_helpers.hpp"
 
 using namespace microbed;
 using namespace microbed::render;
 
 namespace {
-
-const std::filesystem::path kRefDir = std::filesystem::path(MICROBED_TEST_DIR) / "data" / "render";
-
-void check_against_reference(const Image& img, const std::string& name) {
-  const auto ref = kRefDir / name;
-  const char* regen = std::getenv("MICROBED_REGEN_REFS");
-  if (regen && std::string(regen) == "1") {
-    std::filesystem::create_directories(kRefDir);
-    write_png(img, ref, {{"Title", "microbed render reference " + name}}, PngOptions{9, false});
-    MESSAGE("regenerated " << ref.string());
-    return;
-  }
-  INFO("reference " << ref.string() << " (regenerate with MICROBED_REGEN_REFS=1, see docs/RENDER.md)");
-  REQUIRE(std::filesystem::exists(ref));
-  const Image want = read_png(ref);
-  REQUIRE(want.width == img.width);
-  REQUIRE(want.height == img.height);
-  const ImageDiff d = compare(img, want, 48);
-  INFO("pixels off by more than 48: " << 100 * d.bad_fraction << "%, mean |diff| " << d.mean_abs);
-  CHECK(d.bad_fraction < 0.01);
-  CHECK(d.mean_abs < 2.0);
-  if (d.bad_fraction >= 0.01 || d.mean_abs >= 2.0) {
-    const auto got = std::filesystem::temp_directory_path() / ("microbed-got-" + name);
-    write_png(img, got);
-    MESSAGE("the picture drawn now is in " << got.string());
-  }
-}
 
 Snapshot reference_snapshot() {
   std::vector<double> z, v;
@@ -73,25 +47,21 @@ Snapshot reference_snapshot() {
 
 TEST_CASE("render: reference column frame (follow camera)") {
   Renderer r(480, 270);
-  FrameOptions o;
-  o.width = 480;
-  o.height = 270;
+  FrameOptions o = testing::frame_options(480, 270);
   Image img;
   r.column(reference_snapshot(), o, img);
-  check_against_reference(img, "frame_follow_480x270.png");
+  testing::check_against_reference(img, "frame_follow_480x270.png");
 }
 
 TEST_CASE("render: reference column frame (log camera)") {
   Renderer r(480, 270);
-  FrameOptions o;
-  o.width = 480;
-  o.height = 270;
+  FrameOptions o = testing::frame_options(480, 270);
   o.scale = FrameOptions::Scale::Log;
   Snapshot s = reference_snapshot();
   s.z.back() = 400 * kD;  // one rod far up: the log scale shows both
   Image img;
   r.column(s, o, img);
-  check_against_reference(img, "frame_log_480x270.png");
+  testing::check_against_reference(img, "frame_log_480x270.png");
 }
 
 TEST_CASE("render: reference space-time plot") {
@@ -120,10 +90,10 @@ TEST_CASE("render: reference space-time plot") {
   o.width = 480;
   o.height = 270;
   r.spacetime(st, o, img);
-  check_against_reference(img, "spacetime_480x270.png");
+  testing::check_against_reference(img, "spacetime_480x270.png");
   o.colour_by_velocity = true;
   r.spacetime(st, o, img);
-  check_against_reference(img, "spacetime_velocity_480x270.png");
+  testing::check_against_reference(img, "spacetime_velocity_480x270.png");
 }
 
 TEST_CASE("render: reference line plot (log axes, error bars, legend, steps)") {
@@ -146,14 +116,12 @@ TEST_CASE("render: reference line plot (log axes, error bars, legend, steps)") {
   Renderer r(480, 320);
   Image img;
   r.plot(p, img);
-  check_against_reference(img, "plot_log_480x320.png");
+  testing::check_against_reference(img, "plot_log_480x320.png");
 }
 
 TEST_CASE("render: reference comparison frame (two laws side by side)") {
   Renderer r(480, 270);
-  FrameOptions o;
-  o.width = 960;
-  o.height = 270;
+  FrameOptions o = testing::frame_options(960, 270);
   Snapshot a = reference_snapshot(), b = reference_snapshot();
   a.params.law = Law::Crc;
   b.params.law = Law::Vdrc;
@@ -161,5 +129,5 @@ TEST_CASE("render: reference comparison frame (two laws side by side)") {
   b.lambda = 5.1;
   Image img;
   r.compare_columns({a, b}, {"crc", "vdrc"}, o, img);
-  check_against_reference(img, "compare_960x270.png");
+  testing::check_against_reference(img, "compare_960x270.png");
 }

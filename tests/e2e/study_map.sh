@@ -7,6 +7,8 @@
 # $1 = microbed binary, $2 = source dir.
 set -euo pipefail
 M=$1
+# shellcheck source=lib/kill_mid_run.sh
+source "$2/tests/e2e/lib/kill_mid_run.sh"
 W=$(mktemp -d)
 trap 'rm -rf "$W"' EXIT
 
@@ -114,16 +116,8 @@ echo "shards ok"
 # ---- SIGKILL mid-run, then restart: the same CSV as an uninterrupted map.
 G=(--laws vdrc,crc --gammas 3,10 --g-scales 1e-4,1e-2 --seeds 2 --cycles 20000 --warmup 3000)
 "$M" map "${G[@]}" --out "$W/ref" -j 2 -q
-"$M" map "${G[@]}" --out "$W/cut" -j 1 -q &
-pid=$!
-for _ in $(seq 1 1200); do
-  n=$(ls "$W/cut/points" 2>/dev/null | grep -c '^p.*\.json$' || true)
-  [ "$n" -ge 2 ] && break
-  sleep 0.05
-done
-kill -9 "$pid"
-wait "$pid" 2>/dev/null || true
-before=$(ls "$W/cut/points" | grep -c '^p.*\.json$')
+kill_mid_run "$W/cut" 2 "$M" map "${G[@]}" --out "$W/cut" -j 1 -q
+before=$FINISHED
 echo "killed with $before of 16 points finished"
 [ "$before" -lt 16 ] || { echo "FAIL: the map finished before the kill; make the points longer" >&2; exit 1; }
 [ ! -e "$W/cut/map.csv" ] || { echo "FAIL: map.csv written by a killed map" >&2; exit 1; }

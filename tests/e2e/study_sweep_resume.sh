@@ -4,6 +4,8 @@
 # $1 = microbed binary, $2 = source dir.
 set -euo pipefail
 M=$1
+# shellcheck source=lib/kill_mid_run.sh
+source "$2/tests/e2e/lib/kill_mid_run.sh"
 W=$(mktemp -d)
 trap 'rm -rf "$W"' EXIT
 GRID=(--n 10 --g-scale 1e-4 --gamma 3,5,10,20 --seed 1,2,3 --cycles 40000 --warmup 3000)
@@ -12,16 +14,8 @@ GRID=(--n 10 --g-scale 1e-4 --gamma 3,5,10,20 --seed 1,2,3 --cycles 40000 --warm
 "$M" sweep "${GRID[@]}" --out "$W/ref" -j 2 -q
 
 # Interrupted: one job, killed with SIGKILL once at least two points are finished.
-"$M" sweep "${GRID[@]}" --out "$W/cut" -j 1 -q &
-pid=$!
-for _ in $(seq 1 600); do
-  n=$(ls "$W/cut/points" 2>/dev/null | grep -c '^p.*\.json$' || true)
-  [ "$n" -ge 2 ] && break
-  sleep 0.05
-done
-kill -9 "$pid"
-wait "$pid" 2>/dev/null || true
-before=$(ls "$W/cut/points" | grep -c '^p.*\.json$')
+kill_mid_run "$W/cut" 2 "$M" sweep "${GRID[@]}" --out "$W/cut" -j 1 -q
+before=$FINISHED
 echo "killed with $before of 12 points finished"
 if [ "$before" -ge 12 ]; then echo "FAIL: the sweep finished before the kill; make the points longer" >&2; exit 1; fi
 [ ! -e "$W/cut/results.csv" ] || { echo "FAIL: results.csv written by a killed sweep" >&2; exit 1; }

@@ -36,6 +36,13 @@ wait_for() {
   done
   return 1
 }
+# resized TARGET WxH TEXT TIMEOUT_S WHAT: resize the window, expect TEXT on it (ok/fail WHAT), show the screen.
+resized() {
+  local t=$1 w=${2%x*} h=${2#*x}
+  tm "$t" resize-window -t "$t" -x "$w" -y "$h"
+  if wait_for "$t" "$3" "$4"; then ok "$2: $5"; else fail "$2: no $5"; fi
+  show "$t" "resized to $2"
+}
 wait_gone() {
   local t=$1 pat=$2 end=$(( $(now_ms) + ${3:-10} * 1000 * WAIT_SCALE ))
   while (( $(now_ms) < end )); do
@@ -129,14 +136,10 @@ echo "UI frames per second flat out: ${fps:-?}"
 show main "flat out"
 
 # Resize to tiny and back.
-tm main resize-window -t main -x 40 -y 10
-wait_for main "terminal too small: need 64×20" 3 && ok "too-small screen" || fail "no too-small screen at 40x10"
-show main "resized to 40x10"
+resized main 40x10 "terminal too small: need 64×20" 3 "too-small screen"
 tm main resize-window -t main -x 120 -y 40
 wait_for main "PDF of r (| CRC r_c=0.92) ───" 3 && ok "back to full size" || fail "panels did not come back after resize"
-tm main resize-window -t main -x 70 -y 22
-wait_for main "PDF of r" 3 && ok "small but enough (70x22)" || fail "no panels at 70x22"
-show main "resized to 70x22"
+resized main 70x22 "PDF of r" 3 "panels (small but enough)"
 tm main resize-window -t main -x 120 -y 40
 wait_for main "PDF of r (| CRC r_c=0.92) ───" 3 || fail "panels did not come back"
 
@@ -263,12 +266,8 @@ while [ ! -f "$WORK/cmp-out/rec-001/manifest.json" ] && (( $(now_ms) < end )); d
 python3 -c "import json,sys; m=json.load(open(sys.argv[1])); assert m['compare']==['crc','vdrc'] and m['count']>=2, m" \
   "$WORK/cmp-out/rec-001/manifest.json" && ok "recording manifest names both laws" || fail "recording manifest"
 show cmp "after recording"
-tm cmp resize-window -t cmp -x 80 -y 24
-wait_for cmp "compact layout" 5 && ok "80x24: compact layout" || fail "80x24: no compact layout"
-show cmp "80x24"
-tm cmp resize-window -t cmp -x 40 -y 10
-wait_for cmp "terminal too small" 5 && ok "40x10: too-small notice" || fail "40x10: no too-small notice"
-show cmp "40x10"
+resized cmp 80x24 "compact layout" 5 "compact layout"
+resized cmp 40x10 "terminal too small" 5 "too-small notice"
 tm cmp send-keys -t cmp 'q'
 wait_for cmp "EXIT=0" 10 && ok "compare: q exits 0" || fail "compare: q did not exit 0"
 
