@@ -10,6 +10,7 @@
 #include "microbed/render/heatmap.hpp"
 #include "microbed/render/image.hpp"
 #include "microbed/render/testing.hpp"
+#include "render_helpers.hpp"
 #include "render_references.hpp"
 
 using namespace microbed;
@@ -251,21 +252,5 @@ TEST_CASE("heatmap: bad specs are refused with a message, and nothing is written
 }
 
 TEST_CASE("heatmap: reference image (480x320, values, contours, hatching, diverging scale)") {
-  const Image img = render_refs::heatmap();
-  const auto ref = render_refs::source_dir() / "heatmap_480x320.png";
-  INFO("reference " << ref.string() << " (regenerate with scripts/regen-render-refs, see docs/RENDER.md)");
-  REQUIRE(std::filesystem::exists(ref));
-  const Image want = read_png(ref);
-  REQUIRE(want.width == img.width);
-  REQUIRE(want.height == img.height);
-  // The same tolerance as the other reference images (docs/RENDER.md): FreeType/llvmpipe move edge pixels.
-  const ImageDiff d = compare(img, want, 48);
-  INFO("pixels off by more than 48: " << 100 * d.bad_fraction << "%, mean |diff| " << d.mean_abs);
-  CHECK(d.bad_fraction < 0.01);
-  CHECK(d.mean_abs < 2.0);
-  if (d.bad_fraction >= 0.01 || d.mean_abs >= 2.0) {
-    const auto got = std::filesystem::temp_directory_path() / "microbed-got-heatmap_480x320.png";
-    write_png(img, got);
-    MESSAGE("the picture drawn now is in " << got.string());
-  }
+  testing::check_against_reference(render_refs::heatmap(), "heatmap_480x320.png");
 }

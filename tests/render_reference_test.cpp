@@ -12,34 +12,13 @@
 #include <vector>
 
 #include "microbed/render/image.hpp"
+#include "render_helpers.hpp"
 #include "render_references.hpp"
 
 using namespace microbed;
 using namespace microbed::render;
 
-namespace {
-
-void check_against_reference(const Image& img, const std::string& name) {
-  const auto ref = render_refs::source_dir() / name;
-  INFO("reference " << ref.string() << " (regenerate with scripts/regen-render-refs, see docs/RENDER.md)");
-  REQUIRE(std::filesystem::exists(ref));
-  const Image want = read_png(ref);
-  REQUIRE(want.width == img.width);
-  REQUIRE(want.height == img.height);
-  // docs/RENDER.md: FreeType/llvmpipe versions move edge pixels, so < 1 % of pixels off by > 48 levels and a
-  // mean |difference| < 2 levels.
-  const ImageDiff d = compare(img, want, 48);
-  INFO("pixels off by more than 48: " << 100 * d.bad_fraction << "%, mean |diff| " << d.mean_abs);
-  CHECK(d.bad_fraction < 0.01);
-  CHECK(d.mean_abs < 2.0);
-  if (d.bad_fraction >= 0.01 || d.mean_abs >= 2.0) {
-    const auto got = std::filesystem::temp_directory_path() / ("microbed-got-" + name);
-    write_png(img, got);
-    MESSAGE("the picture drawn now is in " << got.string());
-  }
-}
-
-}  // namespace
+using testing::check_against_reference;
 
 TEST_CASE("render: reference column frame (follow camera)") {
   check_against_reference(render_refs::frame_follow(), "frame_follow_480x270.png");
