@@ -93,11 +93,22 @@ int bench_main(int argc, char** argv) {
       throw cli::UsageError(fmt::format("--repeat {}: must be a whole number in [1, 1000]", repeat));
     std::vector<Case> cases;
     cases.push_back({"paper-default", scenario::paper_default()});
-    Params crc = scenario::paper_default();
-    crc.law = Law::Crc;
-    crc.g_scale = 1;
-    cases.push_back({"crc-g", crc});
+    Params constant = scenario::paper_default();
+    constant.law = Law::Crc;
+    constant.g_scale = 1;
+    cases.push_back({std::string(law_name(Law::Crc)) + "-g", constant});
     cases.push_back({"hard-regime", scenario::hard_regime()});
+    // The measured law at the paper's default: a table of VDRC's formula, 25 rows a decade from 1e-7 v_c to
+    // 10 v_c (its cost per collision against paper-default's, docs/PERFORMANCE.md).
+    Params tab = scenario::paper_default();
+    tab.law = Law::Table;
+    tab.r_table = "eq1-sampled";
+    for (int k = 0; k <= 200; ++k) {
+      const double x = std::pow(10.0, -7.0 + k / 25.0);
+      tab.r_table_v.push_back(x * tab.vc());
+      tab.r_table_r.push_back(x < 1 ? 1 - (1 - tab.eps) * std::pow(x, 0.2) : tab.eps);
+    }
+    cases.push_back({std::string(law_name(Law::Table)) + "-eq1", tab});
     for (int n : {1, 10, 30, 100, 1000, 10000, 100000, 1000000}) {
       Params p = scenario::paper_default();
       p.n = n;

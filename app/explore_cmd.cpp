@@ -7,6 +7,8 @@
 
 #include "microbed/app/cli.hpp"
 #include "microbed/app/commands.hpp"
+#include "microbed/compare.hpp"
+#include "microbed/law_table.hpp"
 #include "microbed/tui/app.hpp"
 
 namespace microbed::tui {
@@ -39,10 +41,9 @@ int explore_main(int argc, char** argv) {
     app.add_flag("--ascii", o.ascii, "ASCII only (default: braille and Unicode on UTF-8 terminals)");
     app.add_flag("--no-colour,--no-color", o.no_colour, "monochrome (also when NO_COLOR is set)");
     std::string compare;
-    app.add_option(
-           "--compare", compare,
-           "2-4 laws side by side, e.g. crc,vdrc (crc vdrc bizon mcnamara-falcon random, or random:auto: "
-           "r drawn from the VDRC column's running PDF)")
+    app.add_option("--compare", compare,
+                   "2-4 laws side by side, e.g. " + compare_example() + " (" + law_names(" ") + ", or " +
+                       kRandomAuto + ": r drawn from the VDRC column's running PDF)")
         ->type_name("LAWS");
     app.add_option("--record-every", o.record_every, "plate cycles between recorded frames (R; default 0.1)")
         ->type_name("CYCLES");
@@ -59,11 +60,11 @@ int explore_main(int argc, char** argv) {
       throw cli::UsageError("--record-every " + std::to_string(o.record_every) +
                             ": must be a number of plate cycles in (0, 1e6]");
     if (app.count("--compare") > 0 && compare.empty())
-      throw cli::UsageError("--compare '': give 2 to 4 laws, e.g. crc,vdrc");
+      throw cli::UsageError("--compare '': give 2 to 4 laws, e.g. " + compare_example());
     const Params p = cli::resolve(args);
     if (!compare.empty()) {
       try {
-        o.compare = parse_compare(compare, !p.r_pdf_density.empty());
+        o.compare = parse_compare(compare, !p.r_pdf_density.empty(), true, !p.r_table_v.empty());
       } catch (const std::invalid_argument& e) {
         throw cli::UsageError(e.what());
       }

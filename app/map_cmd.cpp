@@ -10,7 +10,9 @@
 #include "microbed/app/cli.hpp"
 #include "microbed/app/commands.hpp"
 #include "microbed/app/slurm.hpp"
+#include "microbed/compare.hpp"
 #include "microbed/io.hpp"
+#include "microbed/law_table.hpp"
 #include "microbed/map.hpp"
 #include "microbed/run.hpp"
 
@@ -47,7 +49,8 @@ void add_map_options(CLI::App& app, MapArgs& a) {
   list_opt("--g-scales", a.g_scales, a.g_scales_given,
            fmt::format("g/g0 grid, each in (0, 1e3] (default {} = 9 values 1e-4 ... 1)", kDefaultGScales));
   list_opt("--laws", a.laws, a.laws_given,
-           "restitution laws, comma-separated: crc, vdrc, bizon, mcnamara-falcon (default crc,vdrc)");
+           fmt::format("restitution laws, comma-separated: {} (default {}; table with --r-table FILE)",
+                       law_names(", ", LawSet::Map), compare_example()));
   list_opt("--ns", a.ns, a.ns_given, "numbers of rods N, a list (default 10; 10,30 adds fig 7's N = 30)");
   app.add_option_function<std::string>(
          "--seeds",

@@ -115,7 +115,7 @@ Columns columns_of(const Params& p, const std::string& compare) {
   }
   std::vector<CompareEntry> laws;
   try {
-    laws = parse_compare(compare, !p.r_pdf_density.empty(), /*allow_auto=*/false);
+    laws = parse_compare(compare, !p.r_pdf_density.empty(), /*allow_auto=*/false, !p.r_table_v.empty());
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
@@ -358,12 +358,13 @@ int frames_main(int argc, char** argv) {
       ->check(cli::non_empty("0 or 4"));
   std::string compare;
   app.add_option("--compare", compare,
-                 "side-by-side frames of 2-4 laws, e.g. crc,vdrc (one panel per law, same seed, one clock)")
+                 "side-by-side frames of 2-4 laws, e.g. " + compare_example() +
+                     " (one panel per law, same seed, one clock)")
       ->type_name("LAWS");
   return render_guard("render frames", [&]() -> int {
     if (auto rc = cli::parse(app, argc, argv, "render frames")) return *rc;
     if (app.count("--compare") > 0 && compare.empty())
-      throw UsageError("--compare '': give 2 to 4 laws, e.g. crc,vdrc");
+      throw UsageError("--compare '': give 2 to 4 laws, e.g. " + compare_example());
     const Params p = cli::resolve(ra);
     const Columns cs = columns_of(p, compare);
     if (app.count("--size") == 0) a.size = default_size(cs);
@@ -414,14 +415,14 @@ int spacetime_main(int argc, char** argv) {
   app.add_option("--colour", colour, "rod (one colour per rod) or velocity (default rod)");
   app.add_flag("--log", log, "log height axis: log10(1 + (z + A0)/d)");
   std::string compare;
-  app.add_option(
-         "--compare", compare,
-         "2-4 laws, e.g. crc,vdrc: their space-time panels stacked on one time axis and one height scale")
+  app.add_option("--compare", compare,
+                 "2-4 laws, e.g. " + compare_example() +
+                     ": their space-time panels stacked on one time axis and one height scale")
       ->type_name("LAWS");
   return render_guard("render spacetime", [&]() -> int {
     if (auto rc = cli::parse(app, argc, argv, "render spacetime")) return *rc;
     if (app.count("--compare") > 0 && compare.empty())
-      throw UsageError("--compare '': give 2 to 4 laws, e.g. crc,vdrc");
+      throw UsageError("--compare '': give 2 to 4 laws, e.g. " + compare_example());
     if (app.count("--size") == 0 && !compare.empty())
       size = "1280x" + std::to_string(360 * std::max<std::size_t>(
                                                 2, std::count(compare.begin(), compare.end(), ',') + 1));
@@ -524,7 +525,8 @@ int headless_main_job() {
       write_spacetime_png(st, (dir / "spacetime-velocity.png").string(), so);
       // The paper's result: VDRC against CRC in the same column at 10⁻⁴ g, Γ = 10.
       usable_dir(dir / "compare" / "frames", "output folder (MICROBED_OUT)");
-      const Columns both = columns_of(p, "vdrc,crc");
+      const Columns both =
+          columns_of(p, std::string(law_name(Law::Vdrc)) + "," + std::string(law_name(Law::Crc)));
       if (const auto man = render_frames(both, a, 1920, 720, dir / "compare" / "frames", true);
           man.contains("signal"))
         return 128 + man["signal"].get<int>();

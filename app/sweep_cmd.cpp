@@ -12,6 +12,7 @@
 #include "microbed/app/commands.hpp"
 #include "microbed/app/slurm.hpp"
 #include "microbed/io.hpp"
+#include "microbed/law_table.hpp"
 #include "microbed/map.hpp"
 #include "microbed/sweep.hpp"
 
@@ -37,7 +38,7 @@ run option, e.g. --tc 1e-6,1e-5,1e-4). A list is comma-separated items, each one
   a number                 5
   start:stop:count         1:10:4        -> 1 4 7 10 (linear, both ends included)
   log:start:stop:count     log:1:100:5   -> 1 3.16 10 31.6 100 (geometric)
-and --law takes law names (or "all" = crc,vdrc,bizon,mcnamara-falcon). The grid is every combination,
+and --law takes law names (or "all" = {}). The grid is every combination,
 ordered law, n, g-scale, r, ..., gamma, seed (seed fastest). Every other run option is fixed.
 
 Output: with --out DIR, one file per finished point in DIR/points (atomic), DIR/sweep.json and, at the
@@ -223,7 +224,7 @@ int sweep_main(int argc, char** argv) {
   cli::add_run_options(app, args);
   SweepArgs a;
   add_sweep_options(app, a);
-  app.footer(kSweepFooter);
+  app.footer(fmt::format(fmt::runtime(kSweepFooter), law_names(",", LawSet::NoFile)));
   if (auto rc = cli::parse(app, argc, argv, "sweep")) return *rc;
   return cli::guarded_main(
       "sweep", [&]() -> int { return sweep_body(app, a, args, "microbed " + join_args(argc, argv)); });

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "microbed/law_table.hpp"
 #include "microbed/render/scene.hpp"
 #include "microbed/run.hpp"
 #include "scene_internal.hpp"
@@ -12,19 +13,7 @@
 namespace microbed::render {
 
 std::uint32_t law_rgb(Law law) {
-  switch (law) {
-    case Law::Crc:
-      return 0x4c9be8;  // blue
-    case Law::Vdrc:
-      return 0xf28e2b;  // orange
-    case Law::Bizon:
-      return 0x59c26a;  // green
-    case Law::McNamaraFalcon:
-      return 0xb07aa1;  // purple
-    case Law::Random:
-      return 0xd4c34a;  // olive
-  }
-  return 0xffffff;
+  return law_entry(law).rgb;
 }
 
 std::vector<int> split_extent(int total, int k) {

@@ -16,6 +16,7 @@
 
 #include "microbed/engine.hpp"
 #include "microbed/io.hpp"
+#include "microbed/law_table.hpp"
 #include "microbed/measure.hpp"
 #include "microbed/session.hpp"
 
@@ -68,10 +69,10 @@ void get_hist(ckpt::Reader& r, Histogram& h) {
 // and raise kCheckpointFormat; then update the size here. (The fault-injection build adds a member to
 // Engine that is never saved: test builds only.)
 #if defined(__x86_64__) && defined(__GLIBCXX__) && !defined(MICROBED_FAULT_INJECTION)
-static_assert(sizeof(Params) == 256, "Params changed: update put_params/get_params");
-static_assert(sizeof(Engine) == 1104, "Engine changed: update Engine::save_state/load_state");
+static_assert(sizeof(Params) == 368, "Params changed: update put_params/get_params");
+static_assert(sizeof(Engine) == 1336, "Engine changed: update Engine::save_state/load_state");
 static_assert(sizeof(Scheduler) == 176, "Scheduler changed: update Scheduler::save/load");
-static_assert(sizeof(Measurement) == 1152, "Measurement changed: update Measurement::save_state/load_state");
+static_assert(sizeof(Measurement) == 1264, "Measurement changed: update Measurement::save_state/load_state");
 static_assert(sizeof(Histogram) == 72 && sizeof(BatchMean) == 64,
               "Histogram/BatchMean changed: update their save/load");
 static_assert(sizeof(Session) == 216 && sizeof(SessionOptions) == 16,
@@ -98,6 +99,10 @@ void ckpt::Writer::put_params(const Params& p) {
   put_string(p.r_pdf);
   put_vec(p.r_pdf_edges);
   put_vec(p.r_pdf_density);
+  put_string(p.r_table);
+  put_vec(p.r_table_v);
+  put_vec(p.r_table_r);
+  put_string(p.r_table_hash);
   put<std::uint8_t>(static_cast<std::uint8_t>(p.contact));
   put(p.lasting_span);
   put<std::int32_t>(p.lasting_count);
@@ -116,7 +121,7 @@ void ckpt::Writer::put_params(const Params& p) {
 Params ckpt::Reader::get_params() {
   Params p;
   p.n = get<std::int32_t>();
-  p.law = get_enum<Law>(5, "law");
+  p.law = get_enum<Law>(static_cast<int>(law_table().size()), "law");
   p.r_c = get<double>();
   p.eps = get<double>();
   p.v_c = get<double>();
@@ -132,6 +137,10 @@ Params ckpt::Reader::get_params() {
   p.r_pdf = get_string();
   get_vec(p.r_pdf_edges);
   get_vec(p.r_pdf_density);
+  p.r_table = get_string();
+  get_vec(p.r_table_v);
+  get_vec(p.r_table_r);
+  p.r_table_hash = get_string();
   p.contact = get_enum<Contact>(3, "contact model");
   p.lasting_span = get<double>();
   p.lasting_count = get<std::int32_t>();

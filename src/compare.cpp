@@ -3,17 +3,14 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "microbed/law_table.hpp"
+
 namespace microbed {
 
 namespace {
 
 std::string allowed_laws() {
-  std::string s;
-  for (Law l : kAllLaws) {
-    if (!s.empty()) s += ", ";
-    s += law_name(l);
-  }
-  return s + ", random:auto";
+  return law_names() + ", " + kRandomAuto;
 }
 
 std::string trim(const std::string& s) {
@@ -24,7 +21,8 @@ std::string trim(const std::string& s) {
 
 }  // namespace
 
-std::vector<CompareEntry> parse_compare(const std::string& list, bool has_r_pdf, bool allow_auto) {
+std::vector<CompareEntry> parse_compare(const std::string& list, bool has_r_pdf, bool allow_auto,
+                                        bool has_r_table) {
   const std::string what = "--compare '" + list + "': ";
   std::vector<std::string> parts;
   std::size_t from = 0;
@@ -39,10 +37,10 @@ std::vector<CompareEntry> parse_compare(const std::string& list, bool has_r_pdf,
     if (t.empty())
       throw std::invalid_argument(what + "an empty entry; give 2 to 4 distinct laws of " + allowed_laws());
     CompareEntry e;
-    if (t == "random:auto") {
+    if (t == kRandomAuto) {
       if (!allow_auto)
-        throw std::invalid_argument(
-            what + "random:auto is live only (microbed explore); here give random with --r-pdf FILE");
+        throw std::invalid_argument(what + kRandomAuto + " is live only (microbed explore); here give " +
+                                    std::string(law_name(Law::Random)) + " with --r-pdf FILE");
       e.law = Law::Random;
       e.random_auto = true;
     } else if (const auto l = parse_law(t)) {
@@ -61,15 +59,24 @@ std::vector<CompareEntry> parse_compare(const std::string& list, bool has_r_pdf,
                                 "; give 2 to 4 distinct laws of " + allowed_laws());
   const bool has_vdrc =
       std::any_of(out.begin(), out.end(), [](const CompareEntry& e) { return e.law == Law::Vdrc; });
+  const std::string eq1(law_name(Law::Vdrc));
   for (const CompareEntry& e : out) {
     if (e.random_auto && !has_vdrc)
-      throw std::invalid_argument(what +
-                                  "random:auto draws r from the VDRC column's PDF: put vdrc in the list too");
+      throw std::invalid_argument(what + kRandomAuto + " draws r from the VDRC column's PDF: put " + eq1 +
+                                  " in the list too");
     if (e.law == Law::Random && !e.random_auto && !has_r_pdf)
-      throw std::invalid_argument(
-          what + "random needs a PDF of r: give --r-pdf FILE, or use random:auto (with vdrc)");
+      throw std::invalid_argument(what + std::string(law_name(Law::Random)) +
+                                  " needs a PDF of r: give --r-pdf FILE, or use " + kRandomAuto + " (with " +
+                                  eq1 + ")");
+    if (e.law == Law::Table && !has_r_table)
+      throw std::invalid_argument(what + std::string(law_name(Law::Table)) +
+                                  " needs a measured r(v): give --r-table FILE");
   }
   return out;
+}
+
+std::string compare_example() {
+  return std::string(law_name(Law::Crc)) + "," + std::string(law_name(Law::Vdrc));
 }
 
 std::string compare_names(const std::vector<CompareEntry>& laws) {

@@ -1,6 +1,7 @@
 #include "microbed/laws.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <stdexcept>
 
 namespace microbed {
@@ -60,6 +61,76 @@ double PiecewisePdf::mean() const {
   return m;
 }
 
+namespace {
+int sign_of(double x) {
+  return (x > 0) - (x < 0);
+}
+// The end slope of a PCHIP: the three-point formula, kept monotone (Fritsch & Carlson; as SciPy's pchip).
+double end_slope(double h0, double h1, double d0, double d1) {
+  const double s = ((2 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+  if (sign_of(s) != sign_of(d0)) return 0;
+  if (sign_of(d0) != sign_of(d1) && std::fabs(s) > 3 * std::fabs(d0)) return 3 * d0;
+  return s;
+}
+}  // namespace
+
+PchipTable::PchipTable(const std::vector<double>& v, const std::vector<double>& r) : x_(v) {
+  const std::size_t n = v.size();
+  if (n < 2 || r.size() != n) throw std::invalid_argument("a table of r(v) needs at least two rows of v,r");
+  for (std::size_t i = 1; i < n; ++i)
+    if (!(v[i] > v[i - 1])) throw std::invalid_argument("a table of r(v) needs strictly increasing v");
+  if (!(v[0] >= 0)) throw std::invalid_argument("a table of r(v) needs v >= 0");
+  std::vector<double> h(n - 1), d(n - 1);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    h[i] = v[i + 1] - v[i];
+    d[i] = (r[i + 1] - r[i]) / h[i];
+  }
+  // Slopes at the rows: Fritsch–Butland's weighted harmonic mean inside (0 at a local extremum), which
+  // keeps each interval's cubic monotone (the Fritsch–Carlson condition); a straight line for two rows.
+  slope_.assign(n, d[0]);
+  if (n > 2) {
+    for (std::size_t k = 1; k + 1 < n; ++k) {
+      if (sign_of(d[k - 1]) * sign_of(d[k]) <= 0) {
+        slope_[k] = 0;
+        continue;
+      }
+      const double w1 = 2 * h[k] + h[k - 1], w2 = h[k] + 2 * h[k - 1];
+      slope_[k] = (w1 + w2) / (w1 / d[k - 1] + w2 / d[k]);
+    }
+    slope_[0] = end_slope(h[0], h[1], d[0], d[1]);
+    slope_[n - 1] = end_slope(h[n - 2], h[n - 3], d[n - 2], d[n - 3]);
+  }
+  coef_.resize(4 * (n - 1));
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double m0 = slope_[i], m1 = slope_[i + 1];
+    coef_[4 * i] = r[i];
+    coef_[4 * i + 1] = m0;
+    coef_[4 * i + 2] = (3 * d[i] - 2 * m0 - m1) / h[i];
+    coef_[4 * i + 3] = (m0 + m1 - 2 * d[i]) / (h[i] * h[i]);
+  }
+  r_lo_ = r.front();
+  r_hi_ = r.back();
+  // The buckets: every key (the double's top bits) from the first row's to the last row's, each starting
+  // at the interval that holds its lowest value. With v_0 = 0 the first bucket is the one just below the
+  // second row's, and every speed below it (keys clamped to the first) starts at interval 0.
+  const auto key_of = [](double x) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b >> kShift;
+  };
+  key0_ = v[0] > 0 ? key_of(v[0]) : std::max<std::uint64_t>(key_of(v[1]), 1) - 1;
+  const std::uint64_t key1 = key_of(v[n - 1]);
+  start_.resize(key1 - key0_ + 1);
+  std::size_t i = 0;
+  for (std::uint64_t k = key0_; k <= key1; ++k) {
+    const std::uint64_t b = k << kShift;
+    double lo;
+    std::memcpy(&lo, &b, sizeof lo);
+    while (i + 2 < n && x_[i + 1] <= lo) ++i;
+    start_[k - key0_] = static_cast<std::uint32_t>(i);
+  }
+}
+
 RestitutionLaw::RestitutionLaw(const Params& p)
     : law_(p.law),
       rc_(p.r_c),
@@ -68,24 +139,10 @@ RestitutionLaw::RestitutionLaw(const Params& p)
       vc_(p.vc()),
       inv_vc_(1.0 / p.vc()),
       expo_(p.law == Law::Bizon ? 0.75 : 0.2) {
-  switch (p.law) {
-    case Law::Crc:
-      kind_ = Kind::Crc;
-      break;
-    case Law::Vdrc:
-      kind_ = p.fast_math ? Kind::Vdrc : Kind::VdrcLibm;
-      break;
-    case Law::Bizon:
-      kind_ = p.fast_math ? Kind::Bizon : Kind::BizonLibm;
-      break;
-    case Law::McNamaraFalcon:
-      kind_ = p.fast_math ? Kind::McNamaraFalcon : Kind::McNamaraFalconLibm;
-      break;
-    case Law::Random:
-      kind_ = Kind::Random;
-      break;
-  }
+  const LawEntry& e = law_entry(p.law);
+  kind_ = p.fast_math ? e.fast : e.libm;
   if (p.law == Law::Random) pdf_ = PiecewisePdf(p.r_pdf_edges, p.r_pdf_density);
+  if (p.law == Law::Table) table_ = PchipTable(p.r_table_v, p.r_table_r);
   if (p.law == Law::Vdrc) {
     // Rounded once from extended precision: (1-ε) vc^(-1/5) 2^((e-1023)/5).
     w5_.resize(2048);

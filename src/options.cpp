@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "microbed/engine.hpp"
+#include "microbed/law_table.hpp"
 
 namespace microbed::cli {
 
@@ -89,7 +90,7 @@ constexpr long long kIntMax = 1'000'000'000LL;
 
 void set_law(Params& p, std::string_view, const std::string& v) {
   const auto l = parse_law(v);
-  if (!l) throw UsageError(fmt::format("--law '{}': allowed: crc, vdrc, bizon, mcnamara-falcon, random", v));
+  if (!l) throw UsageError(fmt::format("--law '{}': allowed: {}", v, law_names()));
   p.law = *l;
 }
 void set_contact(Params& p, std::string_view, const std::string& v) {
@@ -141,6 +142,24 @@ void set_r_pdf(Params& p, std::string_view, const std::string& v) {
   p.r_pdf_edges.clear();
   p.r_pdf_density.clear();
 }
+void set_r_table(Params& p, std::string_view, const std::string& v) {
+  if (v.empty()) throw UsageError("--r-table '': needs a file name");
+  p.r_table = v;
+  p.r_table_v.clear();
+  p.r_table_r.clear();
+  p.r_table_hash.clear();
+}
+// --help's text of --law: every law of the law table with its description and what it needs.
+std::string law_help() {
+  std::string s = "restitution law:";
+  for (const LawEntry& e : law_table()) {
+    s += fmt::format(" {} ({}{}{}),", e.name, e.description, e.needs.empty() ? "" : "; needs ", e.needs);
+  }
+  s.pop_back();
+  return s;
+}
+const std::string kLawHelp = law_help();
+
 void set_validate(Params& p, std::string_view, const std::string& v) {
   if (v == "true" || v == "1")
     p.validate = true;
@@ -155,11 +174,11 @@ using K = OptionKind;
 const RunOption kRunOptions[] = {
     {"n", "INT", "number of rods N", K::Integer, 1, true, set_int<&Params::n, -kIntMax, kIntMax>,
      show_int<&Params::n>, json_of<&Params::n>},
-    {"law", "LAW", "restitution law: crc, vdrc, bizon, mcnamara-falcon, random", K::Choice, 0, true, set_law,
+    {"law", "LAW", kLawHelp, K::Choice, 0, true, set_law,
      [](const Params& p) { return std::string(law_name(p.law)); },
      [](const Params& p) { return nlohmann::json(std::string(law_name(p.law))); }},
-    {"r", "R", "CRC restitution r_c for law crc, in [0,1]", K::Real, 3, true, set_real<&Params::r_c>,
-     show_real<&Params::r_c>, json_of<&Params::r_c>},
+    {"r", "R", "constant restitution r_c (the constant law), in [0,1]", K::Real, 3, true,
+     set_real<&Params::r_c>, show_real<&Params::r_c>, json_of<&Params::r_c>},
     {"eps", "EPS", "ε, restitution at and above v_c, in (0,1]", K::Real, 4, false, set_real<&Params::eps>,
      show_real<&Params::eps>, json_of<&Params::eps>},
     {"vc", "M/S", "v_c, material velocity scale in m/s; 0 = sqrt(g0 d) = 0.313 m/s (independent of g)",
@@ -224,6 +243,11 @@ const RunOption kRunOptions[] = {
     {"r-pdf", "FILE", "CSV PDF of r for law random (columns r_lo,r_hi,density or r,density)", K::Text, -1,
      false, set_r_pdf, [](const Params& p) { return p.r_pdf.empty() ? std::string("none") : p.r_pdf; },
      [](const Params& p) { return p.r_pdf.empty() ? nlohmann::json() : nlohmann::json(p.r_pdf); }},
+    {"r-table", "FILE",
+     "CSV of a measured r(v) for law table: header v,r; v in m/s strictly increasing, r in [0,1], >= 2 rows",
+     K::Text, -1, false, set_r_table,
+     [](const Params& p) { return p.r_table.empty() ? std::string("none") : p.r_table; },
+     [](const Params& p) { return p.r_table.empty() ? nlohmann::json() : nlohmann::json(p.r_table); }},
     {"r-bins", "INT", "bins of the PDFs of r over [0,1]", K::Integer, 15, false,
      set_int<&Params::r_bins, 1, 1'000'000>, show_int<&Params::r_bins>, json_of<&Params::r_bins>},
     {"v-bins", "INT",
@@ -462,6 +486,90 @@ void load_r_pdf(Params& p) {
   p.r_pdf_density = dens;
 }
 
+static std::string content_hash(std::string_view bytes) {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a 64
+  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ULL;
+  return fmt::format("{:016x}", h);
+}
+
+void load_r_table(Params& p) {
+  if (p.r_table.empty() || !p.r_table_v.empty()) return;
+  const std::string& f = p.r_table;
+  std::error_code ec;
+  if (!fs::is_regular_file(f, ec)) throw UsageError(fmt::format("--r-table {}: not a readable file", f));
+  if (fs::file_size(f, ec) > (64u << 20))
+    throw UsageError(
+        fmt::format("--r-table {}: larger than 64 MiB; a table of r(v) has a few thousand rows", f));
+  std::ifstream in(f, std::ios::binary);
+  std::stringstream all;
+  if (!in || !(all << in.rdbuf())) throw UsageError(fmt::format("--r-table {}: cannot read the file", f));
+  const std::string bytes = all.str();
+  const auto trim = [](std::string t) {
+    while (!t.empty() && (t.back() == '\r' || t.back() == ' ' || t.back() == '\t')) t.pop_back();
+    std::size_t b = 0;
+    while (b < t.size() && (t[b] == ' ' || t[b] == '\t')) ++b;
+    return t.substr(b);
+  };
+  std::stringstream ss(bytes);
+  std::string line;
+  std::vector<double> vs, rs;
+  int lineno = 0;
+  bool header = false;
+  while (std::getline(ss, line)) {
+    ++lineno;
+    line = trim(line);
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {
+      std::string h;
+      for (char c : line)
+        if (c != ' ' && c != '\t') h += c;
+      if (h != "v,r")
+        throw UsageError(
+            fmt::format("--r-table {}: line {}: '{}' is not the header v,r (a first line v,r, "
+                        "then rows of speed in m/s, restitution)",
+                        f, lineno, line));
+      header = true;
+      continue;
+    }
+    const std::size_t row = vs.size() + 1;
+    const auto where = fmt::format("--r-table {}: row {} (line {})", f, row, lineno);
+    const std::size_t comma = line.find(',');
+    if (comma == std::string::npos || line.find(',', comma + 1) != std::string::npos)
+      throw UsageError(fmt::format("{}: '{}' is not two values v,r", where, line));
+    double x[2];
+    const std::string cell[2] = {trim(line.substr(0, comma)), trim(line.substr(comma + 1))};
+    for (int k = 0; k < 2; ++k) {
+      const char* b = cell[k].c_str();
+      char* end = nullptr;
+      x[k] = std::strtod(b, &end);
+      if (cell[k].empty() || end == b || *end != '\0')
+        throw UsageError(fmt::format("{}: {} '{}' is not a number", where, k == 0 ? "v" : "r", cell[k]));
+      if (!std::isfinite(x[k]))
+        throw UsageError(
+            fmt::format("{}: {} = {} is not a finite number", where, k == 0 ? "v" : "r", cell[k]));
+    }
+    if (x[0] < 0) throw UsageError(fmt::format("{}: v = {}: a speed must be >= 0 m/s", where, cell[0]));
+    if (!vs.empty() && !(x[0] > vs.back()))
+      throw UsageError(fmt::format("{}: v = {} is not above the previous row's {}: v must increase strictly",
+                                   where, cell[0], number_text(vs.back())));
+    if (x[1] < 0 || x[1] > 1) throw UsageError(fmt::format("{}: r = {} is outside [0, 1]", where, cell[1]));
+    vs.push_back(x[0]);
+    rs.push_back(x[1]);
+  }
+  if (!header) throw UsageError(fmt::format("--r-table {}: empty: no header v,r and no rows", f));
+  if (vs.size() < 2)
+    throw UsageError(fmt::format("--r-table {}: {} row{}; a table of r(v) needs at least two rows v,r", f,
+                                 vs.size(), vs.size() == 1 ? "" : "s"));
+  p.r_table_v = std::move(vs);
+  p.r_table_r = std::move(rs);
+  p.r_table_hash = content_hash(bytes);
+}
+
+void load_law_data(Params& p) {
+  if (p.law == Law::Random) load_r_pdf(p);
+  load_r_table(p);  // whenever given: a sweep's law axis or a comparison may name law table
+}
+
 Params resolve(const RunArgs& args) {
   Params p;
   if (args.preset_given && args.preset.empty()) throw UsageError("--preset '': needs a preset name");
@@ -470,7 +578,7 @@ Params resolve(const RunArgs& args) {
   if (!args.config.empty()) apply_toml_file(p, args.config);
   for (const auto& [k, v] : args.given) apply_option(p, k, v);
   if (args.validate) p.validate = true;
-  if (p.law == Law::Random) load_r_pdf(p);
+  load_law_data(p);
   const auto errs = p.validate_all();
   if (!errs.empty()) throw UsageError(errs.front());
   return p;

@@ -4,27 +4,16 @@
 
 #include <cmath>
 
+#include "microbed/law_table.hpp"
+
 namespace microbed {
 
 std::string_view law_name(Law law) {
-  switch (law) {
-    case Law::Crc:
-      return "crc";
-    case Law::Vdrc:
-      return "vdrc";
-    case Law::Bizon:
-      return "bizon";
-    case Law::McNamaraFalcon:
-      return "mcnamara-falcon";
-    case Law::Random:
-      return "random";
-  }
-  return "?";
+  return law_entry(law).name;
 }
 
 std::optional<Law> parse_law(std::string_view s) {
-  for (Law l : kAllLaws)
-    if (law_name(l) == s) return l;
+  if (const LawEntry* e = find_law(s)) return e->law;
   return std::nullopt;
 }
 
@@ -143,6 +132,24 @@ std::vector<std::string> Params::validate_all() const {
         e.push_back(fmt::format("the PDF of r spans [{}, {}]: r must lie in [0, 1]", r_pdf_edges.front(),
                                 r_pdf_edges.back()));
     }
+  }
+  if (law == Law::Table) {
+    if (r_table_v.empty())
+      e.push_back(r_table.empty() ? std::string("--law table needs --r-table FILE (a CSV of v,r)")
+                                  : fmt::format("--r-table {}: no table was read", r_table));
+    else if (r_table_v.size() != r_table_r.size() || r_table_v.size() < 2)
+      e.push_back("the table of r(v) needs at least two rows, each a v and an r");
+    else
+      for (std::size_t i = 0; i < r_table_v.size(); ++i) {
+        const double v = r_table_v[i], r = r_table_r[i];
+        if (!fin(v) || v < 0 || !fin(r) || r < 0 || r > 1 || (i > 0 && !(v > r_table_v[i - 1]))) {
+          e.push_back(
+              fmt::format("the table of r(v), row {} (v = {}, r = {}): v must increase strictly, "
+                          "r lie in [0, 1]",
+                          i + 1, v, r));
+          break;
+        }
+      }
   }
   return e;
 }

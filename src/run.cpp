@@ -17,6 +17,10 @@ nlohmann::json params_to_json(const Params& p) {
     if (nlohmann::json v = o.to_json(p); !v.is_null()) j[cli::json_key(o.name)] = std::move(v);
   j["tc_rule"] = std::string(tc_rule_name(p.tc_rule));
   if (p.law == Law::Random) j["r_pdf_bins"] = p.r_pdf_density.size();
+  if (p.law == Law::Table) {
+    j["r_table_rows"] = p.r_table_v.size();
+    j["r_table_hash"] = p.r_table_hash;  // FNV-1a 64 of the file's bytes
+  }
   // Derived.
   j["d_m"] = kD;
   j["g0"] = kG0;

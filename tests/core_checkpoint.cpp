@@ -25,6 +25,7 @@ Params short_run(Law law) {
   Params p;
   p.law = law;
   if (law == Law::Random) testing::uniform_r_pdf(p, 0.6, 1.0);
+  if (law == Law::Table) testing::vdrc_r_table(p);
   p.cycles = 120;
   p.warmup = 300;
   p.seed = 11;

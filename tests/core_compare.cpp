@@ -60,7 +60,7 @@ TEST_CASE("parse_compare: 2-4 distinct laws, in order, every refusal names what 
   CHECK(has(refusal("crc,vdrc,bizon,mcnamara-falcon,random", true), "5 laws"));
   const std::string unknown = refusal("crc,vdcr");
   CHECK(has(unknown, "unknown law 'vdcr'"));
-  CHECK(has(unknown, "allowed: crc, vdrc, bizon, mcnamara-falcon, random, random:auto"));
+  CHECK(has(unknown, "allowed: crc, vdrc, bizon, mcnamara-falcon, random, table, random:auto"));
   CHECK(has(refusal("crc,crc"), "law 'crc' twice"));
   CHECK(has(refusal("crc,,vdrc"), "empty entry"));
   CHECK(has(refusal("crc,random"), "--r-pdf"));

@@ -37,7 +37,7 @@ TEST_CASE("energy ledger E(end) - E(start) = W_plate,net - D_rod-rod for every l
       p.law = law;
       p.g_scale = gs;
       p.n = 10;
-      if (law == Law::Random) testing::uniform_r_pdf(p);
+      testing::law_data(p);
       Engine e(p);
       e.advance_collisions(20000);
       e.reset_counters();

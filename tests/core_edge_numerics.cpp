@@ -103,7 +103,7 @@ TEST_CASE("edge: N = 1 for every law") {
   for (Law law : kAllLaws) {
     CAPTURE(law_name(law));
     Params p = column(1, law, 0.92, 5, 1.0);
-    if (law == Law::Random) testing::uniform_r_pdf(p);
+    testing::law_data(p);
     Engine e(p);
     e.advance_collisions(5000);
     e.check_invariants();

@@ -19,6 +19,7 @@ TEST_CASE("validating mode: no violation over Gamma x g x law x N") {
           p.validate = true;
           p.seed = 7;
           if (law == Law::Random) testing::uniform_r_pdf(p, 0.5, 1.0);
+          if (law == Law::Table) testing::vdrc_r_table(p);
           CAPTURE(gamma);
           CAPTURE(gs);
           CAPTURE(law_name(law));

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "microbed/law_table.hpp"
 #include "microbed/tui/screen.hpp"
 
 namespace microbed::tui {
@@ -30,20 +31,11 @@ double last_error(const ColumnFrame& c, Observable w) {
 }
 }  // namespace
 
+// The law table's TermColour is numbered as Color.
+static_assert(static_cast<int>(TermColour::Red) == static_cast<int>(Color::Red) &&
+              static_cast<int>(TermColour::White) == static_cast<int>(Color::White));
 Color law_colour(Law law) {
-  switch (law) {
-    case Law::Crc:
-      return Color::Blue;
-    case Law::Vdrc:
-      return Color::Yellow;
-    case Law::Bizon:
-      return Color::Green;
-    case Law::McNamaraFalcon:
-      return Color::Magenta;
-    case Law::Random:
-      return Color::Cyan;
-  }
-  return Color::Default;
+  return static_cast<Color>(law_entry(law).term_colour);
 }
 
 Ratio ratio_of(double a, double ea, double b, double eb) {

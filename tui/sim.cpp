@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "microbed/compare.hpp"
+#include "microbed/law_table.hpp"
 #include "microbed/session.hpp"
 #include "microbed/snapshot.hpp"
 #include "microbed/tui/widgets.hpp"
@@ -28,10 +29,11 @@ double next_g_scale(double g, int dir) {
 }
 
 Law next_law(Law law, int dir) {
-  constexpr int n = static_cast<int>(std::size(kAllLaws));
+  const auto laws = law_table();
+  const int n = static_cast<int>(laws.size());
   int k = 0;
-  while (k < n && kAllLaws[k] != law) ++k;
-  return kAllLaws[((k + dir) % n + n) % n];
+  while (k < n && laws[static_cast<std::size_t>(k)].law != law) ++k;
+  return laws[static_cast<std::size_t>(((k + dir) % n + n) % n)].law;
 }
 
 double next_speed(double speed, int dir) {
@@ -237,15 +239,15 @@ void Simulator::advance_all(double t) {
 // random:auto (λ_rand made live): starts once the VDRC column has kRandomAutoMin values of r, drawing r from
 // that column's running PDF; re-drawn each time that PDF has doubled (its own statistics restart then).
 void Simulator::random_auto() {
-  const Col* vdrc = nullptr;
+  const Col* source = nullptr;
   for (const Col& c : cols_)
-    if (c.s && !c.entry.random_auto && c.entry.law == Law::Vdrc) vdrc = &c;
-  if (!vdrc) return;
-  const Histogram& h = vdrc->s->measurement().r_all;
+    if (c.s && !c.entry.random_auto && c.entry.law == Law::Vdrc) source = &c;
+  if (!source) return;
+  const Histogram& h = source->s->measurement().r_all;
   for (Col& c : cols_) {
     if (!c.entry.random_auto) continue;
     if (h.total < kRandomAutoMin || (c.s && h.total < 2 * c.pdf_from)) continue;
-    Params p = vdrc->s->params();
+    Params p = source->s->params();
     if (!set_random_pdf(h, p)) continue;
     const double t = clock().engine().time_cycles();
     char buf[160];
@@ -358,7 +360,7 @@ void Simulator::select(int dir) {
       cols_[static_cast<std::size_t>(selected_)].entry.name() + " (l/L change its law)");
 }
 
-// ε (r_c for crc) by `delta`; in compare mode every column's r_c and ε together.
+// ε (r_c for the constant law) by `delta`; in compare mode every column's r_c and ε together.
 void Simulator::change_restitution(std::vector<Params>& ps, double delta) {
   const Params& p = ps.front();
   auto step = [&](double v, double lo) { return std::clamp(std::round((v + delta) * 1000) / 1000, lo, 1.0); };
@@ -395,11 +397,15 @@ void Simulator::change_law(std::vector<Params>& ps, int dir) {
   std::string skipped;
   const Law from = q.law;
   Law l = from;
-  for (std::size_t tries = 0; tries < std::size(kAllLaws); ++tries) {
+  for (std::size_t tries = 0; tries < law_table().size(); ++tries) {
     l = next_law(l, dir);
     if (used(l)) continue;
     if (l == Law::Random && !(rh && set_random_pdf(*rh, q))) {
-      skipped = "law random skipped (no r histogram yet); ";
+      skipped += "law " + std::string(law_name(l)) + " skipped (no r histogram yet); ";
+      continue;
+    }
+    if (l == Law::Table && q.r_table_v.empty()) {
+      skipped += "law " + std::string(law_name(l)) + " skipped (no --r-table); ";
       continue;
     }
     break;

@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 
+#include "microbed/law_table.hpp"
 #include "microbed/run.hpp"
 
 namespace microbed::tui {
@@ -469,6 +471,9 @@ std::string status_text(const Frame& f, bool utf8) {
     std::snprintf(buf, sizeof buf, " r_c=%.3f", p.r_c);
   else if (p.law == Law::Random)
     std::snprintf(buf, sizeof buf, " (P(r) %zu bins)", p.r_pdf_density.size());
+  else if (p.law == Law::Table)
+    std::snprintf(buf, sizeof buf, " %.60s (%zu rows)",
+                  std::filesystem::path(p.r_table).filename().string().c_str(), p.r_table_v.size());
   else
     std::snprintf(buf, sizeof buf, utf8 ? " ε=%.3f" : " eps=%.3f", p.eps);
   s += buf;
@@ -517,9 +522,9 @@ const std::vector<std::pair<std::string, std::string>>& key_help() {
       {"+ - Up Down", "Gamma up / down by 0.1 (fine)"},
       {"] [ PgUp PgDn", "Gamma up / down by 1 (coarse)"},
       {"g G", "g_scale next / prev: 1, 1e-2, 1e-3, 1e-4"},
-      {"l L", "law: crc vdrc bizon mcnamara-falcon random"},
+      {"l L", "law: " + law_names(" ")},
       {"N n", "N up / down by 1 (a fresh column)"},
-      {"E e", "eps (r_c for crc) up / down by 0.01"},
+      {"E e", "eps (r_c of the constant law) up / down by 0.01"},
       {"T t", "t_c x10 / /10"},
       {"S s f", "faster / slower / as fast as possible on-off"},
       {"r", "reset statistics"},

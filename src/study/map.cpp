@@ -14,6 +14,7 @@
 
 #include "microbed/analysis.hpp"
 #include "microbed/io.hpp"
+#include "microbed/law_table.hpp"
 
 namespace microbed::study {
 
@@ -133,10 +134,11 @@ MapPlan plan_map(const MapArgs& a0) {
     if (!a.gammas_given) a.gammas = kDefaultGammas;
     if (!a.g_scales_given) a.g_scales = kDefaultGScales;
   }
-  if (!a.laws_given) a.laws = "crc,vdrc";
+  if (!a.laws_given) a.laws = fmt::format("{},{}", law_name(Law::Crc), law_name(Law::Vdrc));
   if (!a.ns_given) a.ns = "10";
   if (a.laws.empty())
-    throw cli::UsageError("--laws '': empty list of laws; allowed: crc, vdrc, bizon, mcnamara-falcon");
+    throw cli::UsageError(
+        fmt::format("--laws '': empty list of laws; allowed: {}", law_names(", ", LawSet::Map)));
   if (a.seeds < 1) throw cli::UsageError(fmt::format("--seeds {}: must be an integer in 1..1000", a.seeds));
 
   MapGrid& g = plan.grid;
@@ -149,11 +151,9 @@ MapPlan plan_map(const MapArgs& a0) {
     g.ns.push_back(static_cast<int>(x));
   for (const std::string& s : split(a.laws, ',')) {
     const auto law = parse_law(s);
-    if (!law || *law == Law::Random)
-      throw cli::UsageError(
-          fmt::format("--laws '{}': '{}' is not a law of the map; allowed: crc, vdrc, bizon, "
-                      "mcnamara-falcon",
-                      a.laws, s));
+    if (!law || !law_entry(*law).in_map)
+      throw cli::UsageError(fmt::format("--laws '{}': '{}' is not a law of the map; allowed: {}", a.laws, s,
+                                        law_names(", ", LawSet::Map)));
     if (std::find(g.laws.begin(), g.laws.end(), s) != g.laws.end())
       throw cli::UsageError(fmt::format("--laws '{}': '{}' is given twice", a.laws, s));
     g.laws.push_back(s);
@@ -404,8 +404,8 @@ json map_claims(const MapGrid& grid, const std::vector<MapRow>& rows) {
         const MapRow *v = nullptr, *c = nullptr;
         for (const auto& r : rows)
           if (r.n == n && r.g_scale == g && r.gamma == gm && r.regime == "fluidised") {
-            if (r.law == "vdrc") v = &r;
-            if (r.law == "crc") c = &r;
+            if (r.law == law_name(Law::Vdrc)) v = &r;
+            if (r.law == law_name(Law::Crc)) c = &r;
           }
         if (!v || !c || !(c->lambda > 0)) continue;
         const double q = v->lambda / c->lambda;
@@ -453,8 +453,9 @@ MapOutcome write_map_folder(const fs::path& dir, const MapGrid& grid, const json
     return d;
   };
   std::vector<std::pair<std::string, HeatmapDesc>> maps;
-  const bool have_ratio = std::find(grid.laws.begin(), grid.laws.end(), "crc") != grid.laws.end() &&
-                          std::find(grid.laws.begin(), grid.laws.end(), "vdrc") != grid.laws.end();
+  const std::string crc_name(law_name(Law::Crc)), vdrc_name(law_name(Law::Vdrc));
+  const bool have_ratio = std::find(grid.laws.begin(), grid.laws.end(), crc_name) != grid.laws.end() &&
+                          std::find(grid.laws.begin(), grid.laws.end(), vdrc_name) != grid.laws.end();
   for (std::size_t k = 0; k < grid.ns.size(); ++k) {
     const int n = grid.ns[k];
     const std::string suffix = k == 0 ? "" : fmt::format("_n{}", n);
@@ -489,8 +490,8 @@ MapOutcome write_map_folder(const fs::path& dir, const MapGrid& grid, const json
       p.z.assign(nx * ny, NAN);
       p.flagged.assign(nx * ny, 0);
       std::map<std::size_t, const MapRow*> crc;
-      for (const MapRow* r : by_law["crc"]) crc[index_of(*r)] = r;
-      for (const MapRow* v : by_law["vdrc"]) {
+      for (const MapRow* r : by_law[crc_name]) crc[index_of(*r)] = r;
+      for (const MapRow* v : by_law[vdrc_name]) {
         const std::size_t i = index_of(*v);
         auto it = crc.find(i);
         if (it == crc.end()) continue;

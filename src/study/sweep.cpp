@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "microbed/io.hpp"
+#include "microbed/law_table.hpp"
 #include "microbed/options.hpp"
 #include "microbed/stop_signals.hpp"
 
@@ -173,15 +174,9 @@ std::vector<std::string> parse_axis_values(const std::string& name, const std::s
 static std::vector<std::string> parse_axis_values_impl(const std::string& name, const std::string& spec) {
   std::vector<std::string> out;
   if (name == "law") {
-    if (spec == "all") {
-      for (Law l : kAllLaws)
-        if (l != Law::Random) out.emplace_back(law_name(l));
-      return out;
-    }
+    if (spec == "all") return split(law_names(",", LawSet::NoFile), ',');
     for (const auto& s : split(spec, ',')) {
-      if (!parse_law(s))
-        throw cli::UsageError(
-            fmt::format("--law '{}': allowed: crc, vdrc, bizon, mcnamara-falcon, random, all", s));
+      if (!parse_law(s)) throw cli::UsageError(fmt::format("--law '{}': allowed: {}, all", s, law_names()));
       out.push_back(s);
     }
     return out;
@@ -248,8 +243,7 @@ std::vector<SweepPoint> expand_grid(const Params& base, const std::vector<GridAx
       cli::apply_option(pt.params, axes[a].name, v);
       pt.coords.emplace_back(axes[a].name, v);
     }
-    if (pt.params.law == Law::Random && pt.params.r_pdf_density.empty() && !pt.params.r_pdf.empty())
-      cli::load_r_pdf(pt.params);
+    cli::load_law_data(pt.params);
     const auto errs = pt.params.validate_all();
     if (!errs.empty()) ++bad_points;
     for (const auto& e : errs) {

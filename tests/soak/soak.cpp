@@ -81,6 +81,10 @@ std::vector<Point> make_grid(bool quick) {
             p.r_pdf_edges = {0.5, 0.7, 0.9, 0.95, 1.0};
             p.r_pdf_density = {0.5, 1.0, 4.0, 6.0};
           }
+          if (law == Law::Table) {  // a measured-looking r(v), falling from 1 at rest to 0.8 at 1 m/s
+            p.r_table_v = {0, 0.01, 0.1, 1};
+            p.r_table_r = {1, 0.97, 0.9, 0.8};
+          }
           // Every fourth point uses the pure TC model instead of the default contact model (lasting).
           if (seed % 4 == 0) p.contact = Contact::Elastic;
           out.push_back({p, gam * 1.3});

@@ -38,7 +38,7 @@ namespace microbed {
 
 class Session;
 
-inline constexpr std::uint32_t kCheckpointFormat = 1;
+inline constexpr std::uint32_t kCheckpointFormat = 2;
 inline constexpr char kCheckpointMagic[8] = {'M', 'B', 'C', 'K', 'P', 'T', '\0', '\0'};
 
 class CheckpointError : public std::runtime_error {

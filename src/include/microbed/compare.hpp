@@ -23,10 +23,13 @@
 
 namespace microbed {
 
+// The name of the live λ_rand column: law random drawing from the VDRC column's running PDF of r.
+inline constexpr const char* kRandomAuto = "random:auto";
+
 struct CompareEntry {
   Law law = Law::Crc;
-  bool random_auto = false;  // `random:auto`: P(r) from the VDRC column's running histogram
-  std::string name() const { return random_auto ? "random:auto" : std::string(law_name(law)); }
+  bool random_auto = false;  // kRandomAuto: P(r) from the VDRC column's running histogram
+  std::string name() const { return random_auto ? kRandomAuto : std::string(law_name(law)); }
 };
 
 inline constexpr int kCompareMin = 2, kCompareMax = 4;
@@ -35,9 +38,13 @@ inline constexpr std::uint64_t kRandomAutoMin = 1000;
 
 // Parses `--compare LAWS`. Throws std::invalid_argument with one line naming the bad entry and what is
 // allowed: fewer than 2 or more than 4 entries, an unknown or duplicate law, `random` without an r PDF
-// (`has_r_pdf` false), `random:auto` without `vdrc` in the list (or when `allow_auto` is false).
-std::vector<CompareEntry> parse_compare(const std::string& list, bool has_r_pdf, bool allow_auto = true);
-std::string compare_names(const std::vector<CompareEntry>& laws);  // "crc,vdrc"
+// (`has_r_pdf` false), `random:auto` without `vdrc` in the list (or when `allow_auto` is false), `table`
+// without a measured r(v) (`has_r_table` false).
+std::vector<CompareEntry> parse_compare(const std::string& list, bool has_r_pdf, bool allow_auto = true,
+                                        bool has_r_table = false);
+std::string compare_names(const std::vector<CompareEntry>& laws);  // e.g. compare_example()
+// An example of a comparison for --help and messages: the constant law against VDRC.
+std::string compare_example();
 // Each column's parameters: `base` with its law. A `random:auto` column gets law random with an empty
 // PDF; it cannot run until set_random_pdf() gave it one.
 std::vector<Params> compare_params(const Params& base, const std::vector<CompareEntry>& laws);

@@ -66,7 +66,8 @@ struct MapPlan {
   static constexpr const char* kTag = "map-v1";  // runner tag (part of every point's hash)
 };
 // Validates every option (one UsageError naming the bad value and what is allowed) and expands the grid.
-// Defaults: Γ = log:1.5:50:16, g/g0 = log:1e-4:1:9, laws crc,vdrc, N = 10, seeds 1..4, paper protocol.
+// Defaults: Γ = log:1.5:50:16, g/g0 = log:1e-4:1:9, the constant and the VDRC law, N = 10, seeds 1..4, paper
+// protocol.
 // --quick: Γ = 2,5,10,30, g/g0 = 1e-4,1e-2,1, seeds 1..2, --cycles 500 --warmup 3000 (unless given).
 MapPlan plan_map(const MapArgs& a);
 

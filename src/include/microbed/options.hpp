@@ -76,6 +76,11 @@ void apply_toml_file(Params& p, const std::string& path);
 std::string preset_path(const std::string& name);
 // Read a PDF of r from CSV (columns r_lo,r_hi,density or r,density); throws UsageError.
 void load_r_pdf(Params& p);
+// Read a measured r(v) from --r-table's CSV (header v,r; rows of v in m/s strictly increasing and r in
+// [0,1], at least two), with the FNV-1a 64 hash of its bytes; throws UsageError naming the row.
+void load_r_table(Params& p);
+// What the laws need from files: load_r_pdf for law random, load_r_table whenever --r-table is given.
+void load_law_data(Params& p);
 // The output folder given with `option` (e.g. "--out"): created with its missing parents and proved
 // writable by creating (and removing) a file in it. Bad: UsageError "<option> '<dir>': <reason>", and
 // every folder this call created is removed again (bad input leaves nothing behind). keep = false

@@ -14,8 +14,10 @@ inline constexpr double kD = 0.01;  // rod length (diameter) d, m
 inline constexpr double kG0 = 9.8;  // standard gravity g0, m/s^2
 inline constexpr double kPi = 3.14159265358979323846;
 
-enum class Law { Crc, Vdrc, Bizon, McNamaraFalcon, Random };
+// The restitution laws; their names, descriptions and colours are the law table's (law_table.hpp).
+enum class Law { Crc, Vdrc, Bizon, McNamaraFalcon, Random, Table };
 std::string_view law_name(Law law);
+// The law called `s` (find_law in law_table.hpp), or nullopt.
 std::optional<Law> parse_law(std::string_view s);
 // What a collision flagged by the TC guard (within t_c of the last one) does (docs/MODEL.md).
 //  lasting: elastic as in pure TC, unless the contact lasts: a chain of a rod's collisions, each within t_c
@@ -27,6 +29,8 @@ std::optional<Law> parse_law(std::string_view s);
 enum class Contact { Lasting, Merge, Elastic };
 std::string_view contact_name(Contact c);
 std::optional<Contact> parse_contact(std::string_view s);
+inline constexpr Law kAllLaws[] = {Law::Crc,    Law::Vdrc, Law::Bizon, Law::McNamaraFalcon,
+                                   Law::Random, Law::Table};
 inline constexpr Contact kAllContacts[] = {Contact::Lasting, Contact::Merge, Contact::Elastic};
 // How t_c is chosen. scaled: kTcRef s at 1e-4 g, scaled like the column's time unit sqrt(d/g), so that CRC
 // is exactly g-invariant at fixed Γ; fixed: Params::tc seconds; off: no guard.
@@ -36,13 +40,12 @@ inline constexpr double kTcRef = 1e-5;  // t_c at 1e-4 g under the scaled rule, 
 // When a landing on the base comes to rest (docs/MODEL.md). tc: when the rebound would come back within t_c
 // (or is slower than the round-off floor); off: only at the round-off floor (an ablation switch).
 enum class Resting { Tc, Off };
-inline constexpr Law kAllLaws[] = {Law::Crc, Law::Vdrc, Law::Bizon, Law::McNamaraFalcon, Law::Random};
 
 struct Params {
   int n = 10;                       // number of rods N
   Law law = Law::Vdrc;              // restitution law
-  double r_c = 0.92;                // CRC restitution (law crc), dimensionless, [0,1]
-  double eps = 0.92;                // ε: restitution at and above v_c (vdrc, bizon, mcnamara-falcon), (0,1]
+  double r_c = 0.92;                // CRC restitution (constant law), dimensionless, [0,1]
+  double eps = 0.92;                // ε: restitution at and above v_c (the velocity-dependent laws), (0,1]
   double v_c = 0.0;                 // m/s; 0 means the default sqrt(g0 d) ≈ 0.313 m/s (a material constant)
   double gamma = 10.0;              // Γ = A0 ω² / g, dimensionless, > 0
   double g_scale = 1e-4;            // g = g_scale · g0
@@ -56,6 +59,10 @@ struct Params {
   std::string r_pdf;                // CSV file with P(r) for law random
   std::vector<double> r_pdf_edges;  // alternatively, the PDF itself: bin edges (size k+1) ...
   std::vector<double> r_pdf_density;   // ... and densities (size k); filled from r_pdf when read
+  std::string r_table;                 // CSV file with the rows v,r of a measured law (law table)
+  std::vector<double> r_table_v;       // ... its speeds, m/s, strictly increasing ...
+  std::vector<double> r_table_r;       // ... and restitutions in [0,1]; filled from r_table when read
+  std::string r_table_hash;            // FNV-1a 64 of the file's bytes, hex (the JSON params)
   Contact contact = Contact::Lasting;  // contact model for TC-flagged collisions (see Contact)
   // Contact model lasting: the time, in units of t_c, that a rod's chain of collisions (each within t_c of
   // its previous one) must span before its flagged collisions are lasting contacts (docs/MODEL.md).

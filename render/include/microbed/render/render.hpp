@@ -52,7 +52,7 @@ struct SpaceTimeOptions {
 void write_spacetime_png(const SpaceTime& st, const std::string& path, const SpaceTimeOptions& opt = {});
 
 // The paper's comparison: the same column under several laws. The colour of each law, the same in every
-// picture and in the dashboard: crc blue, vdrc orange, bizon green, mcnamara-falcon purple, random olive.
+// picture (the law table's rgb; the dashboard's is its term_colour).
 std::uint32_t law_rgb(Law law);
 // One frame with a panel per law side by side (opt.width is the whole frame, each panel width/K), each with
 // its colour bar and overlay (clock, Γ, g, its running λ). labels[i] names snaps[i]'s law. Written

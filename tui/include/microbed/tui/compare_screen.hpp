@@ -39,7 +39,7 @@ struct CompareLayout {
 };
 CompareLayout compare_layout(int rows, int cols, int k);
 
-// The terminal colour of a law (crc blue, vdrc yellow, bizon green, mcnamara-falcon magenta, random cyan).
+// The terminal colour of a law (the law table's term_colour).
 Color law_colour(Law law);
 
 // A ratio a/b with the error of independent a and b.
