@@ -304,8 +304,9 @@ TEST_CASE("checkpoint: corrupted, truncated, wrong-version and missing files are
   refused(good.substr(0, 15), "truncated");
   refused(good + "x", "trailing data");
   std::string version = good;
-  version[8] = 2;  // format version 2
-  refused(version, "checkpoint format version 2; this microbed reads version 1");
+  version[8] = static_cast<char>(kCheckpointFormat + 1);  // the next format version
+  refused(version, "checkpoint format version " + std::to_string(kCheckpointFormat + 1) +
+                       "; this microbed reads version " + std::to_string(kCheckpointFormat));
   std::string magic = good;
   magic[0] = 'X';
   refused(magic, "not a microbed checkpoint");

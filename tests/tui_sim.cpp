@@ -139,6 +139,28 @@ TEST_CASE("simulator: every law, random from the measured r histogram") {
   sim.run_for(0.0);
   CHECK(sim.frame()->snap.params.law == Law::McNamaraFalcon);
   CHECK(sim.frame()->message.find("random skipped") != std::string::npos);
+  CHECK(sim.frame()->message.find("table skipped (no --r-table)") != std::string::npos);
+}
+
+TEST_CASE("simulator: law table joins the cycle when the column has a measured r(v)") {
+  SimOptions o;
+  o.speed = 0;
+  Params p = quick();
+  p.law = Law::Random;
+  p.r_pdf_edges = {0.8, 1.0};
+  p.r_pdf_density = {5.0};
+  p.r_table = "measured.csv";
+  p.r_table_v = {0.001, 0.01, 0.1};
+  p.r_table_r = {0.99, 0.95, 0.9};
+  Simulator sim(p, o);
+  sim.post({Cmd::Law, 1});  // random -> table
+  sim.run_for(0.0);
+  CHECK(sim.frame()->snap.params.law == Law::Table);
+  CHECK(sim.frame()->error.empty());
+  CHECK(sim.frame()->message.find("law -> table") != std::string::npos);
+  const auto moved = [](const Frame& f) { return f.snap.t_cycles > 1; };
+  REQUIRE(run_until(sim, moved));
+  CHECK(sim.frame()->snap.collisions > 0);
 }
 
 TEST_CASE("simulator: pause, one event, one cycle, reset, new seed, speed") {

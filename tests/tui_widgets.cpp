@@ -291,6 +291,12 @@ TEST_CASE("status line: every field, Unicode and ASCII") {
   f.speed = 0;
   f.paused = false;
   CHECK(status_text(f, false).find("RUNNING max") != std::string::npos);
+  // A measured law: the table's file name (not its folder) and its rows.
+  f.snap.params.law = Law::Table;
+  f.snap.params.r_table = "/data/drops/steel-on-steel.csv";
+  f.snap.params.r_table_v = {0.01, 0.1, 1};
+  f.snap.params.r_table_r = {0.95, 0.9, 0.8};
+  CHECK(status_text(f, false).find("table steel-on-steel.csv (3 rows)") != std::string::npos);
 }
 
 TEST_CASE("help lists every key the key map knows") {
