@@ -154,9 +154,10 @@ MapPlan plan_map(const MapArgs& a0) {
     if (!law || !law_entry(*law).in_map)
       throw cli::UsageError(fmt::format("--laws '{}': '{}' is not a law of the map; allowed: {}", a.laws, s,
                                         law_names(", ", LawSet::Map)));
-    if (std::find(g.laws.begin(), g.laws.end(), s) != g.laws.end())
+    const std::string name(law_name(*law));  // as the runs' JSON spells it, whatever the lookup accepted
+    if (std::find(g.laws.begin(), g.laws.end(), name) != g.laws.end())
       throw cli::UsageError(fmt::format("--laws '{}': '{}' is given twice", a.laws, s));
-    g.laws.push_back(s);
+    g.laws.push_back(name);
   }
   for (int s = 1; s <= a.seeds; ++s) g.seeds.push_back(static_cast<std::uint64_t>(s));
 

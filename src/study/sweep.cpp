@@ -176,8 +176,9 @@ static std::vector<std::string> parse_axis_values_impl(const std::string& name, 
   if (name == "law") {
     if (spec == "all") return split(law_names(",", LawSet::NoFile), ',');
     for (const auto& s : split(spec, ',')) {
-      if (!parse_law(s)) throw cli::UsageError(fmt::format("--law '{}': allowed: {}, all", s, law_names()));
-      out.push_back(s);
+      const auto law = parse_law(s);
+      if (!law) throw cli::UsageError(fmt::format("--law '{}': allowed: {}, all", s, law_names()));
+      out.emplace_back(law_name(*law));  // as the runs' JSON spells it
     }
     return out;
   }
