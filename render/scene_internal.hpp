@@ -24,6 +24,6 @@ void draw_plot(Canvas& c, const PlotSpec& spec, float x0, float y0, float x1, fl
 // Liang–Barsky: clip the segment to the rectangle; false when nothing is left.
 bool clip_segment(float& x0, float& y0, float& x1, float& y1, float rx0, float ry0, float rx1, float ry1);
 
-std::string law_text(const Params& p);  // "vdrc (ε = 0.92, v_c = 0.313 m/s)" etc.
+std::string law_text(const Params& p);  // the law's name and its parameters (ε = 0.92, v_c = 0.313 m/s)
 
 }  // namespace microbed::render::detail

@@ -38,8 +38,8 @@ inline constexpr std::uint64_t kRandomAutoMin = 1000;
 
 // Parses `--compare LAWS`. Throws std::invalid_argument with one line naming the bad entry and what is
 // allowed: fewer than 2 or more than 4 entries, an unknown or duplicate law, `random` without an r PDF
-// (`has_r_pdf` false), `random:auto` without `vdrc` in the list (or when `allow_auto` is false), `table`
-// without a measured r(v) (`has_r_table` false).
+// (`has_r_pdf` false), `random:auto` without the VDRC law in the list (or when `allow_auto` is false), the
+// measured law without its table (`has_r_table` false).
 std::vector<CompareEntry> parse_compare(const std::string& list, bool has_r_pdf, bool allow_auto = true,
                                         bool has_r_table = false);
 std::string compare_names(const std::vector<CompareEntry>& laws);  // e.g. compare_example()

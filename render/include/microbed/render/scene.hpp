@@ -94,7 +94,8 @@ Renderer& thread_renderer();
 
 // PNG chunks of a snapshot (params + time), of a space-time window, of a plot.
 TextChunks frame_chunks(const Snapshot& s, const FrameOptions& opt);
-// Of a comparison: microbed.compare = "crc,vdrc", microbed.params.<law> = each law's parameters.
+// Of a comparison: microbed.compare = the laws (compare_names), microbed.params.<law> = each law's
+// parameters.
 TextChunks compare_chunks(const std::vector<Params>& params, const std::vector<std::string>& labels);
 // Images side by side (same height) / stacked (same width) into one top-down image.
 Image hstack(const std::vector<Image>& parts);

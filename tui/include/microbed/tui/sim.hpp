@@ -31,7 +31,7 @@ enum class Cmd {
   GScale,       // value: +1 next, -1 previous in {1, 1e-2, 1e-3, 1e-4}
   Law,          // value: +1 next, -1 previous law
   N,            // value: additive change of N
-  Restitution,  // value: additive change of ε (r_c for crc)
+  Restitution,  // value: additive change of ε (r_c for the constant law)
   Tc,           // value: factor on t_c
   Speed,        // value: +1 faster, -1 slower through the speed ladder
   FlatOut,      // toggle as fast as possible
