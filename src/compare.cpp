@@ -57,11 +57,11 @@ std::vector<CompareEntry> parse_compare(const std::string& list, bool has_r_pdf,
   if (static_cast<int>(out.size()) < kCompareMin || static_cast<int>(out.size()) > kCompareMax)
     throw std::invalid_argument(what + std::to_string(out.size()) + (out.size() == 1 ? " law" : " laws") +
                                 "; give 2 to 4 distinct laws of " + allowed_laws());
-  const bool has_vdrc =
+  const bool has_eq1 =
       std::any_of(out.begin(), out.end(), [](const CompareEntry& e) { return e.law == Law::Vdrc; });
   const std::string eq1(law_name(Law::Vdrc));
   for (const CompareEntry& e : out) {
-    if (e.random_auto && !has_vdrc)
+    if (e.random_auto && !has_eq1)
       throw std::invalid_argument(what + kRandomAuto + " draws r from the VDRC column's PDF: put " + eq1 +
                                   " in the list too");
     if (e.law == Law::Random && !e.random_auto && !has_r_pdf)

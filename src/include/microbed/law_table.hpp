@@ -50,7 +50,7 @@ const LawEntry& law_entry(Law law);
 const LawEntry* find_law(std::string_view name);
 // Which laws a list names: all, the map's (in_map), or those that need no file (the sweep's `--law all`).
 enum class LawSet { All, Map, NoFile };
-// The names of a set joined by `sep`, e.g. "crc, vdrc, bizon".
+// The names of a set joined by `sep`, in the table's order.
 std::string law_names(std::string_view sep = ", ", LawSet set = LawSet::All);
 
 }  // namespace microbed
