@@ -25,6 +25,7 @@ Params short_run(Law law) {
   Params p;
   p.law = law;
   if (law == Law::Random) testing::uniform_r_pdf(p, 0.6, 1.0);
+  if (law == Law::Table) testing::vdrc_r_table(p);
   p.cycles = 120;
   p.warmup = 300;
   p.seed = 11;
@@ -303,8 +304,9 @@ TEST_CASE("checkpoint: corrupted, truncated, wrong-version and missing files are
   refused(good.substr(0, 15), "truncated");
   refused(good + "x", "trailing data");
   std::string version = good;
-  version[8] = 2;  // format version 2
-  refused(version, "checkpoint format version 2; this microbed reads version 1");
+  version[8] = static_cast<char>(kCheckpointFormat + 1);  // the next format version
+  refused(version, "checkpoint format version " + std::to_string(kCheckpointFormat + 1) +
+                       "; this microbed reads version " + std::to_string(kCheckpointFormat));
   std::string magic = good;
   magic[0] = 'X';
   refused(magic, "not a microbed checkpoint");
