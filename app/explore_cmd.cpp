@@ -46,15 +46,7 @@ int explore_main(int argc, char** argv) {
         ->type_name("LAWS");
     app.add_option("--record-every", o.record_every, "plate cycles between recorded frames (R; default 0.1)")
         ->type_name("CYCLES");
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-      return app.exit(e);
-    } catch (const CLI::CallForAllHelp& e) {
-      return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-      throw cli::UsageError(e.what());  // one line, exit 2, like every command
-    }
+    if (auto rc = cli::parse(app, argc, argv, "explore")) return *rc;  // one line, exit 2, like every command
     if (!(std::isfinite(o.record_every) && o.record_every > 0 && o.record_every <= 1e6))
       throw cli::UsageError("--record-every " + std::to_string(o.record_every) +
                             ": must be a number of plate cycles in (0, 1e6]");

@@ -10,6 +10,7 @@
 #include "microbed/app/commands.hpp"
 #include "microbed/map.hpp"
 #include "microbed/study.hpp"
+#include "microbed/suggest.hpp"
 #ifdef MICROBED_HAVE_RENDER
 #include "microbed/app/commands.hpp"
 #include "microbed/app/plotters.hpp"
@@ -71,10 +72,13 @@ int main(int argc, char** argv) {
 #ifdef MICROBED_HAVE_TUI
     if (cmd == "explore") return tui::explore_main(argc - 1, argv + 1);
 #endif
-    std::fprintf(stderr,
-                 "microbed: unknown command '%s'; allowed: run, sweep, merge, figures, map, render, explore, "
-                 "bench (see microbed --help)\n",
-                 argv[1]);
+    const std::string near = microbed::did_you_mean(cmd, {"run", "sweep", "merge", "figures", "map", "render",
+                                                          "explore", "bench", "help", "--help", "--version"});
+    std::fprintf(
+        stderr,
+        "microbed: unknown command '%s'%s; allowed: run, sweep, merge, figures, map, render, explore, "
+        "bench (see microbed --help)\n",
+        argv[1], near.c_str());
     return 2;
   }
   // The main job.

@@ -48,7 +48,8 @@ std::vector<CompareEntry> parse_compare(const std::string& list, bool has_r_pdf,
     } else if (const auto l = parse_law(t)) {
       e.law = *l;
     } else {
-      throw std::invalid_argument(what + "unknown law '" + t + "'; allowed: " + allowed_laws());
+      throw std::invalid_argument(what + "unknown law '" + t + "'; allowed: " + allowed_laws() +
+                                  law_suggestion(t));
     }
     for (const CompareEntry& o : out)
       if (o.law == e.law)

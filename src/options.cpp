@@ -89,7 +89,9 @@ constexpr long long kIntMax = 1'000'000'000LL;
 
 void set_law(Params& p, std::string_view, const std::string& v) {
   const auto l = parse_law(v);
-  if (!l) throw UsageError(fmt::format("--law '{}': allowed: crc, vdrc, bizon, mcnamara-falcon, random", v));
+  if (!l)
+    throw UsageError(fmt::format("--law '{}': allowed: crc, vdrc, bizon, mcnamara-falcon, random{}", v,
+                                 law_suggestion(v)));
   p.law = *l;
 }
 void set_contact(Params& p, std::string_view, const std::string& v) {

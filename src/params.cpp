@@ -2,7 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <cmath>
+
+#include "microbed/suggest.hpp"
 
 namespace microbed {
 
@@ -23,9 +26,21 @@ std::string_view law_name(Law law) {
 }
 
 std::optional<Law> parse_law(std::string_view s) {
+  const auto same = [](std::string_view a, std::string_view b) {  // case does not matter: VDRC is vdrc
+    return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+             return std::tolower(static_cast<unsigned char>(x)) ==
+                    std::tolower(static_cast<unsigned char>(y));
+           });
+  };
   for (Law l : kAllLaws)
-    if (law_name(l) == s) return l;
+    if (same(law_name(l), s)) return l;
   return std::nullopt;
+}
+
+std::string law_suggestion(std::string_view s) {
+  std::vector<std::string> names;
+  for (Law l : kAllLaws) names.emplace_back(law_name(l));
+  return did_you_mean(s, names);
 }
 
 std::string_view contact_name(Contact c) {

@@ -11,6 +11,7 @@
 
 #include "microbed/app/cli.hpp"
 #include "microbed/run.hpp"
+#include "microbed/suggest.hpp"
 #include "microbed/sweep.hpp"
 
 using namespace microbed;
@@ -106,4 +107,66 @@ TEST_CASE("option table: sweep axes in one strict order, integers parsed as inte
   CHECK_THROWS_AS(study::parse_axis_values("lasting-count", "1.5"), cli::UsageError);
   CHECK(study::parse_axis_values("contact", "elastic,lasting") ==
         std::vector<std::string>{"elastic", "lasting"});
+}
+
+namespace {
+// The one line `cli::parse` prints for argv (after "microbed run: "), or "" when it parses.
+std::string parse_line(std::vector<std::string> args) {
+  CLI::App app{"test", "run"};
+  cli::RunArgs ra;
+  cli::add_run_options(app, ra);
+  app.add_option("--out", ra.config, "an output folder")->type_name("DIR");
+  std::vector<char*> argv;
+  for (auto& s : args) argv.push_back(s.data());
+  try {
+    app.parse(static_cast<int>(argv.size()), argv.data());
+  } catch (const CLI::ParseError& e) {
+    return cli::parse_error_line(app, e, "run");
+  }
+  return {};
+}
+}  // namespace
+
+TEST_CASE("suggestions: the nearest names by edit distance, case and leading dashes aside") {
+  const std::vector<std::string> opts = {"--gamma", "--g-scale", "--n", "--r", "--seed", "--frames"};
+  CHECK(closest_names("--gama", opts) == std::vector<std::string>{"--gamma"});
+  CHECK(closest_names("--Gamma", opts) == std::vector<std::string>{"--gamma"});
+  CHECK(closest_names("--gscale", opts) == std::vector<std::string>{"--g-scale"});
+  CHECK(closest_names("-n", opts) == std::vector<std::string>{"--n"});
+  CHECK(closest_names("--frame", opts) == std::vector<std::string>{"--frames"});
+  CHECK(closest_names("--gmama", opts) == std::vector<std::string>{"--gamma"});  // two neighbours swapped
+  CHECK(closest_names("--x", opts) == std::vector<std::string>{"--n", "--r"});   // ties: all of them
+  CHECK(closest_names("--bogus", opts).empty());                                 // nothing near: no guess
+  CHECK(did_you_mean("rnu", {"run", "sweep", "merge"}) == " (did you mean run?)");
+  CHECK(did_you_mean("xyz", {"run", "sweep"}).empty());
+  CHECK(edit_distance("kitten", "sitting") == 3);
+}
+
+TEST_CASE("suggestions: law names in any case, and a near miss named") {
+  CHECK(parse_law("VDRC") == Law::Vdrc);
+  CHECK(parse_law("McNamara-Falcon") == Law::McNamaraFalcon);
+  CHECK(!parse_law("vdrcx"));
+  CHECK(!parse_law("-crc"));
+  CHECK(law_suggestion("bizzon") == " (did you mean bizon?)");
+  CHECK(law_suggestion("mcnamara") == " (did you mean mcnamara-falcon?)");  // the start of a name
+  CHECK(law_suggestion("foo").empty());
+  CHECK(parse_run({"run", "--law", "CRC"}).law == Law::Crc);
+  CHECK_THROWS_WITH_AS(parse_run({"run", "--law", "VDRX"}), doctest::Contains("(did you mean vdrc?)"),
+                       cli::UsageError);
+}
+
+TEST_CASE("parse errors: CLI11's messages rewritten in one line naming the option") {
+  CHECK(parse_line({"run", "--gamma", "5"}).empty());
+  CHECK(parse_line({"run", "--gama", "5"}) == "unknown option '--gama' (did you mean --gamma?)");
+  CHECK(parse_line({"run", "--gamma", "5", "--gscale", "1"}) ==
+        "unknown option '--gscale' (did you mean --g-scale?)");
+  CHECK(parse_line({"run", "-n", "5"}) == "unknown option '-n' (did you mean --n?)");
+  CHECK(parse_line({"run", "--bogus", "5"}) == "unknown option '--bogus' (see microbed run --help)");
+  CHECK(parse_line({"run", "7"}).rfind("unexpected argument '7'", 0) == 0);
+  CHECK(parse_line({"run", "--gamma", "5", "--gamma", "6"}) == "option --gamma given 2 times; give it once");
+  CHECK(parse_line({"run", "--gamma"}).rfind("option --gamma needs a value", 0) == 0);
+  // The message names the option, in the order given, and is one line.
+  const std::string l = parse_line({"run", "--gama", "5", "--seeed", "2"});
+  CHECK(l.find("'--gama'") != std::string::npos);
+  CHECK(l.find('\n') == std::string::npos);
 }

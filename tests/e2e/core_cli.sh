@@ -45,10 +45,60 @@ mkdir "$tmp/ro"; chmod 555 "$tmp/ro"
 if [ "$(id -u)" -ne 0 ]; then bad "--out $tmp/ro/x" --out "$tmp/ro/x" --cycles 1 --warmup 1; fi
 touch "$tmp/afile"
 bad "--out $tmp/afile/sub" --out "$tmp/afile/sub" --cycles 1 --warmup 1
+# Mistakes a newcomer makes, on every command: one line in microbed's style naming the closest valid
+# names (edit distance over the option table, the commands and the laws), exit 2.
+abs_bin=$(cd "$(dirname "$bin")" && pwd)/$(basename "$bin")
+bad_cmd() {  # bad_cmd EXPECTED_TEXT COMMAND ARGS...: exit 2, exactly one stderr line containing it
+  local want="$1"; shift
+  local out err rc lines
+  out=$(cd "$tmp" && "$abs_bin" "$@" 2>"$tmp/err" </dev/null); rc=$?
+  err=$(cat "$tmp/err")
+  lines=$(printf '%s' "$err" | grep -c '')
+  if [ "$rc" -ne 2 ] || [ "$lines" -ne 1 ] || ! grep -qF -- "$want" "$tmp/err"; then
+    echo "FAIL: $* -> rc=$rc lines=$lines stderr='$err' (want '$want')"; fail=1
+  fi
+}
+bad_cmd "microbed run: unknown option '--gama' (did you mean --gamma?)" run --gama 5
+bad_cmd "microbed run: unknown option '--Gamma' (did you mean --gamma?)" run --Gamma 5
+bad_cmd "microbed run: unknown option '--gscale' (did you mean --g-scale?)" run --gscale 1e-2
+bad_cmd "microbed run: unknown option '-n' (did you mean --n?)" run -n 5
+bad_cmd "microbed run: unknown option '--gama' (did you mean --gamma?)" run --gama=5
+bad_cmd "microbed run: unexpected argument '5'" run 5
+bad_cmd "microbed run: option --gamma given 2 times; give it once" run --gamma 5 --gamma 6
+bad_cmd "microbed run: option --gamma needs a value" run --gamma
+bad_cmd "--law 'VDRX': allowed: crc, vdrc, bizon, mcnamara-falcon, random (did you mean vdrc?)" run --law VDRX
+bad_cmd "--law 'bizzon': allowed: crc, vdrc, bizon, mcnamara-falcon, random (did you mean bizon?)" run --law bizzon
+bad_cmd "--law 'foo': allowed: crc, vdrc, bizon, mcnamara-falcon, random" run --law foo
+bad_cmd "microbed: unknown command 'rnu' (did you mean run?); allowed:" rnu
+bad_cmd "microbed: unknown command 'figure' (did you mean figures?)" figure
+bad_cmd "microbed sweep: unknown option '--gama' (did you mean --gamma?)" sweep --gama 5
+bad_cmd "microbed map: unknown option '--gamas' (did you mean --gammas?)" map --gamas 5 --out m
+bad_cmd "microbed figures: option --out is required: output folder" figures
+bad_cmd "microbed merge: missing DIR...: sweep folders" merge
+bad_cmd "microbed bench: unknown option '--secs'" bench --secs 1
+bad_cmd "microbed explore: unknown option '--gama' (did you mean --gamma?)" explore --gama 5
+bad_cmd "unknown law 'VDRCC'; allowed: crc, vdrc, bizon, mcnamara-falcon, random, random:auto (did you mean vdrc?)" explore --compare crc,VDRCC
+if "$bin" render --help >/dev/null 2>&1; then  # built with the renderer
+  bad_cmd "microbed render frames: unknown option '--frame' (did you mean --frames?)" render frames --frame 30
+  bad_cmd "microbed render: missing subcommand; allowed: frames, spacetime" render
+  bad_cmd "microbed render: unknown subcommand 'frame' (did you mean frames?)" render frame
+  bad_cmd "--cycles has no meaning for render frames" render frames --cycles 3
+  "$bin" render frames --help | grep -q -- "--cycles" && { echo "FAIL: render frames --help lists --cycles, which it refuses"; fail=1; }
+  "$bin" render frames --help | grep -q -- "--frames" || { echo "FAIL: render frames --help lacks --frames"; fail=1; }
+fi
 # Nothing was written by the failures.
 if [ -n "$(find "$tmp" -name '*.json' -o -name '*.csv' -o -name '*.npy' | grep -v -e broken -e typo -e zero)" ]; then
   echo "FAIL: files written by failing runs"; fail=1
 fi
+
+# Law names in any case: --law VDRC runs vdrc (the same numbers as --law vdrc).
+lc=$("$bin" run --law vdrc --cycles 2 --warmup 50 --json --quiet | python3 -c 'import json,sys; d=json.load(sys.stdin); print(d["params"]["law"], d["lambda"])')
+uc=$("$bin" run --law VDRC --cycles 2 --warmup 50 --json --quiet | python3 -c 'import json,sys; d=json.load(sys.stdin); print(d["params"]["law"], d["lambda"])')
+[ "$lc" = "$uc" ] && [ "${lc%% *}" = vdrc ] || { echo "FAIL: --law VDRC gave '$uc', --law vdrc '$lc'"; fail=1; }
+# sweep without a LIST is one point, and says so.
+"$bin" sweep --cycles 1 --warmup 20 >"$tmp/one.csv" 2>"$tmp/one.err" || { echo "FAIL: sweep without a grid"; fail=1; }
+[ "$(grep -c '' "$tmp/one.csv")" -eq 2 ] || { echo "FAIL: sweep without a grid: not one row"; fail=1; }
+grep -q "no grid axis.*one point" "$tmp/one.err" || { echo "FAIL: sweep without a grid does not say it is one point: $(cat "$tmp/one.err")"; fail=1; }
 
 # A good run: exactly one JSON object with the contract keys; the config file and the command line merge.
 printf 'n = 4\ngamma = 12.5\nlaw = "bizon"\n' > "$tmp/cfg.toml"

@@ -73,8 +73,8 @@ sweep | --gamma log:0:10:3 | --gamma
 sweep | --gamma 1:10:99999999999 | --gamma
 sweep | --gamma , | --gamma
 sweep | --n 1:10:1e9 | --n
-merge |  | required
-merge | --out x.csv | dirs
+merge |  | missing DIR...
+merge | --out x.csv | missing DIR...
 merge | --out x.csv /nonexistent-dir | /nonexistent-dir
 merge | --out x.csv --format xml . | --format
 merge | --out x.csv --format '' . | --format
@@ -104,6 +104,12 @@ bench | --repeat 1.5 --seconds 0.01 | --repeat
 bench | --repeat abc --seconds 0.01 | --repeat
 bench | --repeat 5000 --seconds 0.01 | --repeat
 nosuchcommand |  | nosuchcommand
+rnu | --gamma 5 | did you mean run?
+run | --gama 5 | unknown option '--gama' (did you mean --gamma?)
+run | --gamma 5 --gamma 6 | option --gamma given 2 times
+run | --law VDRX | did you mean vdrc?
+sweep | --gamma 2 --gama 5 | did you mean --gamma?
+figures | --out f --quik | did you mean --quick?
 ROWS
   if [ $has_render = 1 ]; then
     cat <<'ROWS'

@@ -16,7 +16,9 @@ inline constexpr double kPi = 3.14159265358979323846;
 
 enum class Law { Crc, Vdrc, Bizon, McNamaraFalcon, Random };
 std::string_view law_name(Law law);
-std::optional<Law> parse_law(std::string_view s);
+std::optional<Law> parse_law(std::string_view s);  // case-insensitive: "VDRC" is Law::Vdrc
+// " (did you mean vdrc?)" for a name close to a law's, else "": for the messages that refuse a law name.
+std::string law_suggestion(std::string_view s);
 // What a collision flagged by the TC guard (within t_c of the last one) does (docs/MODEL.md).
 //  lasting: elastic as in pure TC, unless the contact lasts: a chain of a rod's collisions, each within t_c
 //  of

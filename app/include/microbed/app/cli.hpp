@@ -8,6 +8,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "microbed/options.hpp"
 
@@ -18,7 +19,13 @@ namespace microbed::cli {
 void add_run_options(CLI::App& app, RunArgs& args);
 // Parse argv into app. Returns an exit status when the command must stop (help printed: 0; a parse
 // error printed as one line: 2), nothing when it should go on.
+// Every CLI11 error becomes microbed's one line: "unknown option '--gama' (did you mean --gamma?)",
+// "option --gamma given 2 times; give it once", "option --gamma needs a value (REAL)", "missing DIR...: …".
 std::optional<int> parse(CLI::App& app, int argc, char** argv, const char* cmd);
+// The text of that line after "microbed <cmd>: ", for a parse error of `app` (after app.parse threw).
+std::string parse_error_line(const CLI::App& app, const CLI::ParseError& e, const std::string& cmd);
+// The option names of `app` a typo is matched against ("--gamma", "-j"), hidden options left out.
+std::vector<std::string> option_names(const CLI::App& app);
 // Run `body` and map exceptions to exit codes: UsageError and std::invalid_argument -> 2 with one line,
 // ValidationError -> 3, anything else -> 1.
 int guarded_main(const char* command, const std::function<int()>& body);
