@@ -38,7 +38,8 @@ run option, e.g. --tc 1e-6,1e-5,1e-4). A list is comma-separated items, each one
   start:stop:count         1:10:4        -> 1 4 7 10 (linear, both ends included)
   log:start:stop:count     log:1:100:5   -> 1 3.16 10 31.6 100 (geometric)
 and --law takes law names (or "all" = crc,vdrc,bizon,mcnamara-falcon). The grid is every combination,
-ordered law, n, g-scale, r, ..., gamma, seed (seed fastest). Every other run option is fixed.
+ordered law, n, g-scale, r, ..., gamma, seed (seed fastest). Every other run option is fixed. With no
+LIST the grid is one point (one row), e.g. to write one run's row in the table's columns.
 
 Output: with --out DIR, one file per finished point in DIR/points (atomic), DIR/sweep.json and, at the
 end, DIR/results.csv and DIR/results.jsonl (one row per point, every observable of `run --json`).
@@ -189,6 +190,11 @@ int sweep_body(const CLI::App& app, SweepArgs& a, cli::RunArgs& args, const std:
   }
   check_outputs(a);
   if (!a.out.empty()) write_sweep_manifest(a, command, axes, base, all.size(), shard, mine);
+  if (!a.quiet && axes.empty())
+    std::fprintf(
+        stderr,
+        "sweep: no grid axis given, so one point (a grid is a LIST of values, e.g. --gamma 2,5,10 or "
+        "--g-scale log:1e-4:1:5; see microbed sweep --help)\n");
   if (!a.quiet)
     std::fprintf(stderr, "sweep: %zu points in the grid, %zu in shard %d/%d, %d jobs%s\n", all.size(),
                  mine.size(), shard.k, shard.m,

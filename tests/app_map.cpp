@@ -98,6 +98,20 @@ TEST_CASE("map plan: --quick is >= 4 Γ with 10, >= 3 g with 1 and 1e-4, 2 laws,
   CHECK(q.grid.gammas == std::vector<double>{10});
 }
 
+TEST_CASE("map plan: grid lists in any order are sorted") {
+  const MapPlan p = plan_map(parse_map_args(
+      {"map", "--gammas", "30,3,10", "--g-scales", "1,1e-4,log:1e-3:1e-2:2", "--ns", "30,10"}));
+  CHECK(p.grid.gammas == std::vector<double>{3, 10, 30});
+  CHECK(p.grid.g_scales == std::vector<double>{1e-4, 1e-3, 1e-2, 1});
+  CHECK(p.grid.ns == std::vector<int>{10, 30});
+  // The same grid given in increasing order is the same plan, point for point.
+  const MapPlan q = plan_map(
+      parse_map_args({"map", "--gammas", "3,10,30", "--g-scales", "1e-4,1e-3,1e-2,1", "--ns", "10,30"}));
+  CHECK(p.grid.gammas == q.grid.gammas);
+  CHECK(p.grid.g_scales == q.grid.g_scales);
+  CHECK(p.grid.ns == q.grid.ns);
+}
+
 TEST_CASE("map plan: bad grids and grid quantities given as run options are refused, naming the value") {
   struct Bad {
     std::vector<std::string> args;
@@ -105,12 +119,12 @@ TEST_CASE("map plan: bad grids and grid quantities given as run options are refu
   };
   const Bad bad[] = {
       {{"map", "--gammas", ""}, "--gammas '': empty list"},
-      {{"map", "--gammas", "3,2"}, "strictly increasing"},
-      {{"map", "--gammas", "2,2"}, "strictly increasing"},
+      {{"map", "--gammas", "2,2"}, "--gammas '2,2': 2 is given twice"},
+      {{"map", "--gammas", "3,5,3"}, "3 is given twice"},
       {{"map", "--gammas", "0,1"}, "every Γ must be > 0 (got 0)"},
       {{"map", "--g-scales", "0"}, "(0, 1e3]"},
       {{"map", "--g-scales", "1e-4,2000"}, "(got 2000)"},
-      {{"map", "--g-scales", "log:1:1e-2:3"}, "strictly increasing"},
+      {{"map", "--g-scales", "1e-2,1,1e-2"}, "0.01 is given twice"},
       {{"map", "--laws", "crc,foo"}, "'foo' is not a law"},
       {{"map", "--laws", "random"}, "'random' is not a law"},
       {{"map", "--laws", "crc,crc"}, "given twice"},

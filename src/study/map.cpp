@@ -37,8 +37,8 @@ std::vector<std::string> split(const std::string& s, char sep) {
   return out;
 }
 
-// A number list of a grid option, strictly increasing, each value checked by `ok` (which returns the
-// problem or "").
+// A number list of a grid option in any order, returned sorted (increasing), each value checked by `ok`
+// (which returns the problem or ""); a value given twice is refused.
 std::vector<double> grid_list(const char* opt, const std::string& spec,
                               const std::function<std::string(double)>& ok) {
   std::vector<double> v;
@@ -47,14 +47,16 @@ std::vector<double> grid_list(const char* opt, const std::string& spec,
   } catch (const cli::UsageError& e) {
     throw cli::UsageError(fmt::format("{} '{}': {}", opt, spec, e.what()));
   }
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    const std::string why = ok(v[i]);
+  for (double x : v) {
+    const std::string why = ok(x);
     if (!why.empty())
-      throw cli::UsageError(fmt::format("{} '{}': {} (got {})", opt, spec, why, format_number(v[i])));
-    if (i > 0 && !(v[i] > v[i - 1]))
-      throw cli::UsageError(fmt::format("{} '{}': values must be strictly increasing ({} after {})", opt,
-                                        spec, format_number(v[i]), format_number(v[i - 1])));
+      throw cli::UsageError(fmt::format("{} '{}': {} (got {})", opt, spec, why, format_number(x)));
   }
+  std::sort(v.begin(), v.end());
+  for (std::size_t i = 1; i < v.size(); ++i)
+    if (v[i] == v[i - 1])
+      throw cli::UsageError(
+          fmt::format("{} '{}': {} is given twice; each value once", opt, spec, format_number(v[i])));
   return v;
 }
 
@@ -152,11 +154,12 @@ MapPlan plan_map(const MapArgs& a0) {
     if (!law || *law == Law::Random)
       throw cli::UsageError(
           fmt::format("--laws '{}': '{}' is not a law of the map; allowed: crc, vdrc, bizon, "
-                      "mcnamara-falcon",
-                      a.laws, s));
-    if (std::find(g.laws.begin(), g.laws.end(), s) != g.laws.end())
+                      "mcnamara-falcon{}",
+                      a.laws, s, law ? "" : law_suggestion(s)));
+    const std::string name(law_name(*law));
+    if (std::find(g.laws.begin(), g.laws.end(), name) != g.laws.end())
       throw cli::UsageError(fmt::format("--laws '{}': '{}' is given twice", a.laws, s));
-    g.laws.push_back(s);
+    g.laws.push_back(name);
   }
   for (int s = 1; s <= a.seeds; ++s) g.seeds.push_back(static_cast<std::uint64_t>(s));
 

@@ -6,12 +6,14 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -179,10 +181,11 @@ static std::vector<std::string> parse_axis_values_impl(const std::string& name, 
       return out;
     }
     for (const auto& s : split(spec, ',')) {
-      if (!parse_law(s))
-        throw cli::UsageError(
-            fmt::format("--law '{}': allowed: crc, vdrc, bizon, mcnamara-falcon, random, all", s));
-      out.push_back(s);
+      const auto l = parse_law(s);
+      if (!l)
+        throw cli::UsageError(fmt::format(
+            "--law '{}': allowed: crc, vdrc, bizon, mcnamara-falcon, random, all{}", s, law_suggestion(s)));
+      out.emplace_back(law_name(*l));
     }
     return out;
   }
@@ -399,6 +402,21 @@ json cached_record(const fs::path& pdir, const SweepPoint& pt, bool index_in_nam
   }
 }
 
+// A warning's kind: its text with every number left out, so "probably 6.0× too small" at one point and
+// "probably 5.2× too small" at another are the same warning.
+std::string warning_kind(const std::string& w) {
+  std::string k;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    const bool digit = std::isdigit(static_cast<unsigned char>(w[i])) != 0;
+    if (digit || (w[i] == '.' && i + 1 < w.size() && std::isdigit(static_cast<unsigned char>(w[i + 1])))) {
+      if (k.empty() || k.back() != '#') k += '#';
+    } else {
+      k += w[i];
+    }
+  }
+  return k;
+}
+
 // One sweep in progress: the points to run, shared by the worker threads (next point, progress per
 // worker, records) and the status line.
 struct SweepRun {
@@ -415,6 +433,9 @@ struct SweepRun {
   std::atomic<std::uint64_t> collisions{0};
   std::mutex mu;                          // guards records, out.errors, progress output
   std::vector<std::atomic<double>> frac;  // each worker's progress through its point, -1 when idle
+  // Warnings printed so far (under mu): kind (warning_kind) -> points with it and the first of them. A
+  // warning is printed at its first point only; the end of the sweep says at how many it came.
+  std::map<std::string, std::pair<std::size_t, std::size_t>> warned;
 
   double elapsed() const { return std::chrono::duration<double>(SweepClock::now() - t0).count(); }
 
@@ -450,9 +471,21 @@ struct SweepRun {
                  d + out.reused, points.size(), pt.index, pt.label().c_str(),
                  rec["result"].value("wall_s", 0.0), fmt_rate(el > 0 ? collisions.load() / el : 0).c_str(),
                  fmt_duration(eta).c_str());
-    for (const auto& wmsg : rec["result"].value("warnings", json::array()))
-      std::fprintf(stderr, "%s:   warning at point %zu: %s\n", opt.label.c_str(), pt.index,
-                   wmsg.get<std::string>().c_str());
+    for (const auto& wmsg : rec["result"].value("warnings", json::array())) {
+      const std::string text = wmsg.get<std::string>();
+      const auto it = warned.try_emplace(warning_kind(text), 0, pt.index).first;
+      if (++it->second.first == 1)
+        std::fprintf(stderr, "%s:   warning at point %zu: %s\n", opt.label.c_str(), pt.index, text.c_str());
+    }
+  }
+
+  // The warnings that came at more than one point, once each with their count.
+  void report_warnings() const {
+    for (const auto& [kind, seen] : warned)
+      if (seen.first > 1)
+        std::fprintf(stderr,
+                     "%s: the warning at point %zu came at %zu points in all (each result has its own)\n",
+                     opt.label.c_str(), seen.second, seen.first);
   }
 
   // Runs point i on worker w and files its record (on disk first: atomically).
@@ -563,6 +596,7 @@ SweepOutcome run_sweep(const std::vector<SweepPoint>& points, const SweepOptions
   StopSignals::clear();
   std::optional<StopSignals> stop_signals(std::in_place);
   run.run_workers(jobs);
+  run.report_warnings();
   stop_signals.reset();
   out.interrupted = StopSignals::caught() != 0;
 
