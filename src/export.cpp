@@ -144,12 +144,17 @@ void TrajectoryWriter::frame(double time_s, double t_cycles, double plate_z, dou
   buf_.clear();
   fmt::format_to(std::back_inserter(buf_),
                  "{}\nLattice=\"{:.17g} 0 0 0 {:.17g} 0 0 0 {:.17g}\" "
-                 "Properties=species:S:1:pos:R:3:velocities:R:3:id:I:1 "
+                 "Properties=species:S:1:pos:R:3:velocities:R:3:masses:R:1:momenta:R:3:id:I:1 "
                  "Time={:.17g} cycle={:.17g} plate_z={:.17g} plate_v={:.17g}{}\n",
                  z.size(), kD, kD, box, time_s, t_cycles, plate_z, plate_v, fixed_);
-  for (std::size_t i = 0; i < z.size(); ++i)
-    fmt::format_to(std::back_inserter(buf_), "Fe 0 0 {:.17g} 0 0 {:.17g} {}\n", z[i],
-                   i < v.size() ? v[i] : 0.0, i);
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    // Unit masses (the model's rods are of unit mass): the momenta equal the velocities, which ASE's
+    // extxyz reader gives back through Atoms.get_velocities() (momenta / masses); `velocities` stays as a
+    // plain column (atoms.arrays["velocities"]).
+    const double vi = i < v.size() ? v[i] : 0.0;
+    fmt::format_to(std::back_inserter(buf_), "Fe 0 0 {:.17g} 0 0 {:.17g} 1 0 0 {:.17g} {}\n", z[i], vi, vi,
+                   i);
+  }
   file_.write(buf_.data(), buf_.size());
   ++frames_;
 }

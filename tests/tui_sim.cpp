@@ -260,8 +260,9 @@ TEST_CASE("save: JSON and CSV of the current frame") {
   CHECK(xyz.rfind(std::to_string(n) + "\nLattice=", 0) == 0);
   const TraceSample& last = f->trace.back();
   CHECK(xyz.find(fmt::format("cycle={:.17g}", last.t_cycles)) != std::string::npos);
-  CHECK(xyz.find(fmt::format("Fe 0 0 {:.17g} 0 0 {:.17g} {}\n", last.z.back(), last.v.back(), n - 1)) !=
-        std::string::npos);
+  // position, velocity, unit mass, momentum (= velocity), id
+  CHECK(xyz.find(fmt::format("Fe 0 0 {:.17g} 0 0 {:.17g} 1 0 0 {:.17g} {}\n", last.z.back(), last.v.back(),
+                             last.v.back(), n - 1)) != std::string::npos);
   CHECK(last.v.size() == n);
   CHECK(last.time_s == doctest::Approx(last.t_cycles * f->snap.params.period()).epsilon(1e-12));
   std::filesystem::remove_all(dir);

@@ -3,13 +3,15 @@
 # installed by scripts/setup):
 #   1. run --trajectory t.xyz (and .xyz.gz): ase.io.read(index=":") gives one frame per sample, N rods
 #      in order, Time = cycle · period, and positions whose centre of mass and dilatation equal the run's
-#      own samples (series.csv) to 1e-12;
+#      own samples (series.csv) to 1e-12; get_velocities() gives the rods' velocities (the `velocities`
+#      column, and with the heights the series' energy);
 #   2. run --events e.npy: numpy loads it; its count is the JSON's collisions; its r is r_sequence.npy;
 #      --events-max truncates and says so; --events-warmup adds the warm-up's collisions;
 #   3. a single CRC rod: every plate record's rebound v' = V − r (v − V), flown freely under g, is the
 #      next record's pre-impact speed;
 #   4. SIGINT during a run with exports: exit 130, complete files of what was done, no temporary files;
-#   5. render frames --mp4: ffprobe counts 30 frames of the right size; no ffmpeg on PATH: exit 2;
+#   5. render frames --mp4: says it wrote the video, ffprobe counts 30 frames of the right size; no
+#      ffmpeg on PATH: exit 2;
 #   6. bad input: exit 2, one line, nothing written.
 # $1 = microbed binary, $2 = source dir.
 set -euo pipefail
@@ -37,9 +39,22 @@ frames = ase.io.read("t.xyz", index=":")
 assert len(frames) == run["samples"] == run["trajectory_frames"], (len(frames), run["samples"])
 series = list(csv.DictReader(open("o/series.csv")))
 assert len(series) == len(frames)
-d = p["d_m"]; a0g = p["a0_gamma_m"]
+d = p["d_m"]; a0g = p["a0_gamma_m"]; g = p["g"]
 worst = 0.0
+worst_e = 0.0
 for f, row in zip(frames, series):
+    # ASE's own velocities (momenta / masses, unit masses) are the rods' velocities: the `velocities`
+    # column bit for bit (x / 1.0 is exact), and with the heights they give the series' energy.
+    vel = f.get_velocities()
+    assert vel.shape == (N, 3) and np.all(vel[:, :2] == 0), vel
+    assert np.array_equal(vel[:, 2], f.arrays["velocities"][:, 2]), (vel[:, 2], f.arrays["velocities"][:, 2])
+    assert np.all(f.get_masses() == 1.0)
+    assert np.any(vel[:, 2] != 0), "all velocities zero"
+    zz = f.get_positions()[:, 2]
+    terms = np.concatenate([0.5 * vel[:, 2] ** 2, g * (zz - np.arange(N) * d - d / 2)])
+    # 17 significant digits per value: each term is exact to ~1e-16 of itself, their sum to N·1e-16 of
+    # Σ|terms|; 1e-12 of Σ|terms| is that with a wide margin.
+    worst_e = max(worst_e, abs(terms.sum() - float(row["energy"])) / np.abs(terms).sum())
     z = f.get_positions()[:, 2]
     assert len(f) == N and all(np.diff(z) > 0), "rods not ordered"
     assert np.all(f.get_positions()[:, :2] == 0)
@@ -54,6 +69,7 @@ for f, row in zip(frames, series):
         worst = max(worst, abs(mine - theirs) / max(abs(theirs), 1e-300))
     assert f.cell[2][2] >= z.max() + d - 1e-15
 assert worst <= 1e-12, worst
+assert worst_e <= 1e-12, worst_e
 # Every 0.5 cycles, gzip: frames on every 5th sample of the same run.
 fz = ase.io.read(gzip.open("tz.xyz.gz", "rt"), index=":", format="extxyz")
 assert len(fz) == math.ceil(len(frames) / (0.5 * spc)), (len(fz), len(frames))
@@ -131,7 +147,8 @@ print(f"4. SIGINT: exit 130, {len(f)} complete frames and {len(e)} events kept")
 PY
 
 # ---- 5: movies.
-"$M" render frames --frames 30 --every 0.1 --size 321x240 --out fr --mp4 m.mp4 >/dev/null 2>mp4.err || fail "render --mp4: $(cat mp4.err)"
+"$M" render frames --frames 30 --every 0.1 --size 321x240 --out fr --mp4 m.mp4 >mp4.out 2>mp4.err || fail "render --mp4: $(cat mp4.err)"
+grep -qF "wrote m.mp4 (30 frames, 321x240, 30 fps" mp4.out || fail "render --mp4 does not say it wrote the video: $(cat mp4.out)"
 info=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames,width,height,codec_name,pix_fmt -of csv=p=0 m.mp4)
 [ "$info" = "h264,322,240,yuv420p,30" ] || fail "ffprobe: '$info' (expected h264, 322x240 padded to even, yuv420p, 30 frames)"
 ls -a | grep -q '\.tmp\.' && fail "render --mp4 left temporary files"
