@@ -17,7 +17,8 @@ namespace {
 const char* kFiguresFooter = R"(
 Full statistics: the paper's protocol (30000 collisions per rod warm-up, T = 5000 cycles, 10 samples per
 cycle), seeds 1-4 per point, Γ = 1.5 2 3 5 7 10 15 20 30 50 (figs 5, 6), Γ = 2 ... 50 (fig 7; --fig7-gammas), CRC r grid
-1 - r = log:0.01:0.08:16,0.005,0.002,0.001 (docs/STUDY.md). --quick: 500 cycles, 3000 collisions per rod, seeds 1-2, Γ = 3 10 30.
+1 - r = log:0.01:0.08:16,0.005,0.002,0.001 (docs/STUDY.md). --quick: 500 cycles, 3000 collisions per rod, seeds 1-2,
+Γ = 3 10 30 (figs 5, 6), Γ = 5 10 (fig 7), g/g0 = 1 and 1e-4.
 Every run is cached by its parameters in DIR/cache: a rerun or an interrupted run recomputes only what is
 missing. PNGs are written only when the executable has the renderer (see plots.json otherwise).)";
 

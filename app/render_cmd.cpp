@@ -29,6 +29,7 @@
 #include "microbed/session.hpp"
 #include "microbed/snapshot.hpp"
 #include "microbed/stop_signals.hpp"
+#include "microbed/suggest.hpp"
 
 namespace microbed::render {
 
@@ -237,8 +238,9 @@ nlohmann::json frames_manifest(const Columns& cs, const FramesArgs& a, int w, in
   return man;
 }
 
+// `last` (if given) receives every column's snapshot at the last frame.
 nlohmann::json render_frames(const Columns& cs, const FramesArgs& a, int w, int h, const fs::path& dir,
-                             bool quiet) {
+                             bool quiet, std::vector<Snapshot>* last = nullptr) {
   Mp4Pipe mp4(a.mp4, w, h, a.fps);
   const auto cols = warmed_sessions(cs.params);
   std::vector<Session*> ptrs;
@@ -279,6 +281,7 @@ nlohmann::json render_frames(const Columns& cs, const FramesArgs& a, int w, int 
     TextChunks chunks;
     frames.push_back(frame_entry(cs, snaps, fo, name, chunks));
     writer.submit(std::move(img), dir / name, std::move(chunks));
+    if (last) *last = std::move(snaps);
     if (!quiet && (f + 1) % 10 == 0) std::fprintf(stderr, "render frames: %d/%d\n", f + 1, a.frames);
   }
   writer.finish();
@@ -320,6 +323,55 @@ std::vector<SpaceTime> record_spacetime(const std::vector<Params>& ps, double cy
   return sts;
 }
 
+// The comparison's numbers at its end, as the dashboard's table gives them: each law's λ, Z̄ and τ_D f
+// (with an error bar only where the run's correlation check trusts it) and the first law's over the
+// second's.
+void print_comparison(const std::vector<Snapshot>& s, const std::vector<std::string>& labels) {
+  const auto cell = [](double v, double err, bool trusted) {
+    if (!std::isfinite(v)) return std::string("n/a");
+    char b[64];
+    if (trusted && std::isfinite(err))
+      std::snprintf(b, sizeof b, "%.4g ± %.2g", v, err);
+    else
+      std::snprintf(b, sizeof b, "%.4g", v);
+    return std::string(b);
+  };
+  const auto ratio = [](double a, double b) {
+    char t[32];
+    std::snprintf(t, sizeof t, "%.3g", a / b);
+    return std::isfinite(a / b) ? std::string(t) : std::string("n/a");
+  };
+  const auto pad = [](std::string t, std::size_t w) {  // to w terminal cells (UTF-8, Z̄'s macron combines)
+    std::size_t cells = 0;
+    for (std::size_t k = 0; k < t.size(); ++k)
+      if ((static_cast<unsigned char>(t[k]) & 0xC0) != 0x80 &&
+          !(static_cast<unsigned char>(t[k]) == 0xCC && k + 1 < t.size() &&
+            static_cast<unsigned char>(t[k + 1]) == 0x84))
+        ++cells;
+    return t + std::string(w > cells ? w - cells : 0, ' ');
+  };
+  bool all_trusted = true;
+  std::printf("%s against %s, one column each, measured over %llu samples to t = %.1f cycles:\n",
+              labels[0].c_str(), labels[1].c_str(), static_cast<unsigned long long>(s[0].samples),
+              s[0].t_cycles);
+  std::printf("  %s%s%s%s\n", pad("law", 7).c_str(), pad("λ", 17).c_str(), pad("Z̄", 17).c_str(), "τ_D f");
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const bool trusted = s[i].err_factor > 0 && s[i].err_factor < kErrorCorrelationWarn;
+    all_trusted = all_trusted && trusted;
+    std::printf("  %s%s%s%s\n", pad(labels[i], 7).c_str(),
+                pad(cell(s[i].lambda, s[i].lambda_err, trusted), 17).c_str(),
+                pad(cell(s[i].zbar, s[i].zbar_err, trusted), 17).c_str(),
+                cell(s[i].tau_d_f, s[i].tau_d_f_err, true).c_str());
+  }
+  std::printf("  %s/%s: λ %s, Z̄ %s, τ_D f %s\n", labels[0].c_str(), labels[1].c_str(),
+              ratio(s[0].lambda, s[1].lambda).c_str(), ratio(s[0].zbar, s[1].zbar).c_str(),
+              ratio(s[0].tau_d_f, s[1].tau_d_f).c_str());
+  if (!all_trusted)
+    std::printf(
+        "  (a short run: λ's and Z̄'s errors are not yet reliable; microbed run --law vdrc and --law crc "
+        "measure them)\n");
+}
+
 // Errors of the renderer (size, folders, OSMesa, writes) are usage-level: exit status 2.
 template <class F>
 int render_guard(const char* cmd, F&& body) {
@@ -343,6 +395,7 @@ int frames_main(int argc, char** argv) {
                "render frames"};
   cli::RunArgs ra;
   cli::add_run_options(app, ra);
+  app.get_option("--cycles")->group("");  // refused below with what to use instead: not listed in --help
   FramesArgs a;
   app.add_option("--frames", a.frames, "number of frames (default 60)")->check(CLI::Range(1, 1000000));
   app.add_option("--every", a.every, "plate cycles between frames (default 0.1)")->check(CLI::PositiveNumber);
@@ -395,6 +448,8 @@ int frames_main(int argc, char** argv) {
     if (man.contains("signal")) return 128 + man["signal"].get<int>();
     std::printf("wrote %d frames (%dx%d) and manifest.json to %s\n", a.frames, w, h,
                 fs::path(a.out).string().c_str());
+    if (man.contains("mp4") && man["mp4"].is_string())
+      std::printf("wrote %s (%d frames, %dx%d, %d fps, H.264)\n", a.mp4.c_str(), a.frames, w, h, a.fps);
     return 0;
   });
 }
@@ -489,10 +544,15 @@ int cli_main(int argc, char** argv) {
         "options.\n");
     return 0;
   }
-  std::fprintf(
-      stderr,
-      "microbed render: unknown subcommand '%s'; allowed: frames, spacetime (see microbed render --help)\n",
-      sub.c_str());
+  if (sub.empty())
+    std::fputs(
+        "microbed render: missing subcommand; allowed: frames, spacetime (see microbed render --help)\n",
+        stderr);
+  else
+    std::fprintf(stderr,
+                 "microbed render: unknown subcommand '%s'%s; allowed: frames, spacetime (see microbed "
+                 "render --help)\n",
+                 sub.c_str(), did_you_mean(sub, {"frames", "spacetime"}).c_str());
   return 2;
 }
 
@@ -504,6 +564,7 @@ int headless_main_job() {
     // The paper's case, shortened so the whole job takes seconds: warm-up 3000 collisions per rod
     // (instead of 30000) and a 4-cycle frame sequence.
     p.warmup = 3000;
+    std::vector<Snapshot> last;  // the comparison's columns at its last frame
     try {
       usable_dir(dir / "frames", "output folder (MICROBED_OUT)");
       std::printf(
@@ -525,7 +586,7 @@ int headless_main_job() {
       // The paper's result: VDRC against CRC in the same column at 10⁻⁴ g, Γ = 10.
       usable_dir(dir / "compare" / "frames", "output folder (MICROBED_OUT)");
       const Columns both = columns_of(p, "vdrc,crc");
-      if (const auto man = render_frames(both, a, 1920, 720, dir / "compare" / "frames", true);
+      if (const auto man = render_frames(both, a, 1920, 720, dir / "compare" / "frames", true, &last);
           man.contains("signal"))
         return 128 + man["signal"].get<int>();
       SpaceTimeOptions sc;
@@ -546,6 +607,7 @@ int headless_main_job() {
         "(set MICROBED_OUT to choose the folder; microbed render --help for more)\n",
         dir.string().c_str(), dir.string().c_str(), dir.string().c_str(), dir.string().c_str(),
         dir.string().c_str());
+    if (last.size() == 2) print_comparison(last, {"vdrc", "crc"});
     return 0;
   });
 }
