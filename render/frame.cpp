@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "microbed/render/colormap.hpp"
+#include "microbed/run.hpp"
 #include "scene_internal.hpp"
 
 namespace microbed::render {
@@ -268,10 +269,17 @@ float draw_column_text(Canvas& c, const Snapshot& s, const ColumnView& view, con
            " d     t_c = " + sci_text(p.tc_s(), 2) + " s     seed " + std::to_string(p.seed),
        th.fg);
   if (s.samples > 0 && std::isfinite(s.lambda)) {
-    std::snprintf(buf, sizeof buf, "λ = %s ± %s    Z̄ = %s ± %s    (%llu samples)",
-                  num_text(s.lambda, 4).c_str(), num_text(s.lambda_err, 2).c_str(),
-                  num_text(s.zbar, 4).c_str(), num_text(s.zbar_err, 2).c_str(),
-                  static_cast<unsigned long long>(s.samples));
+    // Error bars only where the run's own correlation check trusts them (Snapshot::err_factor known and
+    // below the warning threshold of `run`); otherwise the caveat in words.
+    if (s.err_factor > 0 && s.err_factor < kErrorCorrelationWarn)
+      std::snprintf(buf, sizeof buf, "λ = %s ± %s    Z̄ = %s ± %s    (%llu samples)",
+                    num_text(s.lambda, 4).c_str(), num_text(s.lambda_err, 2).c_str(),
+                    num_text(s.zbar, 4).c_str(), num_text(s.zbar_err, 2).c_str(),
+                    static_cast<unsigned long long>(s.samples));
+    else
+      std::snprintf(buf, sizeof buf, "λ = %s    Z̄ = %s    (%llu samples; error not yet reliable)",
+                    num_text(s.lambda, 3).c_str(), num_text(s.zbar, 3).c_str(),
+                    static_cast<unsigned long long>(s.samples));
     line(buf, th.fg);
   } else {
     line("λ = —   (no samples yet)", th.muted);

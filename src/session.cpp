@@ -269,6 +269,8 @@ Snapshot Session::snapshot() const {
   s.guard_dissipation_fraction = o.guard_dissipation_fraction;
   s.contact_time_fraction = o.duration_s > 0 ? o.contact_time_fraction : 0;
   s.lasting_engaged_fraction = o.duration_s > 0 ? o.lasting_engaged_fraction : 0;
+  if (o.samples > 0 && m_->error_correlation_known(o.tau_d_f))
+    s.err_factor = m_->error_correlation_factor(o.tau_d_f);
   meter_rate();
   s.collisions_per_s = coll_per_s_;
   return s;

@@ -61,6 +61,7 @@ Snapshot reference_snapshot() {
   s.zbar = 1.5;
   s.zbar_err = 0.05;
   s.samples = 425;
+  s.err_factor = 1.0;  // the run's correlation check trusts the error bars: the frame shows them
   s.collisions = 5000;
   s.v_hist = Histogram(-0.04, 0.04, 40);
   for (int b = 0; b < 40; ++b)

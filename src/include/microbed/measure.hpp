@@ -136,9 +136,11 @@ class Measurement : public CollisionObserver {
     return static_cast<double>(energy_.batch_size()) / std::max(p_.samples_per_cycle, 1);
   }
   double error_correlation_factor(double tau_d_f) const {
-    return std::isfinite(tau_d_f) && energy_.batches().size() >= 2
-               ? correlation_error_factor(batch_cycles(), tau_d_f)
-               : 1.0;
+    return error_correlation_known(tau_d_f) ? correlation_error_factor(batch_cycles(), tau_d_f) : 1.0;
+  }
+  // Whether that factor is an estimate (2 batches or more and τ_D f finite) rather than the 1 of "unknown".
+  bool error_correlation_known(double tau_d_f) const {
+    return std::isfinite(tau_d_f) && energy_.batches().size() >= 2;
   }
   // Fraction of the velocity samples outside the PDF's range (the extremes seen are v_min, v_max, m/s).
   double v_out_of_range_fraction() const;

@@ -27,7 +27,10 @@ struct Snapshot {
   double lasting_engaged_fraction = 0;    // share of the time contact model lasting was engaged
   std::uint64_t samples = 0, collisions = 0, tc_elastic = 0;
   double collisions_per_s = 0;  // wall-clock rate of the Session's stepping (0 from make_snapshot)
-  Histogram v_hist, r_hist;     // PDF of v and of r since the last reset
+  // How many times λ's and Z̄'s error bars are probably too small (Measurement::error_correlation_factor);
+  // 0 while the run cannot tell yet (fewer than 2 batches, τ_D f not finite) and from make_snapshot.
+  double err_factor = 0;
+  Histogram v_hist, r_hist;  // PDF of v and of r since the last reset
 };
 
 // The column and the measurement's own numbers; Session::snapshot fills the rest (τ_D f, shares, rate).
