@@ -138,10 +138,19 @@ void Renderer::compare_spacetime(const std::vector<SpaceTime>& st, const std::ve
   out = vstack(parts);
 }
 
+FrameOptions shared_height(const std::vector<Snapshot>& snaps, const FrameOptions& opt) {
+  FrameOptions o = opt;
+  if (o.view_top_d > 0 || snaps.empty()) return o;
+  FrameOptions probe = opt;
+  probe.width = std::max(1, opt.width / static_cast<int>(snaps.size()));
+  for (const Snapshot& s : snaps) o.view_top_d = std::max(o.view_top_d, column_view(s, probe).y.hi);
+  return o;
+}
+
 void write_compare_png(const std::vector<Snapshot>& snaps, const std::vector<std::string>& labels,
                        const std::string& path, const FrameOptions& opt) {
   Image img;
-  thread_renderer().compare_columns(snaps, labels, opt, img);
+  thread_renderer().compare_columns(snaps, labels, shared_height(snaps, opt), img);
   std::vector<Params> ps;
   for (const Snapshot& s : snaps) ps.push_back(s.params);
   TextChunks t = compare_chunks(ps, labels);

@@ -260,3 +260,32 @@ TEST_CASE("render: a comparison frame puts each law's rods on the rows of its ow
   CHECK(tall.at(10, 400).r == right.at(10, 40).r);
   CHECK_THROWS_AS(hstack({left, tall}), std::invalid_argument);
 }
+
+TEST_CASE("geometry: a saved comparison frame puts every law on one height scale") {
+  std::vector<double> low, high, v(10, 0.0);
+  for (int i = 0; i < 10; ++i) {
+    low.push_back((0.5 + i) * kD);          // a resting stack, 10 d
+    high.push_back((0.5 + 12.0 * i) * kD);  // a column spread over 110 d
+  }
+  const std::vector<Snapshot> snaps = {render_test::snapshot(low, v), render_test::snapshot(high, v)};
+  for (const auto scale :
+       {FrameOptions::Scale::Follow, FrameOptions::Scale::Linear, FrameOptions::Scale::Log}) {
+    FrameOptions o;
+    o.width = 1280;
+    o.height = 360;
+    o.scale = scale;
+    FrameOptions each = o;
+    each.width = 640;
+    const double alone_low = column_view(snaps[0], each).y.hi, alone_high = column_view(snaps[1], each).y.hi;
+    REQUIRE(alone_high > alone_low);  // alone, each panel would choose its own top
+    const FrameOptions shared = shared_height(snaps, o);
+    CHECK(shared.view_top_d == alone_high);  // the highest panel's own top
+    FrameOptions pk = shared;
+    pk.width = 640;
+    CHECK(column_view(snaps[0], pk).y.hi == column_view(snaps[1], pk).y.hi);
+    CHECK(!column_view(snaps[1], pk).extended);
+    // A top given by the caller (render frames --compare's camera) is kept.
+    o.view_top_d = 500;
+    CHECK(shared_height(snaps, o).view_top_d == 500);
+  }
+}

@@ -63,6 +63,9 @@ struct ColumnView {
 };
 // The camera of a frame (see docs/RENDER.md): never clips a rod, never leaves the frame empty.
 ColumnView column_view(const Snapshot& s, const FrameOptions& opt);
+// A comparison frame's options with one height scale for every panel: unless opt.view_top_d is set, the
+// top the highest panel would choose alone (write_compare_png uses it, as render frames --compare does).
+FrameOptions shared_height(const std::vector<Snapshot>& snaps, const FrameOptions& opt);
 // The velocity scale: ±v_max (m/s); automatic = nice_ceil(2 A0 ω).
 double colour_vmax(const Params& p, const FrameOptions& opt);
 // Row of velocity v on the colour bar (top = +v_max).
