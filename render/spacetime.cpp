@@ -146,10 +146,11 @@ void draw_spacetime_key(Canvas& c, const SpaceTimeFrame& F, const detail::Theme&
       c.text(kx1 + 5 * s, py, vt.labels[k], fs, th.fg, HAlign::Left, VAlign::Middle);
     }
   } else {
+    // Rods are numbered from 0 at the bottom, as in the exports and everywhere else.
     c.text((kx0 + kx1) / 2, ky0 - 0.8f * fs, "rod", fs, th.fg, HAlign::Center);
-    c.text(kx1 + 5 * s, ky0 + fs * 0.5f, std::to_string(F.n) + " (top)", fs, th.fg, HAlign::Left,
+    c.text(kx1 + 5 * s, ky0 + fs * 0.5f, std::to_string(F.n - 1) + " (top)", fs, th.fg, HAlign::Left,
            VAlign::Middle);
-    c.text(kx1 + 5 * s, ky1 - fs * 0.5f, "1 (bottom)", fs, th.fg, HAlign::Left, VAlign::Middle);
+    c.text(kx1 + 5 * s, ky1 - fs * 0.5f, "0 (bottom)", fs, th.fg, HAlign::Left, VAlign::Middle);
   }
 }
 

@@ -187,24 +187,27 @@ TEST_CASE("observables: labels with value and error, plot range") {
         std::string::npos);
 }
 
-TEST_CASE("series header: λ's and Z̄'s errors flagged while the batches are short against τ_D f") {
+TEST_CASE("series header: λ's and Z̄'s error bars shown only once the correlation check trusts them") {
   std::vector<SeriesPoint> s(3);
   for (std::size_t k = 0; k < s.size(); ++k) {
     s[k].t_cycles = static_cast<double>(k);
     s[k].lambda = 4.7, s[k].lambda_err = 0.05, s[k].zbar = 2.2, s[k].zbar_err = 0.02, s[k].tau_d_f = 11;
     s[k].tau_d_f_err = 0.4;
   }
-  s.back().err_factor = 2.94;
   const Style st{false, false};
-  CHECK(draw_series(s, Observable::Lambda, 6, 60, st).lines()[0].find("lambda = 4.7 +- 0.05 (err x2.9?)") !=
-        std::string::npos);
-  CHECK(draw_series(s, Observable::Zbar, 6, 60, st).lines()[0].find("(err x2.9?)") != std::string::npos);
-  CHECK(draw_series(s, Observable::TauDf, 6, 60, st).lines()[0].find("err x") ==
-        std::string::npos);  // not τ_D f's
-  CHECK(draw_series(s, Observable::Lambda, 6, 60, Style{true, false}).text().find("(err ×2.9?)") !=
-        std::string::npos);
+  const auto head = [&](Observable o) { return draw_series(s, o, 6, 60, st).lines()[0]; };
+  // Before the check can be made (err_known false): no error bar for λ or Z̄, the caveat in words.
+  CHECK(head(Observable::Lambda).find("lambda = 4.7 (error not yet reliable)") != std::string::npos);
+  s.back().err_known = true;
+  s.back().err_factor = 2.94;
+  CHECK(head(Observable::Lambda).find("lambda = 4.7 (error not yet reliable)") != std::string::npos);
+  CHECK(head(Observable::Zbar).find("(error not yet reliable)") != std::string::npos);
+  CHECK(head(Observable::Zbar).find("+-") == std::string::npos);
+  CHECK(head(Observable::TauDf).find("+- 0.4") != std::string::npos);  // τ_D f's paired error: always shown
+  CHECK(head(Observable::TauDf).find("reliable") == std::string::npos);
   s.back().err_factor = 1.2;  // below the warning threshold
-  CHECK(draw_series(s, Observable::Lambda, 6, 60, st).lines()[0].find("err x") == std::string::npos);
+  CHECK(head(Observable::Lambda).find("lambda = 4.7 +- 0.05") != std::string::npos);
+  CHECK(head(Observable::Lambda).find("reliable") == std::string::npos);
 }
 
 TEST_CASE("histogram: the v view range is symmetric, out to the farthest occupied bin, in twentieths") {
@@ -291,6 +294,42 @@ TEST_CASE("status line: every field, Unicode and ASCII") {
   f.speed = 0;
   f.paused = false;
   CHECK(status_text(f, false).find("RUNNING max") != std::string::npos);
+}
+
+TEST_CASE(
+    "status line at 80 columns and less: the run state, t, the TC share and the rate kept, in that order") {
+  Frame f = sample_frame();
+  f.snap.t_cycles = 12345.6;
+  f.snap.collisions_per_s = 1.2e6;
+  const std::string wide = status_text(f, true);
+  REQUIRE(display_width(wide) > 79);  // the full line does not fit 80 columns (80 less the leading space)
+  for (const bool paused : {false, true}) {
+    f.paused = paused;
+    const std::string state = paused ? "PAUSED" : "RUNNING";
+    for (const int w : {79, 60, 40, 30}) {
+      INFO("width " << w << (paused ? " paused" : " running"));
+      const std::string s = status_text(f, true, w);
+      CHECK(display_width(s) <= w);
+      CHECK(s.find(state) != std::string::npos);
+      CHECK(s.find("t=12345.6 cyc") != std::string::npos);
+      if (w >= 40) CHECK(s.find("TC 2.0%") != std::string::npos);
+      if (w >= 40) CHECK(s.find("1.20M") != std::string::npos);
+    }
+    // Room for everything: the full texts, as without a width.
+    CHECK(status_text(f, true, 200) == status_text(f, true));
+  }
+  // At 79 cells the parameters are shortened, not cut: Γ, g and the law are still there.
+  f.paused = false;
+  const std::string s79 = status_text(f, true, 79);
+  CHECK(s79.find("Γ=12.5") != std::string::npos);
+  CHECK(s79.find("g=1e-4") != std::string::npos);
+  CHECK(s79.find("vdrc") != std::string::npos);
+  // fit_status leaves parts out from the highest rank down; rank 0 stays even when nothing fits.
+  const std::vector<StatusPart> parts = {{"aaaa", "aa", 2}, {"bbbb", "bb", 1}, {"STATE", "STATE", 0}};
+  CHECK(fit_status(parts, 0, false) == "aaaa | bbbb | STATE");
+  CHECK(fit_status(parts, 12, false) == "aa|bb|STATE");
+  CHECK(fit_status(parts, 8, false) == "bb|STATE");
+  CHECK(fit_status(parts, 3, false) == "STATE");
 }
 
 TEST_CASE("help lists every key the key map knows") {
@@ -394,4 +433,20 @@ TEST_CASE("colour mode degrades: 256, 8, none (NO_COLOR, forced, too few colours
   CHECK(detect_colour_mode(true, 256, "1", false) == ColourMode::None);
   CHECK(detect_colour_mode(true, 256, "", false) == ColourMode::C256);  // NO_COLOR set but empty: ignored
   CHECK(detect_colour_mode(true, 256, nullptr, true) == ColourMode::None);
+}
+
+TEST_CASE("box titles: a title too long for its box ends at a whole word") {
+  const auto top_line = [](const std::string& title, int w) {
+    Grid g(3, w);
+    draw_box(g, 0, 0, 3, w, title, false);
+    return g.lines()[0];
+  };
+  // Room for 10 cells (the box is 14 wide): "column follow" (13) becomes "column".
+  CHECK(top_line("column follow", 14) == "+ column ----+");
+  CHECK(top_line("column follow", 17) == "+ column follow +");  // fits: unchanged
+  // Separators before the cut are dropped with the cut word: "space-time: heights" -> "space-time".
+  CHECK(top_line("space-time: heights 0..12 d", 18).find(" space-time ") != std::string::npos);
+  CHECK(top_line("space-time: heights 0..12 d", 18).find(':') == std::string::npos);
+  // One word longer than the box is clipped (nothing else fits).
+  CHECK(top_line("observables", 8) == "+ obse +");
 }

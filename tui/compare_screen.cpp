@@ -213,28 +213,28 @@ Grid draw_histogram_overlay(const std::vector<const Histogram*>& hs, const std::
   return g;
 }
 
-std::string compare_status_text(const Frame& f, bool utf8) {
+std::string compare_status_text(const Frame& f, bool utf8, int width) {
   const Params& p = f.snap.params;
-  const char* sep = utf8 ? " │ " : " | ";
   char buf[96];
-  std::string s = "compare";
-  s += sep;
-  s += "N=" + std::to_string(p.n);
-  s += sep;
+  std::vector<StatusPart> parts;
+  parts.push_back({"compare", "cmp", 9});
+  parts.push_back({"N=" + std::to_string(p.n), "N=" + std::to_string(p.n), 8});
   std::snprintf(buf, sizeof buf, utf8 ? "Γ=%.2f" : "G=%.2f", p.gamma);
-  s += buf;
-  s += sep;
-  s += "g=" + g_label(p.g_scale) + " g0";
-  s += sep;
+  parts.push_back({buf, (utf8 ? "Γ=" : "G=") + fmt_num(p.gamma), 6});
+  parts.push_back({"g=" + g_label(p.g_scale) + " g0", "g=" + g_label(p.g_scale), 7});
   std::snprintf(buf, sizeof buf, "t=%.1f cyc", f.snap.t_cycles);
-  s += buf;
+  parts.push_back({buf, buf, 1});
   for (const ColumnFrame& c : f.cols) {
-    s += sep;
-    s += c.label + " " + (c.waiting ? std::string("waiting") : fmt_count(c.coll_per_s) + "/s");
+    const std::string rate = c.waiting ? std::string("waiting") : fmt_count(c.coll_per_s) + "/s";
+    parts.push_back({c.label + " " + rate, c.label + " " + rate, 3});
   }
-  s += sep;
-  s += status_state(f, utf8);
-  return s;
+  std::string state = status_state(f, utf8), state_brief = state;
+  if (f.error.empty() && !f.paused) {
+    state_brief = "RUNNING";
+    if (f.recording) state_brief += std::string(utf8 ? " ● REC " : " * REC ") + std::to_string(f.rec_frames);
+  }
+  parts.push_back({state, state_brief, 0});
+  return fit_status(parts, width, utf8);
 }
 
 namespace {
@@ -417,7 +417,7 @@ Grid compose_compare_screen(const Frame& f, int rows, int cols, const ScreenStat
   Grid g(L.rows, L.cols);
   {
     std::string t(1, ' ');
-    t.append(compare_status_text(f, st.utf8));
+    t.append(compare_status_text(f, st.utf8, L.cols - 1));
     g.put(0, 0, t, Color::Default, true);
     for (int c = 0; c < L.cols; ++c) g.at(0, c).reverse = true;
   }

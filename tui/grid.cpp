@@ -115,9 +115,26 @@ void draw_box(Grid& g, int y, int x, int h, int w, std::string_view title, bool 
   g.set(y + h - 1, x, utf8 ? "└" : "+", fg);
   g.set(y + h - 1, x + w - 1, utf8 ? "┘" : "+", fg);
   if (!title.empty() && w > 4) {
-    // Clip the title to the box.
+    // A title too long for the box ends at the last whole word that fits (trailing separators dropped), never
+    // mid-word; only a first word longer than the box is clipped.
     auto cells = utf8_cells(title);
     const int room = w - 4;
+    if (static_cast<int>(cells.size()) > room) {
+      int end = -1;
+      for (int k = room; k > 0; --k)
+        if (cells[static_cast<size_t>(k)] == " ") {
+          end = k;
+          break;
+        }
+      if (end > 0) {
+        while (end > 0 &&
+               (cells[static_cast<size_t>(end - 1)] == " " || cells[static_cast<size_t>(end - 1)] == "," ||
+                cells[static_cast<size_t>(end - 1)] == ":" || cells[static_cast<size_t>(end - 1)] == "(" ||
+                cells[static_cast<size_t>(end - 1)] == ";"))
+          --end;
+        cells.resize(static_cast<size_t>(end));
+      }
+    }
     int cx = x + 2;
     g.set(y, x + 1, " ", fg);
     for (int k = 0; k < static_cast<int>(cells.size()) && k < room; ++k) g.set(y, cx++, cells[k], fg, true);

@@ -51,7 +51,7 @@ Grid compose_screen(const Frame& f, int rows, int cols, const ScreenState& s, co
   // Status line, reverse video.
   {
     std::string t(1, ' ');
-    t.append(status_text(f, st.utf8));
+    t.append(status_text(f, st.utf8, L.cols - 1));
     g.put(0, 0, t, Color::Default, true);
     for (int c = 0; c < L.cols; ++c) g.at(0, c).reverse = true;
   }
@@ -61,7 +61,10 @@ Grid compose_screen(const Frame& f, int rows, int cols, const ScreenState& s, co
     const Rect& r = L.column;
     const double top = s.scale == HeightScale::Follow ? s.follow_top : s.max_top;
     const HeightMap hm = height_map(p, s.scale, top);
-    draw_box(g, r.y, r.x, r.h, r.w, std::string("column ") + height_scale_name(s.scale), st.utf8);
+    // "column follow", or the scale's name alone where the box is too narrow for both words.
+    const std::string title = std::string("column ") + height_scale_name(s.scale);
+    draw_box(g, r.y, r.x, r.h, r.w, display_width(title) <= r.w - 4 ? title : height_scale_name(s.scale),
+             st.utf8);
     g.blit(r.y + 1, r.x + 1, draw_column(f.snap, hm, r.h - 2, r.w - 2, st));
     char buf[48];
     std::snprintf(buf, sizeof buf, "rest %d", f.snap.n_resting);
@@ -83,6 +86,17 @@ Grid compose_screen(const Frame& f, int rows, int cols, const ScreenState& s, co
     std::snprintf(title, sizeof title, "space-time: heights 0..%.0f d, last %.1f cycles", hm.hi / kD, span);
     draw_box(g, r.y, r.x, r.h, r.w, title, st.utf8);
     g.blit(r.y + 1, r.x + 1, draw_spacetime(f.trace, hm, r.h - 2, r.w - 2, st));
+    // Its time axis on the bottom border: the oldest and the newest sample shown, in plate cycles.
+    if (n > k0) {
+      char t0[32], t1[32];
+      std::snprintf(t0, sizeof t0, " t=%.1f ", f.trace[k0].t_cycles);
+      std::snprintf(t1, sizeof t1, " t=%.1f cyc ", f.trace.back().t_cycles);
+      const int w1 = display_width(t1);
+      if (r.w >= display_width(t0) + w1 + 6) {
+        g.put(r.bottom() - 1, r.x + 2, t0);
+        g.put(r.bottom() - 1, r.x + r.w - 2 - w1, t1);
+      }
+    }
   }
 
   // Observables.
@@ -109,7 +123,7 @@ Grid compose_screen(const Frame& f, int rows, int cols, const ScreenState& s, co
     r_view_range(f.snap.r_hist, lo, hi);
     lo = std::min(lo, std::floor(p.r_c / 0.05) * 0.05);
     char title[64];
-    std::snprintf(title, sizeof title, "PDF of r (| CRC r_c=%.2f)", p.r_c);
+    std::snprintf(title, sizeof title, "PDF of r, mark at r_c = %.2f (CRC's)", p.r_c);
     draw_box(g, r.y, r.x, r.h, r.w, title, st.utf8);
     g.blit(r.y + 1, r.x + 1, draw_histogram(f.snap.r_hist, r.h - 2, r.w - 2, st, p.r_c, lo, hi, ""));
   }

@@ -161,6 +161,7 @@ void Simulator::record_sample(Col& c) {
     sp.tau_d_f_err_energy = std::fabs(sp.tau_d_f) * c.s->measurement().energy_rel_err();
     sp.tau_d_f_err = o.tau_d_f_err;
     sp.err_factor = c.s->measurement().error_correlation_factor(sp.tau_d_f);
+    sp.err_known = c.s->measurement().error_correlation_known(sp.tau_d_f);
     c.series.push_back(sp);
     if (c.series.size() > opt_.series_len) {
       std::vector<SeriesPoint> kept;
@@ -458,7 +459,14 @@ void Simulator::apply(const Command& c) {
     case Cmd::GScale: {
       const double g = next_g_scale(p.g_scale, c.value >= 0 ? 1 : -1);
       each([&](Params& q) { q.g_scale = g; });
-      change(ps, "g -> " + g_label(g) + " g0", false);
+      std::string what = "g -> " + g_label(g) + " g0";
+      // With the scaled rule t_c follows g (docs/PHYSICS.md): say so, with its new value.
+      if (p.tc_rule == TcRule::Scaled) {
+        Params q = p;
+        q.g_scale = g;
+        what += ", t_c -> " + fmt_num(q.tc_s(), 2) + " s (scaled)";
+      }
+      change(ps, what, false);
       break;
     }
     case Cmd::Law:

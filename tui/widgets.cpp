@@ -129,6 +129,7 @@ Grid draw_column(const Snapshot& s, const HeightMap& hm, int h, int w, const Sty
     }
     for (int r = 0; r < h; ++r)
       if (r % 4) g.set(r, 5, st.utf8 ? "│" : "|");
+    if (h >= 6) g.put(1, 1, " z/d", Color::Default);  // the axis' unit, under its top label
   }
   // The plate.
   const int prow = row_of(hm, s.plate_z, h);
@@ -298,12 +299,21 @@ Grid draw_series(const std::vector<SeriesPoint>& series, Observable which, int h
     err = observable_error(series.back(), which);
   }
   head += fmt_num(cur, 4);
-  if (std::isfinite(err)) head += (st.utf8 ? " ± " : " +- ") + fmt_num(err, 2);
-  // λ's and Z̄'s error bars while the batches are not much longer than τ_D f: probably this many times too
-  // small (docs/TUI.md).
-  if (which != Observable::TauDf && std::isfinite(err) && !series.empty() &&
-      series.back().err_factor >= kErrorCorrelationWarn)
-    head += fmt::format(" (err {}{:.1f}?)", st.utf8 ? "×" : "x", series.back().err_factor);
+  // λ's and Z̄'s error bars are shown only once the run's correlation check trusts them: while the batches
+  // are not much longer than τ_D f they are probably several times too small (docs/TUI.md), and so is
+  // any bar before the check can be made. τ_D f's paired error bar is always shown.
+  const bool trusted = which == Observable::TauDf || (!series.empty() && series.back().err_known &&
+                                                      series.back().err_factor < kErrorCorrelationWarn);
+  // A narrow panel gets the shorter forms rather than a header cut mid-word.
+  const std::string value = head;
+  if (std::isfinite(err) && trusted)
+    head += (st.utf8 ? " ± " : " +- ") + fmt_num(err, 2);
+  else if (std::isfinite(err))
+    for (const char* caveat : {" (error not yet reliable)", " (error unreliable)"}) {
+      head = value + caveat;
+      if (display_width(head) <= w) break;
+    }
+  if (display_width(head) > w) head = value;
   g.put(0, 0, head, colour_of(which), true);
   if (h < 3) return g;
   double t0 = INFINITY, t1 = -INFINITY;
@@ -458,37 +468,63 @@ Grid draw_histogram(const Histogram& hgm, int h, int w, const Style& st, double 
 // ---------------------------------------------------------------------------------------------
 // Status, help, too small
 
-std::string status_text(const Frame& f, bool utf8) {
+std::string fit_status(const std::vector<StatusPart>& parts, int width, bool utf8) {
+  const auto join = [&](bool brief, bool narrow, int max_rank) {
+    const char* sep = narrow ? (utf8 ? "│" : "|") : (utf8 ? " │ " : " | ");
+    std::string s;
+    for (const StatusPart& p : parts) {
+      if (p.rank > max_rank) continue;
+      if (!s.empty()) s += sep;
+      s += brief ? p.brief : p.full;
+    }
+    return s;
+  };
+  int top = 0;
+  for (const StatusPart& p : parts) top = std::max(top, p.rank);
+  if (width <= 0) return join(false, false, top);
+  const std::pair<bool, bool> tries[] = {{false, false}, {true, false}, {true, true}};  // brief, narrow
+  for (const auto& [brief, narrow] : tries)
+    if (const std::string s = join(brief, narrow, top); display_width(s) <= width) return s;
+  for (int r = top - 1; r >= 0; --r)
+    if (const std::string s = join(true, true, r); display_width(s) <= width || r == 0) return s;
+  return join(true, true, 0);
+}
+
+std::string status_text(const Frame& f, bool utf8, int width) {
   const Params& p = f.snap.params;
-  const char* sep = utf8 ? " │ " : " | ";
   char buf[96];
-  std::string s = "N=" + std::to_string(p.n);
-  s += sep;
-  s += std::string(law_name(p.law));
+  std::vector<StatusPart> parts;
+  parts.push_back({"N=" + std::to_string(p.n), "N=" + std::to_string(p.n), 8});
+  std::string law(law_name(p.law)), brief = law;
   if (p.law == Law::Crc)
     std::snprintf(buf, sizeof buf, " r_c=%.3f", p.r_c);
   else if (p.law == Law::Random)
     std::snprintf(buf, sizeof buf, " (P(r) %zu bins)", p.r_pdf_density.size());
   else
     std::snprintf(buf, sizeof buf, utf8 ? " ε=%.3f" : " eps=%.3f", p.eps);
-  s += buf;
-  s += sep;
+  law += buf;
+  if (p.law == Law::Crc) brief += " r_c=" + fmt_num(p.r_c);
+  if (p.law == Law::Vdrc || p.law == Law::Bizon || p.law == Law::McNamaraFalcon)
+    brief += (utf8 ? " ε=" : " eps=") + fmt_num(p.eps);
+  parts.push_back({law, brief, 5});
   std::snprintf(buf, sizeof buf, utf8 ? "Γ=%.2f" : "G=%.2f", p.gamma);
-  s += buf;
-  s += sep;
-  s += "g=" + g_label(p.g_scale) + " g0";
-  s += sep;
-  s += "tc=" + fmt_num(p.tc_s(), 2) + "s";
-  s += sep;
+  parts.push_back({buf, (utf8 ? "Γ=" : "G=") + fmt_num(p.gamma), 6});
+  parts.push_back({"g=" + g_label(p.g_scale) + " g0", "g=" + g_label(p.g_scale), 7});
+  parts.push_back({"tc=" + fmt_num(p.tc_s(), 2) + "s", "tc=" + fmt_num(p.tc_s(), 2), 9});
   std::snprintf(buf, sizeof buf, "t=%.1f cyc", f.snap.t_cycles);
-  s += buf;
-  s += sep;
-  s += fmt_count(f.snap.collisions_per_s) + " coll/s";
-  s += sep;
+  parts.push_back({buf, buf, 1});
   std::snprintf(buf, sizeof buf, "TC %.1f%%%s", 100.0 * f.tc_fraction, f.tc_fraction > 0.1 ? "!" : "");
-  s += buf;
-  s += sep;
-  return s + status_state(f, utf8);
+  const std::string tc = buf;
+  const std::string rate = fmt_count(f.snap.collisions_per_s) + " coll/s";
+  parts.push_back({rate, rate, 3});
+  parts.push_back({tc, tc, 2});
+  std::string state = status_state(f, utf8), state_brief = state;
+  if (f.error.empty() && !f.paused) {  // "RUNNING 5 cyc/s (lag) | REC 3 frames" -> "RUNNING | REC 3"
+    state_brief = "RUNNING";
+    if (f.recording) state_brief += std::string(utf8 ? " ● REC " : " * REC ") + std::to_string(f.rec_frames);
+  }
+  parts.push_back({state, state_brief, 0});
+  return fit_status(parts, width, utf8);
 }
 
 std::string status_state(const Frame& f, bool utf8) {

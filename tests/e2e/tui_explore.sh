@@ -133,12 +133,63 @@ tm main resize-window -t main -x 40 -y 10
 wait_for main "terminal too small: need 64×20" 3 && ok "too-small screen" || fail "no too-small screen at 40x10"
 show main "resized to 40x10"
 tm main resize-window -t main -x 120 -y 40
-wait_for main "PDF of r (| CRC r_c=0.92) ───" 3 && ok "back to full size" || fail "panels did not come back after resize"
+wait_for main "PDF of r, mark at r_c = 0.92 (CRC's) ─" 3 && ok "back to full size" || fail "panels did not come back after resize"
 tm main resize-window -t main -x 70 -y 22
 wait_for main "PDF of r" 3 && ok "small but enough (70x22)" || fail "no panels at 70x22"
 show main "resized to 70x22"
 tm main resize-window -t main -x 120 -y 40
-wait_for main "PDF of r (| CRC r_c=0.92) ───" 3 || fail "panels did not come back"
+wait_for main "PDF of r, mark at r_c = 0.92 (CRC's) ─" 3 || fail "panels did not come back"
+
+# 80x24: the status line keeps the run state, t and the TC share (the rest shortened or left out), and no
+# panel title is cut mid-word (each title on screen is a whole-word start of the panel's full title).
+titles_whole() {  # titles_whole SESSION WHAT
+  cap "$1" | python3 -c '
+import re, sys
+words = {  # the words of each panel title, as regexes (numbers vary)
+  "column": ["column", "(follow|fixed|log)"],
+  "scale": ["(follow|fixed|log)"],
+  "space-time": ["space-time:", "heights", r"0\.\.\d+", "d,", "last", r"[\d.]+", "cycles"],
+  "observables": ["observables", "since", r"t=[\d.]+", "cyc", r"\(\d+", r"samples\)"],
+  "PDF of v": ["PDF", "of", "v", r"\(m/s\)"],
+  "PDF of r": ["PDF", "of", "r,", "mark", "at", "r_c", "=", r"[\d.]+", r"\(CRC\x27s\)"],
+}
+bad, seen = [], 0
+for line in sys.stdin:
+    for t in re.findall(r"┌ (.+?) (?=[─┐])", line):
+        seen += 1
+        tw = t.split(" ")
+        def whole(ws):
+            if len(tw) > len(ws): return False
+            for i, w in enumerate(tw):
+                last = i == len(tw) - 1
+                if not (re.fullmatch(ws[i], w) or (last and any(re.fullmatch(ws[i], w + c) for c in ",:;"))):
+                    return False
+            return True
+        if not any(whole(ws) for ws in words.values()): bad.append(t)
+print("titles:", seen, "cut mid-word:", bad)
+sys.exit(1 if bad or seen < 4 else 0)
+' || fail "$2: a panel title is cut mid-word (or missing)"
+}
+tm main resize-window -t main -x 80 -y 24
+wait_for main "RUNNING" 3 && ok "80x24: RUNNING on screen" || fail "80x24: RUNNING not on screen"
+sleep 0.5
+show main "80x24, running"
+status=$(cap main | head -1)
+grep -q "t=[0-9.]* cyc" <<<"$status" || fail "80x24: the status line lacks t"
+grep -q "TC [0-9.]*%" <<<"$status" || fail "80x24: the status line lacks the TC share"
+titles_whole main "80x24"
+tm main send-keys -t main ' '
+wait_for main "PAUSED" 3 && ok "80x24: PAUSED on screen after a space" || fail "80x24: PAUSED not on screen after a space"
+cap main | head -1 | grep -q "PAUSED" || fail "80x24: PAUSED is not on the status line"
+show main "80x24, paused"
+tm main send-keys -t main ' '
+wait_for main "RUNNING" 3 || fail "80x24: a second space did not run again"
+tm main resize-window -t main -x 140 -y 42
+wait_for main "PDF of r, mark at r_c = 0.92 (CRC's) ─" 3 || fail "panels did not come back at 140x42"
+titles_whole main "140x42"
+show main "140x42"
+tm main resize-window -t main -x 120 -y 40
+wait_for main "PDF of r, mark at r_c = 0.92 (CRC's) ─" 3 || fail "panels did not come back"
 
 # Help overlay; any key closes it.
 tm main send-keys -t main '?'
@@ -154,6 +205,7 @@ wait_gone main "keys (any key closes)" 3 && ok "help closes" || fail "help did n
 # Other live controls: g, law, N, pause.
 tm main send-keys -t main 'g'
 wait_for main "g=1 g0" 3 || fail "g did not cycle g_scale to 1"
+wait_for main "g -> 1 g0, t_c -> 1.0e-07 s (scaled)" 3 || fail "g: the message does not say t_c was rescaled"
 tm main send-keys -t main 'l'
 wait_for main "bizon" 3 || fail "l did not cycle the law to bizon"
 tm main send-keys -t main 'N'

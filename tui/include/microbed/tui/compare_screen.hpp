@@ -57,7 +57,7 @@ Grid draw_series_overlay(const std::vector<ColumnFrame>& cols, Observable which,
 Grid draw_histogram_overlay(const std::vector<const Histogram*>& hs, const std::vector<Color>& colours,
                             const std::vector<std::string>& names, int h, int w, const Style& st, double lo,
                             double hi);
-std::string compare_status_text(const Frame& f, bool utf8);
+std::string compare_status_text(const Frame& f, bool utf8, int width = 0);  // fits width as status_text
 
 struct ScreenState;
 Grid compose_compare_screen(const Frame& f, int rows, int cols, const ScreenState& s, const Style& st);

@@ -30,6 +30,7 @@ struct SeriesPoint {
   // How many times λ's and Z̄'s error bars are probably too small (correlation_error_factor of the batches'
   // length against τ_D f; large early in a run, when the batches are short).
   double err_factor = 1;
+  bool err_known = false;  // whether err_factor is an estimate (2 batches or more, τ_D f finite)
 };
 
 // One column of a comparison (`explore --compare`): its law, picture and histories.

@@ -47,6 +47,7 @@ class Grid {
 };
 
 // A box border with a title in the top edge (Unicode box drawing when utf8, else + - |).
+// A box with `title` on its top edge; a title longer than the box ends at its last whole word that fits.
 void draw_box(Grid& g, int y, int x, int h, int w, std::string_view title, bool utf8,
               Color fg = Color::Default);
 

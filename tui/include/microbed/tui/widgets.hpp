@@ -73,8 +73,17 @@ void r_view_range(const Histogram& hgm, double& lo, double& hi);
 // histogram.
 void v_view_range(const Histogram& hgm, double& lo, double& hi);
 
-// The status line (exactly `w` cells).
-std::string status_text(const Frame& f, bool utf8);
+// The status line. With `width` > 0 it fits that many cells: it first shortens its parts ("Γ=10",
+// "1.2M/s", "RUNNING") and its separators, then leaves parts out, keeping longest, in this order, the run
+// state, t, the TC share and the collision rate.
+std::string status_text(const Frame& f, bool utf8, int width = 0);
+// One part of a status line: its full and its short text, and its rank (0 = the last to be left out).
+struct StatusPart {
+  std::string full, brief;
+  int rank = 0;
+};
+// The parts joined to fit `width` cells (0 = no limit), as status_text describes.
+std::string fit_status(const std::vector<StatusPart>& parts, int width, bool utf8);
 // Its last part: ERROR, PAUSED or RUNNING and the speed, and the recording's frames.
 std::string status_state(const Frame& f, bool utf8);
 // Short form of g_scale: "1", "1e-2", ...
