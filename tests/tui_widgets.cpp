@@ -58,6 +58,7 @@ Frame sample_frame() {
     t.z = f.snap.z;
     f.trace.push_back(t);
     f.series.push_back({k * 0.1, 1.0 + 0.01 * k, 0.05, 0.5, 0.02, 3.0, 0.25});
+    f.series.back().err_known = true;  // and err_factor 1: the correlation check trusts the error bars
   }
   f.snap.samples = 50;
   return f;
@@ -101,7 +102,7 @@ TEST_CASE("box: title in the top edge, ASCII and Unicode") {
   CHECK(g.lines()[2] == "+----------+");
   Grid u(3, 8);
   draw_box(u, 0, 0, 3, 8, "a very long title", true);
-  CHECK(u.lines()[0] == "┌ a ve ┐");
+  CHECK(u.lines()[0] == "┌ a ───┐");  // too long: it ends at its last whole word that fits
 }
 
 TEST_CASE("column: the plate, every rod, counts when rods share a cell") {
@@ -307,13 +308,13 @@ TEST_CASE(
     f.paused = paused;
     const std::string state = paused ? "PAUSED" : "RUNNING";
     for (const int w : {79, 60, 40, 30}) {
-      INFO("width " << w << (paused ? " paused" : " running"));
+      INFO("width " << w << " " << state);
       const std::string s = status_text(f, true, w);
       CHECK(display_width(s) <= w);
       CHECK(s.find(state) != std::string::npos);
       CHECK(s.find("t=12345.6 cyc") != std::string::npos);
-      if (w >= 40) CHECK(s.find("TC 2.0%") != std::string::npos);
-      if (w >= 40) CHECK(s.find("1.20M") != std::string::npos);
+      CHECK(s.find("TC 2.0%") != std::string::npos);                    // state, t and TC: 29 cells
+      if (w >= 60) CHECK(s.find("1.20M coll/s") != std::string::npos);  // and the rate: 42 cells
     }
     // Room for everything: the full texts, as without a width.
     CHECK(status_text(f, true, 200) == status_text(f, true));
