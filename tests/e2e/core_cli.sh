@@ -100,6 +100,11 @@ uc=$("$bin" run --law VDRC --cycles 2 --warmup 50 --json --quiet | python3 -c 'i
 [ "$(grep -c '' "$tmp/one.csv")" -eq 2 ] || { echo "FAIL: sweep without a grid: not one row"; fail=1; }
 grep -q "no grid axis.*one point" "$tmp/one.err" || { echo "FAIL: sweep without a grid does not say it is one point: $(cat "$tmp/one.err")"; fail=1; }
 
+# A warning that every point of a sweep gives (short runs: error bars too small) is printed once, then counted.
+"$bin" sweep --seed 1,2,3 --cycles 20 --warmup 100 -j 1 >/dev/null 2>"$tmp/sw.err" || { echo "FAIL: sweep of 3 seeds"; fail=1; }
+[ "$(grep -c 'warning at point [0-9]*:' "$tmp/sw.err")" -eq 1 ] || { echo "FAIL: a repeated warning printed more than once: $(cat "$tmp/sw.err")"; fail=1; }
+grep -q "the warning at point 0 came at 3 points in all" "$tmp/sw.err" || { echo "FAIL: no count of the repeated warning: $(cat "$tmp/sw.err")"; fail=1; }
+
 # A good run: exactly one JSON object with the contract keys; the config file and the command line merge.
 printf 'n = 4\ngamma = 12.5\nlaw = "bizon"\n' > "$tmp/cfg.toml"
 "$bin" run --config "$tmp/cfg.toml" --gamma 11 --cycles 20 --warmup 100 --json --quiet --out "$tmp/out" >"$tmp/j.json" 2>"$tmp/err" || { echo "FAIL: good run"; cat "$tmp/err"; fail=1; }
