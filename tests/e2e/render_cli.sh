@@ -132,6 +132,18 @@ if MICROBED_OUT="$T/h" "$BIN" </dev/null >"$T/out" 2>"$T/err"; then
   [ -e "$T/h/compare/spacetime.png" ] && [ -e "$T/h/compare/frames/frame_000039.png" ] \
     && python3 -c "import json,sys; m=json.load(open(sys.argv[1])); assert m['compare']==['vdrc','crc'] and m['params']['g_scale']==1e-4 and m['params']['gamma']==10" "$T/h/compare/frames/manifest.json" \
     && ok "headless job wrote the comparison VDRC | CRC at 1e-4 g, Γ = 10" || bad "headless comparison missing: $(ls -R "$T/h/compare" 2>&1 | head)"
+  # ... and prints its numbers: each law's λ, Z̄, τ_D f and their ratios, the last frame's λ in the manifest.
+  python3 - "$T/out" "$T/h/compare/frames/manifest.json" <<'PY' && ok "headless job prints VDRC's and CRC's λ, Z̄, τ_D f and the ratios" || bad "headless job's comparison numbers: $(cat "$T/out")"
+import json, re, sys
+out = open(sys.argv[1]).read()
+lam = json.load(open(sys.argv[2]))["frames"][-1]["lambda"]
+rows = {m.group(1): float(m.group(2)) for m in re.finditer(r"^  (vdrc|crc) +([-\d.e+]+)", out, re.M)}
+assert set(rows) == {"vdrc", "crc"}, out
+for law in rows: assert abs(rows[law] - lam[law]) <= 5e-4 * abs(lam[law]), (law, rows[law], lam[law])  # %.4g printed
+ratio = float(re.search(r"vdrc/crc: λ ([-\d.e+]+)", out).group(1))
+assert abs(ratio - lam["vdrc"] / lam["crc"]) <= 5e-3 * ratio, (ratio, lam)  # %.3g printed
+assert "Z̄" in out and "τ_D f" in out
+PY
 else
   bad "headless job failed: $(cat "$T/err")"
 fi
