@@ -142,7 +142,7 @@ wait_for main "PDF of r, mark at r_c = 0.92 (CRC's) ─" 3 || fail "panels did n
 
 # 80x24: the status line keeps the run state, t and the TC share (the rest shortened or left out), and no
 # panel title is cut mid-word (each title on screen is a whole-word start of the panel's full title).
-titles_whole() {  # titles_whole SESSION WHAT
+titles_whole() {  # titles_whole TMUX_NAME WHAT
   cap "$1" | python3 -c '
 import re, sys
 words = {  # the words of each panel title, as regexes (numbers vary)
