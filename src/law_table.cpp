@@ -1,6 +1,8 @@
 // The law table (law_table.hpp): the one place that names each restitution law.
 #include "microbed/law_table.hpp"
 
+#include "microbed/suggest.hpp"
+
 namespace microbed {
 
 namespace {
@@ -43,7 +45,7 @@ const LawEntry& law_entry(Law law) {
 
 const LawEntry* find_law(std::string_view name) {
   for (const LawEntry& e : kLaws)
-    if (e.name == name) return &e;
+    if (fold_name(e.name) == fold_name(name)) return &e;  // case does not matter: VDRC is vdrc
   return nullptr;
 }
 

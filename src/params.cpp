@@ -2,9 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <cmath>
 
 #include "microbed/law_table.hpp"
+#include "microbed/suggest.hpp"
 
 namespace microbed {
 
@@ -15,6 +17,12 @@ std::string_view law_name(Law law) {
 std::optional<Law> parse_law(std::string_view s) {
   if (const LawEntry* e = find_law(s)) return e->law;
   return std::nullopt;
+}
+
+std::string law_suggestion(std::string_view s) {
+  std::vector<std::string> names;
+  for (const LawEntry& e : law_table()) names.emplace_back(e.name);
+  return did_you_mean(s, names);
 }
 
 std::string_view contact_name(Contact c) {

@@ -28,8 +28,8 @@ std::string join(const std::vector<std::string>& v, const char* sep = ",") {
   return s;
 }
 
-// A number list of a grid option, strictly increasing, each value checked by `ok` (which returns the
-// problem or "").
+// A number list of a grid option in any order, returned sorted (increasing), each value checked by `ok`
+// (which returns the problem or ""); a value given twice is refused.
 std::vector<double> grid_list(const char* opt, const std::string& spec,
                               const std::function<std::string(double)>& ok) {
   std::vector<double> v;
@@ -38,14 +38,16 @@ std::vector<double> grid_list(const char* opt, const std::string& spec,
   } catch (const cli::UsageError& e) {
     throw cli::UsageError(fmt::format("{} '{}': {}", opt, spec, e.what()));
   }
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    const std::string why = ok(v[i]);
+  for (double x : v) {
+    const std::string why = ok(x);
     if (!why.empty())
-      throw cli::UsageError(fmt::format("{} '{}': {} (got {})", opt, spec, why, format_number(v[i])));
-    if (i > 0 && !(v[i] > v[i - 1]))
-      throw cli::UsageError(fmt::format("{} '{}': values must be strictly increasing ({} after {})", opt,
-                                        spec, format_number(v[i]), format_number(v[i - 1])));
+      throw cli::UsageError(fmt::format("{} '{}': {} (got {})", opt, spec, why, format_number(x)));
   }
+  std::sort(v.begin(), v.end());
+  for (std::size_t i = 1; i < v.size(); ++i)
+    if (v[i] == v[i - 1])
+      throw cli::UsageError(
+          fmt::format("{} '{}': {} is given twice; each value once", opt, spec, format_number(v[i])));
   return v;
 }
 
@@ -106,8 +108,8 @@ MapPlan plan_map(const MapArgs& a0) {
   for (const std::string& s : split(a.laws, ',')) {
     const auto law = parse_law(s);
     if (!law || !law_entry(*law).in_map)
-      throw cli::UsageError(fmt::format("--laws '{}': '{}' is not a law of the map; allowed: {}", a.laws, s,
-                                        law_names(", ", LawSet::Map)));
+      throw cli::UsageError(fmt::format("--laws '{}': '{}' is not a law of the map; allowed: {}{}", a.laws, s,
+                                        law_names(", ", LawSet::Map), law ? "" : law_suggestion(s)));
     const std::string name(law_name(*law));  // as the runs' JSON spells it, whatever the lookup accepted
     if (std::find(g.laws.begin(), g.laws.end(), name) != g.laws.end())
       throw cli::UsageError(fmt::format("--laws '{}': '{}' is given twice", a.laws, s));

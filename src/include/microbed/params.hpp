@@ -17,8 +17,10 @@ inline constexpr double kPi = 3.14159265358979323846;
 // The restitution laws; their names, descriptions and colours are the law table's (law_table.hpp).
 enum class Law { Crc, Vdrc, Bizon, McNamaraFalcon, Random, Table };
 std::string_view law_name(Law law);
-// The law called `s` (find_law in law_table.hpp), or nullopt.
+// The law called `s`, in any case ("VDRC" is Law::Vdrc; find_law in law_table.hpp), or nullopt.
 std::optional<Law> parse_law(std::string_view s);
+// " (did you mean vdrc?)" for a name close to a law's, else "": for the messages that refuse a law name.
+std::string law_suggestion(std::string_view s);
 // What a collision flagged by the TC guard (within t_c of the last one) does (docs/MODEL.md).
 //  lasting: elastic as in pure TC, unless the contact lasts: a chain of a rod's collisions, each within t_c
 //  of
