@@ -13,6 +13,7 @@ option(MICROBED_SANITIZE "Build with ASan+UBSan" OFF)
 option(MICROBED_FUZZ "Build libFuzzer targets (clang only)" OFF)
 option(MICROBED_WITH_RENDER "Build the OSMesa renderer" ON)
 option(MICROBED_WITH_TUI "Build the ncurses dashboard" ON)
+option(MICROBED_WITH_PYTHON "Build the Python module microbed (python/, docs/PYTHON.md; needs pybind11-dev)" ON)
 # The engine's test-only fault-injection hook (src/engine_fault.cpp) in the library and the binary, so
 # `microbed run --validate` can be shown to fail on an injected fault (tests/e2e/core_validate_faults.sh).
 # ON in the sanitize preset; OFF in release, whose event loop then has no trace of it.
@@ -61,6 +62,15 @@ if(MICROBED_WITH_TUI)
   add_subdirectory(tui)
 endif()
 add_subdirectory(app)
+# The Python module (python/): not under the sanitizers (python/CMakeLists.txt says why).
+set(MICROBED_PYTHON_BUILT OFF)
+if(MICROBED_SANITIZE)
+  set(MICROBED_PYTHON_SKIP "the sanitize preset does not build the Python module (docs/PYTHON.md)")
+elseif(MICROBED_WITH_PYTHON)
+  add_subdirectory(python)
+else()
+  set(MICROBED_PYTHON_SKIP "configured with MICROBED_WITH_PYTHON=OFF")
+endif()
 
 include(CTest)
 if(BUILD_TESTING)
