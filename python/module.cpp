@@ -194,8 +194,7 @@ class PySession {
  public:
   PySession(const Texts& texts, bool live) : live_(live) {
     const Params p = guarded([&] { return cli::resolve(run_args(texts)); });
-    SessionOptions so;
-    so.keep_series = true;
+    SessionOptions so;  // no series or r sequence kept: a copy (the view, below) stays small
     so.warm_up = !live;
     if (!live) so.sample_limit = static_cast<std::uint64_t>(std::llround(p.cycles * p.samples_per_cycle));
     s_ = guarded([&] { return std::make_unique<Session>(p, so); });
@@ -231,6 +230,8 @@ class PySession {
   }
   bool live() const { return live_; }
   double wall() const { return wall_; }
+  std::uint64_t views() const { return views_; }
+  double epoch_debug() const { return static_cast<double>(s_->engine().epoch_cycles()); }
   double t() const { return s().engine().time_cycles() - s().measure_start(); }
 
   // To measurement time t (cycles since the measurement began), giving the state a single advance_to(t)
@@ -258,6 +259,7 @@ class PySession {
       c.advance_to(target);
       return true;
     }
+    ++views_;
     view_ = load_checkpoint(save_checkpoint(c), "the Session's copy");
     view_->advance_to(target);
     return true;
@@ -304,7 +306,8 @@ class PySession {
  private:
   bool live_;
   std::unique_ptr<Session> s_, view_;
-  double wall_ = 0;  // s spent in the engine (warm-up and advances), for the result's wall_s
+  std::uint64_t views_ = 0;  // copies made (a benchmark and a test read it)
+  double wall_ = 0;          // s spent in the engine (warm-up and advances), for the result's wall_s
 };
 
 py::dict snapshot(const Session& s) {
@@ -561,6 +564,8 @@ PYBIND11_MODULE(_core, m) {
       .def(py::init<const Texts&, bool>())
       .def_property_readonly("t", &PySession::t)
       .def_property_readonly("live", &PySession::live)
+      .def_property_readonly("_views", &PySession::views)
+      .def_property_readonly("_epoch", &PySession::epoch_debug)
       .def("advance_to", &PySession::advance_to)
       .def("step", [](PySession& s) { s.own().step_event(); })
       .def("snapshot", [](PySession& s) { return snapshot(s.s()); })

@@ -26,6 +26,9 @@ def test_advance_in_chunks_is_bit_identical_to_run(chunks):
         s.advance_to(total * i / chunks)  # off the sample grid for 7 and 1000 chunks
     assert s.t == total
     same_bits(microbed.run(**SHORT).to_dict(), s.result().to_dict())
+    if chunks == 1000:
+        # Some chunk ends fell where the engine would rebase its clock: reached through the exact copy.
+        assert s._s._views > 0
 
 
 def test_advance_chunks_end_in_the_same_state():
