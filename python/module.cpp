@@ -148,11 +148,12 @@ py::dict result_dict(const RunResult& r, const json& extra) {
   return out;
 }
 
-py::dict run(const Texts& texts, const std::string& events_file, long long events_max, bool keep_sequence) {
+py::dict run(const Texts& texts, const std::string& events_file, long long events_max, bool keep_sequence,
+             bool keep_series) {
   const Params p = guarded([&] { return cli::resolve(run_args(texts)); });
   RunOptions opt;
   opt.keep_sequence = keep_sequence;
-  opt.keep_series = true;
+  opt.keep_series = keep_series;
   std::unique_ptr<EventLog> events;
   if (!events_file.empty()) {
     events = std::make_unique<EventLog>(events_file, p, static_cast<std::uint64_t>(events_max));
@@ -557,7 +558,7 @@ PYBIND11_MODULE(_core, m) {
   });
   m.def("options", &options);
   m.def("run", &run, py::arg("texts"), py::arg("events_file") = "", py::arg("events_max") = 10'000'000,
-        py::arg("keep_sequence") = true);
+        py::arg("keep_sequence") = true, py::arg("keep_series") = true);
   m.def("sweep", &sweep);
   m.def("map", &map);
   py::class_<PySession>(m, "Session")

@@ -122,19 +122,21 @@ class Result(_abc.Mapping):
                 f"g_scale={p.get('g_scale')} lambda={self._d.get('lambda')}>")
 
 
-def run(*, events=False, events_max=10_000_000, r_sequence=True, **options):
+def run(*, events=False, events_max=10_000_000, r_sequence=True, series=True, **options):
     """One parameter point with the paper's protocol, as `microbed run --json`.
 
     events=True also records every collision of the measurement (Result.events, the dtype of --events);
-    r_sequence=False keeps no r sequence (Result.r_sequence empty; one f8 less per collision)."""
+    r_sequence=False keeps no r sequence (Result.r_sequence empty; one f8 less per collision), series=False no
+    time series (Result.series empty; one row less per sample): the run then does exactly what
+    `microbed run --json` does."""
     texts = _texts(options)
     if not events:
-        return Result(_core.run(texts, "", 0, bool(r_sequence)))
+        return Result(_core.run(texts, "", 0, bool(r_sequence), bool(series)))
     if not isinstance(events_max, int) or isinstance(events_max, bool) or events_max < 0:
         raise ValueError(f"events_max {events_max!r}: must be an integer >= 0")
     with _tempfile.TemporaryDirectory(prefix="microbed-events-") as d:
         f = _os.path.join(d, "events.npy")
-        raw = _core.run(texts, f, events_max, bool(r_sequence))
+        raw = _core.run(texts, f, events_max, bool(r_sequence), bool(series))
         ev = _np.load(f)
     return Result(raw, events=ev)
 

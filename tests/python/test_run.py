@@ -32,6 +32,12 @@ def test_run_equals_cli_on_every_law(law, pdf_file):
     same_bits(cli_run_json(law=law, seed=3, **SHORT, **extra), r.to_dict())
 
 
+def test_run_without_arrays_equals_cli():
+    r = microbed.run(r_sequence=False, series=False, **SHORT)
+    assert len(r.r_sequence) == 0 and len(r.series) == 0
+    same_bits(cli_run_json(**SHORT), r.to_dict())
+
+
 def test_law_list_is_the_cli_s():
     # Every law the option table lists is tested above (the table is the source; a new law shows here).
     help_text = next(o for o in microbed.options() if o["key"] == "law")["help"]
