@@ -32,6 +32,14 @@ def test_run_equals_cli_on_every_law(law, pdf_file):
     same_bits(cli_run_json(law=law, seed=3, **SHORT, **extra), r.to_dict())
 
 
+def test_a_float_reaches_the_run_to_the_last_bit():
+    # 0.1 + 0.2 needs 17 significant digits: a keyword value must reach the table as the same double.
+    g = 0.1 + 0.2
+    r = microbed.run(g_scale=g, **SHORT)
+    assert r["params"]["g_scale"] == g
+    same_bits(cli_run_json(g_scale=repr(g), **SHORT), r.to_dict())
+
+
 def test_run_without_arrays_equals_cli():
     r = microbed.run(r_sequence=False, series=False, **SHORT)
     assert len(r.r_sequence) == 0 and len(r.series) == 0
