@@ -311,6 +311,8 @@ std::string law_text(const Params& p) {
       return name + " (r = " + num_text(p.r_c, 3) + ")";
     case Law::Random:
       return name + " (r from a PDF)";
+    case Law::Table:
+      return name + " (r(v) measured, " + std::to_string(p.r_table_v.size()) + " rows)";
     case Law::Vdrc:
     case Law::Bizon:
     case Law::McNamaraFalcon:

@@ -104,6 +104,7 @@ void Engine::fault_after_event() {
       break;
     case Fault::None:
     case Fault::MissedRoot:  // acts in the root search, not after an event
+    case Fault::Stall:       // handled above, before the one-shot faults
       return;
   }
   fault_.fired = fault_.seen;

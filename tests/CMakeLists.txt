@@ -48,7 +48,8 @@ endif()
 # the library under test is a copy, so the release library's event loop stays without the hook).
 set(core_src ${PROJECT_SOURCE_DIR}/src)
 add_library(microbed_fault_engine STATIC
-  ${core_src}/engine.cpp ${core_src}/engine_fault.cpp ${core_src}/laws.cpp ${core_src}/params.cpp)
+  ${core_src}/engine.cpp ${core_src}/engine_fault.cpp ${core_src}/laws.cpp ${core_src}/law_table.cpp
+  ${core_src}/params.cpp)
 target_include_directories(microbed_fault_engine PUBLIC ${core_src}/include)
 target_compile_definitions(microbed_fault_engine PUBLIC MICROBED_FAULT_INJECTION=1)
 target_link_libraries(microbed_fault_engine PUBLIC fmt::fmt)

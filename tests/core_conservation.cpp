@@ -77,7 +77,7 @@ std::vector<LedgerCase> ledger_cases() {
       p.law = law;
       p.g_scale = gs;
       p.n = 10;
-      if (law == Law::Random) testing::uniform_r_pdf(p);
+      testing::law_data(p);  // the PDF of law random, the rows of law table
       v.push_back({std::string(law_name(law)), p, 100000});
     }
   Params dense;  // resting landings and bounces on the resting stack

@@ -96,9 +96,10 @@ Real Model::restitution(Real v) const {
     case Law::McNamaraFalcon:
       return x < 1 ? 1 - (1 - eps) * std::pow(x, 0.2L) : eps * std::pow(x, -0.25L);
     case Law::Random:
+    case Law::Table:  // a measured law: the production engine's PCHIP is checked against its rows instead
       break;
   }
-  throw std::logic_error("reference: law random has no r(v)");
+  throw std::logic_error("reference: laws random and table have no closed-form r(v) here");
 }
 
 Real Model::plate_z(Real phase) const {

@@ -140,6 +140,9 @@ class Engine {
 
   double time_cycles() const;  // current time, plate cycles since the start
   double time_s() const;       // current time, s
+  // Whole cycles before the origin of the stored times (a multiple of kRebaseCycles, moved forward as the
+  // clock passes a block): the Python module's chunked advance keeps its stops off the rebase points.
+  std::int64_t epoch_cycles() const { return epoch_; }
   int n() const { return p_.n; }
   int n_resting() const { return n_rest_; }
   // Positions (m) and velocities (m/s) of every rod at the current time.
