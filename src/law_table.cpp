@@ -1,7 +1,8 @@
 // The law table (law_table.hpp): the one place that names each restitution law.
 #include "microbed/law_table.hpp"
 
-#include "microbed/suggest.hpp"
+#include <algorithm>
+#include <cctype>
 
 namespace microbed {
 
@@ -45,7 +46,11 @@ const LawEntry& law_entry(Law law) {
 
 const LawEntry* find_law(std::string_view name) {
   for (const LawEntry& e : kLaws)
-    if (fold_name(e.name) == fold_name(name)) return &e;  // case does not matter: VDRC is vdrc
+    if (e.name.size() == name.size() &&
+        std::equal(e.name.begin(), e.name.end(), name.begin(), [](char a, char b) {  // VDRC is vdrc
+          return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
+        }))
+      return &e;
   return nullptr;
 }
 

@@ -29,7 +29,7 @@ TEST_CASE("validating mode: no violation over Gamma x g x law x N") {
           CHECK(e.worst_ledger_error() < 1e-9);
           ++runs;
         }
-  CHECK(runs == 5 * 2 * 5 * 4);
+  CHECK(runs == 5 * 2 * static_cast<int>(std::size(kAllLaws)) * 4);
 }
 
 TEST_CASE("validating mode: the hard regime and the pure TC contact model") {

@@ -122,7 +122,7 @@ TEST_CASE("PointRecord reads a record as run_sweep writes it, what is missing is
   CHECK(!PointRecord::from_json(json::object()).has_result);
 }
 
-TEST_CASE("over_seeds: NaN values left out; one finite value keeps its own run's error bar") {
+TEST_CASE("over_seeds: NaN values left out, and one finite value keeps its own run's error bar") {
   std::vector<PointRecord> recs(3);
   recs[0].result.lambda = {0.5, 0.01};
   recs[1].result.lambda = {0.7, 0.02};

@@ -13,6 +13,7 @@
 #include "microbed/compare.hpp"
 #include "microbed/engine.hpp"
 #include "microbed/io.hpp"
+#include "microbed/law_table.hpp"
 #include "microbed/tui/save.hpp"
 #include "microbed/tui/sim.hpp"
 #include "tui_helpers.hpp"
@@ -40,10 +41,11 @@ TEST_CASE("command rules: g ladder, law cycle, speed ladder") {
   CHECK(next_g_scale(1e-4, 1) == 1.0);
   CHECK(next_g_scale(1.0, -1) == 1e-4);
   CHECK(next_g_scale(3e-3, 1) == 1e-3);  // off the ladder: to the nearest rung first
-  Law l = Law::Crc;
-  for (int k = 0; k < 5; ++k) l = next_law(l, 1);
+  Law l = Law::Crc;  // the cycle is the law table's order, every law once (the dashboard skips those it
+  for (std::size_t k = 0; k < law_table().size(); ++k) l = next_law(l, 1);  // cannot run yet)
   CHECK(l == Law::Crc);
-  CHECK(next_law(Law::Crc, -1) == Law::Random);
+  CHECK(next_law(Law::Crc, -1) == law_table().back().law);
+  CHECK(next_law(Law::Random, 1) == Law::Table);
   CHECK(next_law(Law::Vdrc, 1) == Law::Bizon);
   CHECK(next_speed(5, 1) == 10);
   CHECK(next_speed(0.1, -1) == 0.1);

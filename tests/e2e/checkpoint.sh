@@ -12,7 +12,8 @@
 # checkpoint), so the split points are known. Usage: checkpoint.sh MICROBED SOURCE_DIR
 set -u
 bin=$(realpath "$1")
-. "$(realpath "$2")/tests/e2e/lib/readonly.sh"
+src_dir=$(realpath "$2")
+. "$src_dir/tests/e2e/lib/readonly.sh"
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 cd "$tmp" || exit 1
 py=/usr/bin/python3; [ -x "$py" ] || py=python3
@@ -174,7 +175,8 @@ bad "--cycles -5: with --resume" --resume "$good" --cycles -5
 bad "--resume missing.ckpt: no such file" --resume missing.ckpt
 bad "--resume trunc.ckpt: truncated" --resume trunc.ckpt
 bad "--resume corrupt.ckpt: checksum mismatch" --resume corrupt.ckpt
-bad "--resume version.ckpt: checkpoint format version 9; this microbed reads version 1" --resume version.ckpt
+fmt_version=$(sed -n 's/.*kCheckpointFormat = \([0-9]*\);.*/\1/p' "$src_dir/src/include/microbed/checkpoint.hpp")
+bad "--resume version.ckpt: checkpoint format version 9; this microbed reads version $fmt_version" --resume version.ckpt
 bad "--resume vdrc.whole.json: not a microbed checkpoint" --resume vdrc.whole.json
 bad "--resume '': needs a checkpoint file" --resume ""
 bad "--checkpoint-every '0': must be a number of cycles > 0" --cycles 5 --save-state s.ckpt --checkpoint-every 0

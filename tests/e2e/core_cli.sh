@@ -77,8 +77,8 @@ bad_cmd "microbed run: unknown option '--gama' (did you mean --gamma?)" run --ga
 bad_cmd "microbed run: unexpected argument '5'" run 5
 bad_cmd "microbed run: option --gamma given 2 times; give it once" run --gamma 5 --gamma 6
 bad_cmd "microbed run: option --gamma needs a value" run --gamma
-bad_cmd "--law 'VDRX': allowed: crc, vdrc, bizon, mcnamara-falcon, random (did you mean vdrc?)" run --law VDRX
-bad_cmd "--law 'bizzon': allowed: crc, vdrc, bizon, mcnamara-falcon, random (did you mean bizon?)" run --law bizzon
+bad_cmd "--law 'VDRX': allowed: crc, vdrc, bizon, mcnamara-falcon, random, table (did you mean vdrc?)" run --law VDRX
+bad_cmd "--law 'bizzon': allowed: crc, vdrc, bizon, mcnamara-falcon, random, table (did you mean bizon?)" run --law bizzon
 bad_cmd "--law 'foo': allowed: crc, vdrc, bizon, mcnamara-falcon, random" run --law foo
 bad_cmd "microbed: unknown command 'rnu' (did you mean run?); allowed:" rnu
 bad_cmd "microbed: unknown command 'figure' (did you mean figures?)" figure
@@ -88,7 +88,7 @@ bad_cmd "microbed figures: option --out is required: output folder" figures
 bad_cmd "microbed merge: missing DIR...: sweep folders" merge
 bad_cmd "microbed bench: unknown option '--secs'" bench --secs 1
 bad_cmd "microbed explore: unknown option '--gama' (did you mean --gamma?)" explore --gama 5
-bad_cmd "unknown law 'VDRCC'; allowed: crc, vdrc, bizon, mcnamara-falcon, random, random:auto (did you mean vdrc?)" explore --compare crc,VDRCC
+bad_cmd "unknown law 'VDRCC'; allowed: crc, vdrc, bizon, mcnamara-falcon, random, table, random:auto (did you mean vdrc?)" explore --compare crc,VDRCC
 if "$bin" render --help >/dev/null 2>&1; then  # built with the renderer
   bad_cmd "microbed render frames: unknown option '--frame' (did you mean --frames?)" render frames --frame 30
   bad_cmd "microbed render: missing subcommand; allowed: frames, spacetime" render

@@ -143,7 +143,7 @@ bad() {
 bad "--gammas ''" --gammas ''
 bad "--gammas '3,2,3': 3 is given twice" --gammas 3,2,3
 bad "0.01 is given twice" --g-scales 1e-2,1e-2
-bad "'VDRCC' is not a law of the map; allowed: crc, vdrc, bizon, mcnamara-falcon (did you mean vdrc?)" --laws crc,VDRCC
+bad "'VDRCC' is not a law of the map; allowed: crc, vdrc, bizon, mcnamara-falcon, table (did you mean vdrc?)" --laws crc,VDRCC
 bad "every Γ must be > 0" --gammas 0,5
 bad "every Γ must be > 0" --gammas=-1
 bad "(0, 1e3]" --g-scales 0

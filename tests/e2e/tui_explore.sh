@@ -71,7 +71,7 @@ echo "no terminal: rc=$rc, stderr: $out"
 [ $rc -eq 2 ] || fail "explore without a terminal exited $rc, want 2"
 [ "$(printf '%s\n' "$out" | wc -l)" -eq 1 ] || fail "explore without a terminal printed more than one line"
 grep -q "needs a terminal" <<<"$out" || fail "no-terminal message"
-"$BIN" explore --help </dev/null | grep -q -- "--speed" || fail "explore --help"
+"$BIN" explore --help </dev/null >"$WORK/explore_help.txt" 2>&1; grep -q -- "--speed" "$WORK/explore_help.txt" || fail "explore --help"
 "$BIN" explore --gamma -1 </dev/null >/dev/null 2>"$WORK/err"; rc=$?
 [ $rc -eq 2 ] || fail "explore --gamma -1 exited $rc, want 2"
 echo "bad option: rc=$rc: $(head -c 300 "$WORK/err")"
@@ -198,7 +198,7 @@ wait_for main "PDF of r, mark at r_c = 0.92 (CRC's) ─" 3 || fail "panels did n
 tm main send-keys -t main '?'
 wait_for main "keys (any key closes)" 3 && ok "help opens" || fail "? did not open the help"
 show main "help overlay"
-for k in "pause / run" "Gamma up / down by 1" "g_scale next" "law: crc" "N up / down" "reset statistics" \
+for k in "pause / run" "Gamma up / down by 1" "g_scale next" "law next / prev" "N up / down" "reset statistics" \
          "new seed" "save a PNG / the data" "record frames" "select a column" "quit"; do
   cap main | grep -qF -- "$k" || fail "help lacks '$k'"
 done

@@ -11,7 +11,7 @@ endif()
 set(fuzz_flags -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
 set(src ${PROJECT_SOURCE_DIR}/src)
 add_library(microbed_fuzz_core STATIC ${src}/options.cpp ${PROJECT_SOURCE_DIR}/app/cli.cpp ${src}/params.cpp
-  ${src}/laws.cpp ${src}/engine.cpp)
+  ${src}/laws.cpp ${src}/law_table.cpp ${src}/engine.cpp)
 target_include_directories(microbed_fuzz_core PUBLIC ${src}/include ${PROJECT_SOURCE_DIR}/app/include)
 target_compile_definitions(microbed_fuzz_core PUBLIC
   MICROBED_VERSION="${PROJECT_VERSION}" MICROBED_ASSETS_DIR="${MICROBED_ASSETS_DIR}")
