@@ -66,6 +66,14 @@ def same_bits(a, b, path="", skip=WALL_KEYS):
 
 
 @pytest.fixture
+def r_table_file(tmp_path):
+    """A measured law for law table (v,r rows: m/s, restitution)."""
+    f = tmp_path / "r_table.csv"
+    f.write_text("v,r\n0.001,0.99\n0.05,0.96\n0.3,0.92\n")
+    return str(f)
+
+
+@pytest.fixture
 def pdf_file(tmp_path):
     """A PDF of r for law random (r_lo,r_hi,density)."""
     f = tmp_path / "pdf.csv"

@@ -24,9 +24,12 @@ def test_run_equals_cli_on_every_preset(preset):
     same_bits(cli_run_json(preset=preset, **SHORT), r.to_dict())
 
 
-@pytest.mark.parametrize("law", [o for o in ["crc", "vdrc", "bizon", "mcnamara-falcon", "random"]])
-def test_run_equals_cli_on_every_law(law, pdf_file):
-    extra = {"r_pdf": pdf_file} if law == "random" else {}
+LAWS = ["crc", "vdrc", "bizon", "mcnamara-falcon", "random", "table"]
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_run_equals_cli_on_every_law(law, pdf_file, r_table_file):
+    extra = {"r_pdf": pdf_file} if law == "random" else {"r_table": r_table_file} if law == "table" else {}
     r = microbed.run(law=law, seed=3, **SHORT, **extra)
     assert r["params"]["law"] == law
     same_bits(cli_run_json(law=law, seed=3, **SHORT, **extra), r.to_dict())
@@ -49,7 +52,7 @@ def test_run_without_arrays_equals_cli():
 def test_law_list_is_the_cli_s():
     # Every law the option table lists is tested above (the table is the source; a new law shows here).
     help_text = next(o for o in microbed.options() if o["key"] == "law")["help"]
-    for law in ["crc", "vdrc", "bizon", "mcnamara-falcon", "random"]:
+    for law in LAWS:
         assert law in help_text
 
 
